@@ -1,0 +1,144 @@
+//! Errors of the core: small `Copy` values that name the offending field and value.
+
+use core::fmt;
+
+/// Which rule a parameter broke.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Rule {
+    /// The value is NaN or infinite.
+    Finite,
+    /// The value must be strictly positive.
+    Positive,
+    /// The value must be zero or positive.
+    NonNegative,
+    /// The value must lie in the open interval `(lo, hi)`.
+    OpenInterval {
+        /// Lower bound (excluded).
+        lo: f64,
+        /// Upper bound (excluded).
+        hi: f64,
+    },
+    /// The value must lie in the closed interval `[lo, hi]`.
+    ClosedInterval {
+        /// Lower bound (included).
+        lo: f64,
+        /// Upper bound (included).
+        hi: f64,
+    },
+    /// The value must be strictly greater than `bound`.
+    Above {
+        /// The bound (excluded).
+        bound: f64,
+    },
+    /// The value must be strictly smaller than the previous rung's value `prev`
+    /// (the ladder is ordered by decreasing duty factor).
+    BelowPrevious {
+        /// The previous rung's duty factor.
+        prev: f64,
+    },
+    /// The ladder must hold between 1 and [`crate::MAX_GAITS`] gaits; `value` is the count.
+    LadderSize,
+    /// An index (for example the initial gait) is outside the ladder; `value` is the index.
+    Index {
+        /// Number of gaits on the ladder.
+        len: usize,
+    },
+    /// A value must be non-zero (for example a hip offset).
+    NonZero,
+    /// The value must be at most `bound`.
+    AtMost {
+        /// The bound (included).
+        bound: f64,
+    },
+    /// A gait name that is not on the ladder (the value is meaningless).
+    UnknownGait,
+}
+
+/// An invalid parameter: which field, the value it had, and the rule it broke.
+///
+/// `Display` renders it as one line, for example `body.mass must be > 0, got -3`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct ParamError {
+    /// Dotted path of the field, for example `"body.mass"` or `"gaits.beta"`.
+    pub field: &'static str,
+    /// Index of the element for array fields (`body.hip_offset[2]`, `gaits[1].beta`).
+    pub index: Option<usize>,
+    /// The offending value.
+    pub value: f64,
+    /// The rule it broke.
+    pub rule: Rule,
+}
+
+impl ParamError {
+    pub(crate) const fn new(field: &'static str, value: f64, rule: Rule) -> Self {
+        Self {
+            field,
+            index: None,
+            value,
+            rule,
+        }
+    }
+
+    pub(crate) const fn at(mut self, index: usize) -> Self {
+        self.index = Some(index);
+        self
+    }
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // Array fields render as `gaits[1].beta` or `body.hip_offset[2]`.
+        match (self.index, self.field.split_once('.')) {
+            (Some(i), Some(("gaits", rest))) => write!(f, "gaits[{i}].{rest}")?,
+            (Some(i), _) => write!(f, "{}[{i}]", self.field)?,
+            (None, _) => f.write_str(self.field)?,
+        }
+        let v = self.value;
+        match self.rule {
+            Rule::Finite => write!(f, " must be finite, got {v}"),
+            Rule::Positive => write!(f, " must be > 0, got {v}"),
+            Rule::NonNegative => write!(f, " must be >= 0, got {v}"),
+            Rule::OpenInterval { lo, hi } => write!(f, " must be in ({lo}, {hi}), got {v}"),
+            Rule::ClosedInterval { lo, hi } => write!(f, " must be in [{lo}, {hi}], got {v}"),
+            Rule::Above { bound } => write!(f, " must be > {bound}, got {v}"),
+            Rule::BelowPrevious { prev } => write!(
+                f,
+                " must be < {prev} (the previous rung: the ladder is ordered by decreasing duty factor), got {v}"
+            ),
+            Rule::LadderSize => {
+                write!(f, " must hold 1 to {} gaits, got {v}", crate::MAX_GAITS)
+            }
+            Rule::Index { len } => write!(f, " must be an index below {len}, got {v}"),
+            Rule::NonZero => write!(f, " must be non-zero, got {v}"),
+            Rule::AtMost { bound } => write!(f, " must be <= {bound}, got {v}"),
+            Rule::UnknownGait => f.write_str(" must name a gait of the ladder"),
+        }
+    }
+}
+
+impl core::error::Error for ParamError {}
+
+/// Why a step was refused. A refused step leaves the state untouched.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum StepError {
+    /// The commanded speed (m/s) is not finite or is negative.
+    InvalidSpeed(f64),
+    /// The simulation has already stopped (fall or non-finite state); reset it first.
+    Halted(crate::events::HaltReason),
+}
+
+impl fmt::Display for StepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::InvalidSpeed(v) => {
+                write!(f, "speed command must be finite and >= 0 m/s, got {v}")
+            }
+            Self::Halted(why) => write!(f, "the simulation has stopped ({why}); reset it first"),
+        }
+    }
+}
+
+impl core::error::Error for StepError {}

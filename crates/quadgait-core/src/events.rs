@@ -1,0 +1,92 @@
+//! Events a step reports: contacts, gait switches, and the reasons a run stops.
+
+use crate::NUM_LEGS;
+use core::fmt;
+
+/// Most events one step can report: a touch-down and a lift-off per leg, a switch, a stop.
+pub const MAX_EVENTS: usize = 2 * NUM_LEGS + 2;
+
+/// Why a simulation stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[non_exhaustive]
+pub enum HaltReason {
+    /// The trunk's centre of mass reached the ground (Y <= 0).
+    TrunkOnGround,
+    /// A hip reached the ground; the leg index.
+    HipOnGround(u8),
+    /// A leg reached or passed the horizontal (|theta| >= pi/2); the leg index.
+    LegHorizontal(u8),
+    /// A state value became NaN or infinite.
+    NonFinite,
+}
+
+impl HaltReason {
+    /// `true` for the falls (everything except a non-finite state).
+    pub fn is_fall(&self) -> bool {
+        !matches!(self, Self::NonFinite)
+    }
+}
+
+impl fmt::Display for HaltReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::TrunkOnGround => f.write_str("fall: the trunk reached the ground"),
+            Self::HipOnGround(i) => write!(
+                f,
+                "fall: the hip of leg {} reached the ground",
+                crate::LEG_NAMES[*i as usize]
+            ),
+            Self::LegHorizontal(i) => write!(
+                f,
+                "fall: leg {} reached the horizontal",
+                crate::LEG_NAMES[*i as usize]
+            ),
+            Self::NonFinite => f.write_str("the state became non-finite (diverged)"),
+        }
+    }
+}
+
+/// A gait switch decided by the energy rule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct GaitSwitch {
+    /// Ladder index of the gait left.
+    pub from: u8,
+    /// Ladder index of the gait entered.
+    pub to: u8,
+    /// Speed the rule read, m/s.
+    pub speed: f64,
+    /// Energy per distance of eq (1) at that speed in the gait left, J/m.
+    pub energy: f64,
+    /// Amplitude Theta of eq (15) at that speed in the gait left, rad.
+    pub amplitude: f64,
+}
+
+/// Something that happened during a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[non_exhaustive]
+pub enum Event {
+    /// A foot was placed on the ground.
+    TouchDown {
+        /// Leg index (LF, RF, LH, RH).
+        leg: u8,
+        /// Foot position along X, m.
+        foot_x: f64,
+    },
+    /// A foot left the ground.
+    LiftOff {
+        /// Leg index.
+        leg: u8,
+    },
+    /// The gait changed.
+    Switch(GaitSwitch),
+    /// The run stopped; further steps are refused until a reset.
+    Halt(HaltReason),
+}
+
+/// The events of one step (fixed capacity, no allocation).
+pub type Events = heapless::Vec<Event, MAX_EVENTS>;

@@ -1,0 +1,140 @@
+//! The gait ladder: gaits as data, ordered by decreasing duty factor.
+//!
+//! A gait of the paper is `(beta, D1, D2)`. Only the duty factor `beta` is chosen; the phase
+//! differences `D1`, `D2` are not stored: they are the minima of the potential (17), which
+//! depend on `beta` (see [`crate::cpg`]). The ladder is a table, not three hard-coded
+//! branches: the switching rule moves one rung at a time.
+
+use crate::error::{ParamError, Rule};
+
+/// Most gaits a ladder can hold (fixed capacity: the core never allocates).
+pub const MAX_GAITS: usize = 8;
+
+/// Longest gait name, in bytes.
+pub const MAX_GAIT_NAME: usize = 16;
+
+/// A gait name, stored inline (at most [`MAX_GAIT_NAME`] bytes of UTF-8).
+pub type GaitName = heapless::String<MAX_GAIT_NAME>;
+
+/// One rung of the ladder.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Gait {
+    /// Name shown in reports, for example `"walk"`.
+    pub name: GaitName,
+    /// Duty factor beta: the fraction of a cycle each leg is on the ground, in (0, 1).
+    pub beta: f64,
+}
+
+impl Gait {
+    /// A gait from a name (truncated to [`MAX_GAIT_NAME`] bytes) and a duty factor.
+    pub fn new(name: &str, beta: f64) -> Self {
+        let mut n = GaitName::new();
+        for c in name.chars() {
+            if n.push(c).is_err() {
+                break;
+            }
+        }
+        Self { name: n, beta }
+    }
+
+    /// `rho = beta / (1 - beta)`, the ratio that scales speed in eq (1).
+    #[inline]
+    pub fn rho(&self) -> f64 {
+        self.beta / (1.0 - self.beta)
+    }
+}
+
+/// The gaits the switching rule can choose from, ordered by strictly decreasing duty
+/// factor (index 0 is the slowest gait). Default: walk 0.75, trot 0.5, gallop 0.25.
+///
+/// With the default `D1 = 0`, `D2 = pi/2` minima at `beta = 0.25`, the paper's "gallop" is
+/// mechanically a bound: fore pair, hind pair, flight.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(transparent))]
+pub struct GaitLadder {
+    gaits: heapless::Vec<Gait, MAX_GAITS>,
+}
+
+impl Default for GaitLadder {
+    fn default() -> Self {
+        Self::from_gaits(&[
+            Gait::new("walk", 0.75),
+            Gait::new("trot", 0.5),
+            Gait::new("gallop", 0.25),
+        ])
+        .expect("the default ladder fits")
+    }
+}
+
+impl GaitLadder {
+    /// A ladder from a slice of gaits. Fails only when there are more than [`MAX_GAITS`];
+    /// the values are checked by [`GaitLadder::validate`].
+    pub fn from_gaits(gaits: &[Gait]) -> Result<Self, ParamError> {
+        let mut v = heapless::Vec::new();
+        for g in gaits {
+            v.push(g.clone())
+                .map_err(|_| ParamError::new("gaits", gaits.len() as f64, Rule::LadderSize))?;
+        }
+        Ok(Self { gaits: v })
+    }
+
+    /// The gaits, slowest (highest duty factor) first.
+    #[inline]
+    pub fn gaits(&self) -> &[Gait] {
+        &self.gaits
+    }
+
+    /// Number of rungs.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.gaits.len()
+    }
+
+    /// `true` when the ladder holds no gait (never true for a validated ladder).
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.gaits.is_empty()
+    }
+
+    /// The gait at `index`, if any.
+    #[inline]
+    pub fn get(&self, index: usize) -> Option<&Gait> {
+        self.gaits.get(index)
+    }
+
+    /// Index of the gait called `name`, if any.
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.gaits.iter().position(|g| g.name.as_str() == name)
+    }
+
+    /// Checks every rung: at least one gait, duty factors finite, in (0, 1) and strictly
+    /// decreasing.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if self.gaits.is_empty() {
+            return Err(ParamError::new("gaits", 0.0, Rule::LadderSize));
+        }
+        let mut prev = f64::INFINITY;
+        for (i, g) in self.gaits.iter().enumerate() {
+            let b = g.beta;
+            if !b.is_finite() {
+                return Err(ParamError::new("gaits.beta", b, Rule::Finite).at(i));
+            }
+            if !(b > 0.0 && b < 1.0) {
+                return Err(ParamError::new(
+                    "gaits.beta",
+                    b,
+                    Rule::OpenInterval { lo: 0.0, hi: 1.0 },
+                )
+                .at(i));
+            }
+            if b >= prev {
+                return Err(ParamError::new("gaits.beta", b, Rule::BelowPrevious { prev }).at(i));
+            }
+            prev = b;
+        }
+        Ok(())
+    }
+}

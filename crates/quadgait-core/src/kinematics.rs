@@ -1,0 +1,99 @@
+//! Leg kinematics of appendix A in the sign convention of SPEC section 1.
+//!
+//! World X forward, Y up. Trunk pose `q = [X, Y, psi]`, psi from the downward vertical,
+//! counter-clockwise positive (pi/2 = horizontal). Hip `H_i = (X + l_i sin psi,
+//! Y - l_i cos psi)`. Leg angle theta from the downward vertical, positive when the foot is
+//! behind the hip: foot `P_i = H_i + r_i (-sin theta, -cos theta)`.
+//!
+//! Joint coordinates, in actuator order (hip, knee, ankle): `q_h = theta + psi`,
+//! `q_k = r`, `q_a = theta`.
+
+use nalgebra::{Matrix3, Vector3};
+
+/// Hip position `(x, y)`, m, of a leg with offset `l` (m) on a trunk at `(x, y, psi)`.
+#[inline]
+pub fn hip_position(q: &[f64; 3], l: f64) -> [f64; 2] {
+    let (s, c) = libm::sincos(q[2]);
+    [q[0] + l * s, q[1] - l * c]
+}
+
+/// Trigonometry of one leg against the trunk, enough to build its Jacobian without more
+/// transcendental calls.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegFrame {
+    /// Leg length r, m.
+    pub length: f64,
+    /// sin(theta).
+    pub sin_theta: f64,
+    /// cos(theta).
+    pub cos_theta: f64,
+    /// sin(psi + theta).
+    pub sin_sum: f64,
+    /// cos(psi + theta).
+    pub cos_sum: f64,
+    /// Hip offset l, m.
+    pub offset: f64,
+}
+
+impl LegFrame {
+    /// From the leg angle theta (rad), length r (m), the trunk's `(sin psi, cos psi)` and
+    /// the hip offset l (m).
+    #[inline]
+    pub fn new(theta: f64, length: f64, sin_psi: f64, cos_psi: f64, offset: f64) -> Self {
+        let (st, ct) = libm::sincos(theta);
+        Self::from_sin_cos(st, ct, length, sin_psi, cos_psi, offset)
+    }
+
+    /// As [`LegFrame::new`] from `sin(theta)` and `cos(theta)`.
+    #[inline]
+    pub fn from_sin_cos(
+        st: f64,
+        ct: f64,
+        length: f64,
+        sin_psi: f64,
+        cos_psi: f64,
+        offset: f64,
+    ) -> Self {
+        Self {
+            length,
+            sin_theta: st,
+            cos_theta: ct,
+            sin_sum: sin_psi * ct + cos_psi * st,
+            cos_sum: cos_psi * ct - sin_psi * st,
+            offset,
+        }
+    }
+
+    /// Leg Jacobian `J_i`: joint rates `[q_h', q_k', q_a'] = J_i [X', Y', psi']` for a leg
+    /// whose foot is fixed on the ground. Rows in actuator order (hip, knee, ankle):
+    /// - hip:   `[cos th / r, -sin th / r, l cos(psi + th) / r + 1]`
+    /// - knee:  `[sin th, cos th, l sin(psi + th)]`
+    /// - ankle: `[cos th / r, -sin th / r, l cos(psi + th) / r]`
+    #[inline]
+    pub fn jacobian(&self) -> Matrix3<f64> {
+        let inv_r = 1.0 / self.length;
+        let a = self.cos_theta * inv_r;
+        let b = -self.sin_theta * inv_r;
+        let c = self.offset * self.cos_sum * inv_r;
+        Matrix3::new(
+            a,
+            b,
+            c + 1.0, //
+            self.sin_theta,
+            self.cos_theta,
+            self.offset * self.sin_sum, //
+            a,
+            b,
+            c,
+        )
+    }
+}
+
+/// The force `(F_X, F_Y)`, N, that a massless stance leg with actuator efforts
+/// `tau = [T_h, T_k, T_a]` puts on the trunk: the first two rows of `J_i^T tau`. It equals
+/// the ground reaction on the foot.
+#[inline]
+pub fn leg_force(jacobian: &Matrix3<f64>, tau: &Vector3<f64>) -> [f64; 2] {
+    let w = jacobian.tr_mul(tau);
+    [w[0], w[1]]
+}

@@ -1,0 +1,78 @@
+//! # quadgait-core
+//!
+//! The complete model of S. Ito, H. Yuasa, K. Ito (1996), "Oscillator-Mechanical Model of
+//! the Pattern Transition on Quadrupedal Locomotion Based on Energy Expenditure": four
+//! phase oscillators steered by potential functions, hip targets from the phases, a planar
+//! trunk on four massless legs driven by a minimum-norm pseudo-inverse with unilateral
+//! contact, the energy per unit distance, and the rule that switches duty factor (walk,
+//! trot, gallop) when the energy gets too high.
+//!
+//! `no_std`, no allocation, fixed-size nalgebra maths; every transcendental function comes
+//! from `libm`, so results are bit-identical whatever the target's C library.
+//!
+//! The layout follows MuJoCo: [`Params`] (serde schema) is validated once into a
+//! [`Model`] (constant), [`Data`] holds everything that changes, and [`step`] advances one
+//! `dt`. The [`Controller`] works on its own (observation in, commands out); the
+//! [`Plant`] is one possible body for it.
+//!
+//! ```
+//! use quadgait_core::{Params, Simulator, events::Event};
+//!
+//! // Walk at 1 m/s, then command 3 m/s at t = 2 s: the rule switches to trot.
+//! let mut sim = Simulator::new(Params::default(), "walk", 1.0).unwrap();
+//! let mut switches = 0;
+//! sim.run_for(5.0, |t| if t < 2.0 { 1.0 } else { 3.0 }, |data, report| {
+//!     for e in &report.events {
+//!         if let Event::Switch(s) = e {
+//!             switches += 1;
+//!             assert_eq!((s.from, s.to), (0, 1)); // walk -> trot
+//!             assert!(data.time > 2.0 && s.speed > 1.8);
+//!         }
+//!     }
+//! }).unwrap();
+//! assert_eq!(switches, 1);
+//! assert_eq!(sim.data.gait(), 1);
+//! ```
+#![no_std]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+#[cfg(feature = "std")]
+extern crate std;
+
+pub mod controller;
+pub mod cpg;
+pub mod energy;
+pub mod error;
+pub mod events;
+pub mod gait;
+pub mod kinematics;
+pub mod model;
+pub mod params;
+pub mod plant;
+pub mod sim;
+pub mod switching;
+pub mod trunk_control;
+
+pub use controller::{Command, Controller, LegObservation, Observation};
+pub use energy::{EnergyModel, EnergyTotals};
+pub use error::{ParamError, Rule, StepError};
+pub use events::{Event, Events, GaitSwitch, HaltReason};
+pub use gait::{Gait, GaitLadder, MAX_GAITS};
+pub use model::Model;
+pub use params::{Body, Control, Cpg, Energy, Params, SpeedSource, Switching};
+pub use plant::{LegState, Plant};
+pub use sim::{step, Data, Diagnostics, LegDiagnostics, Simulator, StepReport};
+
+/// Number of legs.
+pub const NUM_LEGS: usize = 4;
+/// Index of the left fore leg.
+pub const LF: usize = 0;
+/// Index of the right fore leg.
+pub const RF: usize = 1;
+/// Index of the left hind leg.
+pub const LH: usize = 2;
+/// Index of the right hind leg.
+pub const RH: usize = 3;
+/// Leg names in index order.
+pub const LEG_NAMES: [&str; NUM_LEGS] = ["LF", "RF", "LH", "RH"];

@@ -1,0 +1,349 @@
+//! Parameters: the description of the animal and its controller, constant during a run.
+//!
+//! Every field documents its unit and its default (SPEC section 10, a horse-like body; the
+//! paper gives only the duty factors and the speeds). [`Params`] is the one schema shared
+//! by the Rust API, the CLI's TOML files and the Python package (with the `serde` feature
+//! every section deserializes with unknown keys rejected). Validation happens once, in
+//! [`crate::Model::new`]; stepping never re-checks.
+
+use crate::energy;
+use crate::error::{ParamError, Rule};
+use crate::gait::GaitLadder;
+use crate::NUM_LEGS;
+use core::f64::consts::PI;
+
+/// The trunk and the leg attachment points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Body {
+    /// Trunk mass m, kg. Default 500.
+    pub mass: f64,
+    /// Trunk pitch moment of inertia I about the centre of mass, kg m^2. Default 130.
+    pub inertia: f64,
+    /// Hip offsets l_i along the trunk axis, m, legs LF, RF, LH, RH; positive fore,
+    /// negative hind. Default (0.6, 0.6, -0.6, -0.6).
+    pub hip_offset: [f64; NUM_LEGS],
+    /// Gravitational acceleration g, m/s^2. Default 9.81.
+    pub gravity: f64,
+}
+
+impl Default for Body {
+    fn default() -> Self {
+        Self {
+            mass: 500.0,
+            inertia: 130.0,
+            hip_offset: [0.6, 0.6, -0.6, -0.6],
+            gravity: 9.81,
+        }
+    }
+}
+
+/// Trunk controller of appendix B: targets and PD gains.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Control {
+    /// Target trunk height Y_d, m. Also the leg scale of eqs (11), (15), (20). Default 1.2.
+    pub height: f64,
+    /// Target trunk attitude psi_d, rad from the downward vertical; pi/2 is horizontal.
+    /// Default pi/2.
+    pub pitch: f64,
+    /// Forward damping gain B_X, N s/m. Default 500.
+    pub b_x: f64,
+    /// Vertical stiffness K_Y, N/m. Default 5.0e4.
+    pub k_y: f64,
+    /// Vertical damping B_Y, N s/m. Default 7.0e3.
+    pub b_y: f64,
+    /// Pitch stiffness K_psi, N m/rad. Default 1.3e4.
+    pub k_psi: f64,
+    /// Pitch damping B_psi, N m s/rad. Default 1820.
+    pub b_psi: f64,
+    /// Whether stance legs have an ankle torque (3 actuators per leg). Without it (2
+    /// actuators: hip and knee) the model walks and trots but cannot hold pitch in the
+    /// bound. Default true.
+    pub ankle_torque: bool,
+}
+
+impl Default for Control {
+    fn default() -> Self {
+        Self {
+            height: 1.2,
+            pitch: PI / 2.0,
+            b_x: 500.0,
+            k_y: 5.0e4,
+            b_y: 7.0e3,
+            k_psi: 1.3e4,
+            b_psi: 1820.0,
+            ankle_torque: true,
+        }
+    }
+}
+
+/// The central pattern generator (section 4.1) and the legs' swing behaviour.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Cpg {
+    /// Swing time T_sw, s, the same for every gait: period T = T_sw / (1 - beta).
+    /// Default 0.35.
+    pub swing_time: f64,
+    /// Oscillator coupling gain K_c, rad/s. Default 5.
+    pub coupling_gain: f64,
+    /// Also couple the diagonal pairs (LF-RH, RF-LH), not only the ladder graph of Fig. 7.
+    /// Default false.
+    pub diagonal_coupling: bool,
+    /// Time-scale factor k_D of the target dynamics (18), (19), 1/s; 1 is the paper
+    /// literally. Default 3.
+    pub k_d: f64,
+    /// Duty factor beta_0 at which the D1 potential (17) flips, in (0, 1) and strictly
+    /// between two rungs of the ladder. Default 0.375.
+    pub beta0: f64,
+    /// Nudge d_kick, rad, given at a switch to a target that sits on a fixed point that has
+    /// just become unstable. Default 0.1.
+    pub d_kick: f64,
+    /// Time constant tau_sw of the swing leg's first-order lag behind its hip target, s.
+    /// Default 0.01.
+    pub swing_lag: f64,
+    /// Swing leg length as a fraction of Y_d. Default 0.9.
+    pub swing_length_ratio: f64,
+}
+
+impl Default for Cpg {
+    fn default() -> Self {
+        Self {
+            swing_time: 0.35,
+            coupling_gain: 5.0,
+            diagonal_coupling: false,
+            k_d: 3.0,
+            beta0: 0.375,
+            d_kick: 0.1,
+            swing_lag: 0.01,
+            swing_length_ratio: 0.9,
+        }
+    }
+}
+
+/// Energy model of section 3.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Energy {
+    /// Muscle viscosity b, N m s/rad; K1 = 4 b / Y_d^2 (eqs 11, 12). Default 60.
+    pub viscosity: f64,
+    /// Basal coefficient K2 of eq (14), J/s (energy per unit time at rho = 1). Default 1500.
+    pub basal: f64,
+}
+
+impl Default for Energy {
+    fn default() -> Self {
+        Self {
+            viscosity: 60.0,
+            basal: 1500.0,
+        }
+    }
+}
+
+/// Which forward speed the switching rule evaluates eq (1) at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum SpeedSource {
+    /// The trunk's measured forward speed Xdot (default).
+    #[default]
+    Measured,
+    /// The commanded speed Xdot_d.
+    Commanded,
+}
+
+/// The energy-based switching rule of section 5.2.1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Switching {
+    /// Whether the rule runs at all (off: the gait stays fixed). Default true.
+    pub enabled: bool,
+    /// E_sw / (2 sqrt(K1 K2)), dimensionless. Must exceed the ladder's chatter bound
+    /// (2/sqrt(3) = 1.1547 for the default ladder). Default 1.2.
+    pub ratio: f64,
+    /// Cycles of the new gait during which no further switch happens. Default 1.
+    pub dwell_cycles: f64,
+    /// Speed the rule reads. Default measured.
+    pub speed_source: SpeedSource,
+}
+
+impl Default for Switching {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            ratio: 1.2,
+            dwell_cycles: 1.0,
+            speed_source: SpeedSource::Measured,
+        }
+    }
+}
+
+/// Everything that describes a run and stays constant during it.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Params {
+    /// Fixed time step, s. Default 0.001.
+    pub dt: f64,
+    /// Trunk and legs.
+    pub body: Body,
+    /// Trunk controller.
+    pub control: Control,
+    /// Oscillators and swing.
+    pub cpg: Cpg,
+    /// Energy model.
+    pub energy: Energy,
+    /// Switching rule.
+    pub switching: Switching,
+    /// The gait ladder, slowest first.
+    pub gaits: GaitLadder,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            dt: 0.001,
+            body: Body::default(),
+            control: Control::default(),
+            cpg: Cpg::default(),
+            energy: Energy::default(),
+            switching: Switching::default(),
+            gaits: GaitLadder::default(),
+        }
+    }
+}
+
+/// Largest accepted time step, s: beyond it the PD loops (10 rad/s) and the oscillators
+/// are no longer resolved.
+pub const MAX_DT: f64 = 0.01;
+
+fn finite(field: &'static str, v: f64) -> Result<f64, ParamError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(ParamError::new(field, v, Rule::Finite))
+    }
+}
+
+fn positive(field: &'static str, v: f64) -> Result<(), ParamError> {
+    if finite(field, v)? > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(field, v, Rule::Positive))
+    }
+}
+
+fn non_negative(field: &'static str, v: f64) -> Result<(), ParamError> {
+    if finite(field, v)? >= 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(field, v, Rule::NonNegative))
+    }
+}
+
+fn open_interval(field: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
+    if finite(field, v)? > lo && v < hi {
+        Ok(())
+    } else {
+        Err(ParamError::new(field, v, Rule::OpenInterval { lo, hi }))
+    }
+}
+
+impl Params {
+    /// Checks every field; the first violation is returned with its field and value.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive("dt", self.dt)?;
+        if self.dt > MAX_DT {
+            return Err(ParamError::new(
+                "dt",
+                self.dt,
+                Rule::AtMost { bound: MAX_DT },
+            ));
+        }
+
+        let b = &self.body;
+        positive("body.mass", b.mass)?;
+        positive("body.inertia", b.inertia)?;
+        positive("body.gravity", b.gravity)?;
+        for (i, &l) in b.hip_offset.iter().enumerate() {
+            finite("body.hip_offset", l).map_err(|e| e.at(i))?;
+            if l == 0.0 {
+                return Err(ParamError::new("body.hip_offset", l, Rule::NonZero).at(i));
+            }
+        }
+
+        let c = &self.control;
+        positive("control.height", c.height)?;
+        open_interval("control.pitch", c.pitch, 0.0, PI)?;
+        for (i, &l) in b.hip_offset.iter().enumerate() {
+            // The hip targets (20), (21) divide by the nominal hip height h_i.
+            let h = c.height - l * libm::cos(c.pitch);
+            if h <= 0.0 {
+                return Err(ParamError::new(
+                    "body.hip_offset",
+                    l,
+                    Rule::AtMost {
+                        bound: c.height / libm::fabs(libm::cos(c.pitch)),
+                    },
+                )
+                .at(i));
+            }
+        }
+        positive("control.b_x", c.b_x)?;
+        positive("control.k_y", c.k_y)?;
+        positive("control.b_y", c.b_y)?;
+        positive("control.k_psi", c.k_psi)?;
+        positive("control.b_psi", c.b_psi)?;
+
+        self.gaits.validate()?;
+
+        let p = &self.cpg;
+        positive("cpg.swing_time", p.swing_time)?;
+        positive("cpg.coupling_gain", p.coupling_gain)?;
+        positive("cpg.k_d", p.k_d)?;
+        open_interval("cpg.beta0", p.beta0, 0.0, 1.0)?;
+        let gaits = self.gaits.gaits();
+        let (hi, lo) = (gaits[0].beta, gaits[gaits.len() - 1].beta);
+        if gaits.len() >= 2 && !(p.beta0 > lo && p.beta0 < hi) {
+            return Err(ParamError::new(
+                "cpg.beta0",
+                p.beta0,
+                Rule::OpenInterval { lo, hi },
+            ));
+        }
+        for g in gaits {
+            // On a rung, sin((beta - beta0) pi) = 0 and D1 has no preferred value.
+            if libm::fabs(g.beta - p.beta0) < 1e-9 {
+                return Err(ParamError::new(
+                    "cpg.beta0",
+                    p.beta0,
+                    Rule::OpenInterval { lo, hi },
+                ));
+            }
+        }
+        open_interval("cpg.d_kick", p.d_kick, 0.0, PI)?;
+        positive("cpg.swing_lag", p.swing_lag)?;
+        open_interval("cpg.swing_length_ratio", p.swing_length_ratio, 0.0, 2.0)?;
+
+        positive("energy.viscosity", self.energy.viscosity)?;
+        positive("energy.basal", self.energy.basal)?;
+
+        let s = &self.switching;
+        let bound = energy::chatter_bound(&self.gaits);
+        finite("switching.ratio", s.ratio)?;
+        if !(s.ratio > bound) {
+            return Err(ParamError::new(
+                "switching.ratio",
+                s.ratio,
+                Rule::Above { bound },
+            ));
+        }
+        non_negative("switching.dwell_cycles", s.dwell_cycles)?;
+        Ok(())
+    }
+}

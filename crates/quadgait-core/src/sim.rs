@@ -1,0 +1,282 @@
+//! The simulator: controller plus plant, one call per step (MuJoCo's `mj_step(m, d)`).
+//!
+//! Step order (SPEC section 9): stance geometry is current from the previous step; the
+//! controller computes the PD wrench and the active-set torques for the observed contacts,
+//! advances the oscillators and targets, applies the switching rule and emits hip targets
+//! and the contact schedule; the plant integrates the trunk, applies the swing lag and the
+//! contact events and recomputes the stance geometry; then the energy integrals and the
+//! diagnostics. The switching rule reads the speed observed at the start of the step.
+
+use crate::controller::{Command, Controller};
+use crate::energy::{rho, EnergyTotals};
+use crate::error::{ParamError, Rule, StepError};
+use crate::events::{Event, Events, HaltReason};
+use crate::model::Model;
+use crate::plant::Plant;
+use crate::NUM_LEGS;
+
+/// Everything that changes during a run (MuJoCo's `mjData`). `Clone` it to branch a run;
+/// two equal `Data` stepped with the same model and commands stay bit-identical.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Data {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// The controller's state.
+    pub controller: Controller,
+    /// The trunk and legs.
+    pub plant: Plant,
+    /// Measured energy integrals.
+    pub energy: EnergyTotals,
+    /// Set when the run has stopped; steps are refused until [`Data::new`] again.
+    pub halted: Option<HaltReason>,
+}
+
+impl Data {
+    /// The steady state of ladder gait `gait` at forward speed `speed` (m/s): phases
+    /// locked, trunk at the target height and attitude, legs at their hip targets, feet
+    /// placed for the legs the schedule puts in stance.
+    pub fn new(model: &Model, gait: usize, speed: f64) -> Result<Self, ParamError> {
+        if gait >= model.num_gaits() {
+            return Err(ParamError::new(
+                "initial.gait",
+                gait as f64,
+                Rule::Index {
+                    len: model.num_gaits(),
+                },
+            ));
+        }
+        if !speed.is_finite() {
+            return Err(ParamError::new("initial.speed", speed, Rule::Finite));
+        }
+        if speed < 0.0 {
+            return Err(ParamError::new("initial.speed", speed, Rule::NonNegative));
+        }
+        let controller = Controller::new(model, gait);
+        let g = model.gait(gait);
+        let mut theta = [0.0; NUM_LEGS];
+        let mut contact = [false; NUM_LEGS];
+        for i in 0..NUM_LEGS {
+            let tc = crate::cpg::TargetConstants::new(speed, g, model.hip_height[i]);
+            let phi = controller.cpg.phase[i];
+            theta[i] = crate::cpg::hip_target(phi, g, &tc);
+            contact[i] = g.in_stance(phi);
+        }
+        let plant = Plant::new(model, speed, theta, contact);
+        Ok(Self {
+            time: 0.0,
+            steps: 0,
+            controller,
+            plant,
+            energy: EnergyTotals::default(),
+            halted: None,
+        })
+    }
+
+    /// The ladder index of the current gait.
+    #[inline]
+    pub fn gait(&self) -> usize {
+        self.controller.gait as usize
+    }
+}
+
+/// Per-leg diagnostics of one step.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct LegDiagnostics {
+    /// In contact at the start of the step.
+    pub contact: bool,
+    /// In contact and producing force (kept by the unilateral active set).
+    pub active: bool,
+    /// Actuator efforts `[T_h, T_k, T_a]`: N m, N, N m.
+    pub tau: [f64; 3],
+    /// Ground reaction `[F_X, F_Y]`, N.
+    pub force: [f64; 2],
+    /// Friction ratio `|F_X| / F_Y` the leg needs not to slip (the model assumes no slip);
+    /// 0 for legs producing no vertical force.
+    pub friction_ratio: f64,
+    /// Hip target theta_d after the step, rad.
+    pub hip_target: f64,
+}
+
+/// What one step reports.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Diagnostics {
+    /// Time at the end of the step, s.
+    pub time: f64,
+    /// Commanded forward speed, m/s.
+    pub speed_command: f64,
+    /// Speed the switching rule read, m/s.
+    pub speed_read: f64,
+    /// Eq (1) at that speed in the gait in force during the step, J/m.
+    pub energy: f64,
+    /// Eq (15) at that speed, rad.
+    pub amplitude: f64,
+    /// Ladder index of the gait after the step.
+    pub gait: u8,
+    /// Legs LF, RF, LH, RH.
+    pub legs: [LegDiagnostics; NUM_LEGS],
+}
+
+/// Diagnostics and events of one step.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct StepReport {
+    /// Values of this step.
+    pub diagnostics: Diagnostics,
+    /// Touch-downs, lift-offs, switches, and a halt if the run stopped.
+    pub events: Events,
+}
+
+impl StepReport {
+    /// The halt reason, if this step stopped the run.
+    pub fn halt(&self) -> Option<HaltReason> {
+        self.events.iter().find_map(|e| match e {
+            Event::Halt(h) => Some(*h),
+            _ => None,
+        })
+    }
+}
+
+/// Advances `data` by one step of `model.params().dt` at commanded forward speed `speed`
+/// (m/s). Never panics and never allocates. A refused step (bad speed, already halted)
+/// leaves `data` untouched; a step that falls or diverges reports [`Event::Halt`] and
+/// sets `data.halted`.
+pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, StepError> {
+    if let Some(h) = data.halted {
+        return Err(StepError::Halted(h));
+    }
+    if !(speed.is_finite() && speed >= 0.0) {
+        return Err(StepError::InvalidSpeed(speed));
+    }
+    let p = model.params();
+    let dt = p.dt;
+    let obs = data.plant.observe();
+    let cmd: Command = data.controller.update(model, &obs, speed);
+
+    let mut report = StepReport::default();
+    if let Some(sw) = cmd.switch {
+        let _ = report.events.push(Event::Switch(sw));
+    }
+    let x_before = data.plant.position[0];
+    let outcome = data.plant.advance(model, &cmd, &mut report.events);
+    data.time += dt;
+    data.steps += 1;
+
+    // Energy integrals, with the rates and efforts of this step.
+    let beta = model.gait(obs_gait(&cmd, data)).beta;
+    let b = p.energy.viscosity;
+    let psi_rate = obs.velocity[2];
+    let e = &mut data.energy;
+    let swing_rate = outcome.unwrap_or([0.0; NUM_LEGS]);
+    for i in 0..NUM_LEGS {
+        let (hip, theta) = if obs.legs[i].contact {
+            (cmd.joint_rate[i][0], cmd.joint_rate[i][2])
+        } else {
+            (swing_rate[i] + psi_rate, swing_rate[i])
+        };
+        e.muscle_hip += b * hip * hip * dt;
+        e.muscle_theta += b * theta * theta * dt;
+        if cmd.active[i] {
+            let (t, r) = (&cmd.tau[i], &cmd.joint_rate[i]);
+            e.mechanical +=
+                (libm::fabs(t[0] * r[0]) + libm::fabs(t[1] * r[1]) + libm::fabs(t[2] * r[2])) * dt;
+        }
+    }
+    let r = rho(beta);
+    let v = obs.velocity[0];
+    e.basal += model.energy.k2 / r * dt;
+    e.model += (model.energy.k1 * r * v * v + model.energy.k2 / r) * dt;
+    e.distance += data.plant.position[0] - x_before;
+    e.time += dt;
+
+    let d = &mut report.diagnostics;
+    d.time = data.time;
+    d.speed_command = speed;
+    d.speed_read = cmd.speed_read;
+    d.energy = cmd.energy;
+    d.amplitude = cmd.amplitude;
+    d.gait = cmd.gait;
+    for i in 0..NUM_LEGS {
+        let f = cmd.force[i];
+        d.legs[i] = crate::sim::LegDiagnostics {
+            contact: obs.legs[i].contact,
+            active: cmd.active[i],
+            tau: cmd.tau[i],
+            force: f,
+            friction_ratio: if cmd.active[i] && f[1] > 0.0 {
+                libm::fabs(f[0]) / f[1]
+            } else {
+                0.0
+            },
+            hip_target: cmd.hip_target[i],
+        };
+    }
+
+    if let Err(h) = outcome {
+        data.halted = Some(h);
+        let _ = report.events.push(Event::Halt(h));
+    }
+    Ok(report)
+}
+
+/// The gait whose duty factor governed this step's basal rate: the one in force at its
+/// start (before a switch this step).
+#[inline]
+fn obs_gait(cmd: &Command, data: &Data) -> usize {
+    match cmd.switch {
+        Some(sw) => sw.from as usize,
+        None => data.gait(),
+    }
+}
+
+/// A model and its data in one value, for scripts and examples.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    /// The validated model.
+    pub model: Model,
+    /// The state.
+    pub data: Data,
+}
+
+impl Simulator {
+    /// Validates `params` and starts in the ladder gait named `gait` at `speed` (m/s).
+    pub fn new(params: crate::Params, gait: &str, speed: f64) -> Result<Self, ParamError> {
+        let model = Model::new(params)?;
+        let index = model.params().gaits.index_of(gait).ok_or(ParamError::new(
+            "initial.gait",
+            f64::NAN,
+            Rule::UnknownGait,
+        ))?;
+        let data = Data::new(&model, index, speed)?;
+        Ok(Self { model, data })
+    }
+
+    /// One step at commanded speed `speed`, m/s.
+    #[inline]
+    pub fn step(&mut self, speed: f64) -> Result<StepReport, StepError> {
+        step(&self.model, &mut self.data, speed)
+    }
+
+    /// Steps until `duration` (s) more has passed or the run halts, with the speed command
+    /// given by `speed(t)`; calls `on_step` after each step. Returns the halt, if any.
+    pub fn run_for(
+        &mut self,
+        duration: f64,
+        mut speed: impl FnMut(f64) -> f64,
+        mut on_step: impl FnMut(&Data, &StepReport),
+    ) -> Result<Option<HaltReason>, StepError> {
+        let n = libm::round(duration / self.model.params().dt) as u64;
+        for _ in 0..n {
+            let v = speed(self.data.time);
+            let report = self.step(v)?;
+            on_step(&self.data, &report);
+            if let Some(h) = report.halt() {
+                return Ok(Some(h));
+            }
+        }
+        Ok(None)
+    }
+}
