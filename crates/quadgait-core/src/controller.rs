@@ -5,7 +5,7 @@
 
 use crate::cpg::{self, CpgState, TargetConstants};
 use crate::events::GaitSwitch;
-use crate::kinematics::LegFrame;
+use crate::kinematics::{attitude_sin_cos, LegFrame};
 use crate::model::Model;
 use crate::params::SpeedSource;
 use crate::switching;
@@ -104,7 +104,7 @@ impl Controller {
         let mut cmd = Command::default();
 
         // Trunk control: PD wrench distributed over the legs on the ground.
-        let (sin_psi, cos_psi) = libm::sincos(obs.position[2]);
+        let (sin_psi, cos_psi) = attitude_sin_cos(obs.position[2]);
         let qd = Vector3::from(obs.velocity);
         let mut jac = [Matrix3::zeros(); NUM_LEGS];
         let mut contact = [false; NUM_LEGS];

@@ -10,11 +10,26 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+/// `(sin psi, cos psi)` of a trunk attitude near the horizontal psi = pi/2, evaluated as
+/// `(cos u, -sin u)` with `u = psi - pi/2` so that libm takes its small-argument path
+/// (no argument reduction).
+#[inline]
+pub fn attitude_sin_cos(psi: f64) -> (f64, f64) {
+    let (s, c) = libm::sincos(psi - core::f64::consts::FRAC_PI_2);
+    (c, -s)
+}
+
 /// Hip position `(x, y)`, m, of a leg with offset `l` (m) on a trunk at `(x, y, psi)`.
 #[inline]
 pub fn hip_position(q: &[f64; 3], l: f64) -> [f64; 2] {
-    let (s, c) = libm::sincos(q[2]);
-    [q[0] + l * s, q[1] - l * c]
+    let (s, c) = attitude_sin_cos(q[2]);
+    hip_position_with(q, l, s, c)
+}
+
+/// As [`hip_position`] with `(sin psi, cos psi)` already known.
+#[inline]
+pub fn hip_position_with(q: &[f64; 3], l: f64, sin_psi: f64, cos_psi: f64) -> [f64; 2] {
+    [q[0] + l * sin_psi, q[1] - l * cos_psi]
 }
 
 /// Trigonometry of one leg against the trunk, enough to build its Jacobian without more

@@ -97,7 +97,8 @@ pub struct Cpg {
     /// literally. Default 3.
     pub k_d: f64,
     /// Duty factor beta_0 at which the D1 potential (17) flips, in (0, 1) and strictly
-    /// between two rungs of the ladder. Default 0.375.
+    /// between the ladder's last two rungs: as in the paper, only the fastest gait moves
+    /// left and right legs in phase (the bound). Default 0.375.
     pub beta0: f64,
     /// Nudge d_kick, rad, given at a switch to a target that sits on a fixed point that has
     /// just become unstable. Default 0.1.
@@ -307,24 +308,29 @@ impl Params {
         positive("cpg.coupling_gain", p.coupling_gain)?;
         positive("cpg.k_d", p.k_d)?;
         open_interval("cpg.beta0", p.beta0, 0.0, 1.0)?;
+        // The potential (17) makes D1 = pi (left and right alternate) above beta0 and D1 = 0
+        // (in phase) below it. As in the paper, only the fastest rung moves its left and
+        // right legs in phase (the bound): beta0 lies strictly between the last two rungs.
         let gaits = self.gaits.gaits();
-        let (hi, lo) = (gaits[0].beta, gaits[gaits.len() - 1].beta);
-        if gaits.len() >= 2 && !(p.beta0 > lo && p.beta0 < hi) {
-            return Err(ParamError::new(
-                "cpg.beta0",
-                p.beta0,
-                Rule::OpenInterval { lo, hi },
-            ));
-        }
-        for g in gaits {
-            // On a rung, sin((beta - beta0) pi) = 0 and D1 has no preferred value.
-            if libm::fabs(g.beta - p.beta0) < 1e-9 {
+        if gaits.len() >= 2 {
+            let (hi, lo) = (gaits[gaits.len() - 2].beta, gaits[gaits.len() - 1].beta);
+            if !(p.beta0 > lo && p.beta0 < hi) {
                 return Err(ParamError::new(
                     "cpg.beta0",
                     p.beta0,
                     Rule::OpenInterval { lo, hi },
                 ));
             }
+        } else if libm::fabs(gaits[0].beta - p.beta0) < 1e-9 {
+            // On the rung, sin((beta - beta0) pi) = 0 and D1 has no preferred value.
+            return Err(ParamError::new(
+                "cpg.beta0",
+                p.beta0,
+                Rule::OpenInterval {
+                    lo: 0.0,
+                    hi: gaits[0].beta,
+                },
+            ));
         }
         open_interval("cpg.d_kick", p.d_kick, 0.0, PI)?;
         positive("cpg.swing_lag", p.swing_lag)?;

@@ -9,7 +9,7 @@
 
 use crate::controller::{Command, LegObservation, Observation};
 use crate::events::{Event, Events, HaltReason};
-use crate::kinematics::hip_position;
+use crate::kinematics::{attitude_sin_cos, hip_position, hip_position_with};
 use crate::model::Model;
 use crate::NUM_LEGS;
 use core::f64::consts::FRAC_PI_2;
@@ -181,7 +181,7 @@ impl Plant {
 
     /// Recomputes r and theta of every stance leg from its hip and stored foot.
     pub fn update_stance_geometry(&mut self, model: &Model) {
-        let (s, c) = libm::sincos(self.position[2]);
+        let (s, c) = attitude_sin_cos(self.position[2]);
         for i in 0..NUM_LEGS {
             if self.legs[i].contact {
                 let l = model.params().body.hip_offset[i];
@@ -212,8 +212,10 @@ impl Plant {
         if self.position[1] <= 0.0 {
             return Err(HaltReason::TrunkOnGround);
         }
+        let (s, c) = attitude_sin_cos(self.position[2]);
         for i in 0..NUM_LEGS {
-            if self.hip(model, i)[1] <= 0.0 {
+            if hip_position_with(&self.position, model.params().body.hip_offset[i], s, c)[1] <= 0.0
+            {
                 return Err(HaltReason::HipOnGround(i as u8));
             }
             if libm::fabs(self.legs[i].theta) >= FRAC_PI_2 {

@@ -102,21 +102,29 @@ pub fn distribute(
     LegEfforts::default()
 }
 
-/// `y = N^{-1} rhs` for the symmetric positive semi-definite normal matrix `N`, by
-/// Cholesky when it is well conditioned, else by its eigen pseudo-inverse.
-fn solve_normal(normal: &Matrix3<f64>, rhs: &Vector3<f64>) -> Vector3<f64> {
-    let scale = normal.diagonal().max();
-    if let Some(ch) = normal.cholesky() {
-        let l = ch.l_dirty();
-        let min_pivot = l[(0, 0)].min(l[(1, 1)]).min(l[(2, 2)]);
-        // Pivots squared bound the smallest eigenvalue from above; accept only a clear
-        // margin, else fall through to the eigen decomposition.
-        if min_pivot * min_pivot > 1e3 * RANK_TOLERANCE * scale {
-            return ch.solve(rhs);
-        }
+/// `y = N^{-1} rhs` for the symmetric positive semi-definite normal matrix `N`: by the
+/// closed-form (adjugate) inverse when it is well conditioned, else by its eigen
+/// pseudo-inverse. Conditioning is judged by `det N / (N00 N11 N22)`, which is 1 for a
+/// diagonal matrix and tends to 0 as `N` loses rank (Hadamard's inequality).
+fn solve_normal(n: &Matrix3<f64>, rhs: &Vector3<f64>) -> Vector3<f64> {
+    let c00 = n[(1, 1)] * n[(2, 2)] - n[(1, 2)] * n[(2, 1)];
+    let c01 = n[(1, 2)] * n[(2, 0)] - n[(1, 0)] * n[(2, 2)];
+    let c02 = n[(1, 0)] * n[(2, 1)] - n[(1, 1)] * n[(2, 0)];
+    let det = n[(0, 0)] * c00 + n[(0, 1)] * c01 + n[(0, 2)] * c02;
+    let diag = n[(0, 0)] * n[(1, 1)] * n[(2, 2)];
+    if diag > 0.0 && det > WELL_CONDITIONED * diag {
+        let c11 = n[(0, 0)] * n[(2, 2)] - n[(0, 2)] * n[(2, 0)];
+        let c12 = n[(0, 1)] * n[(2, 0)] - n[(0, 0)] * n[(2, 1)];
+        let c22 = n[(0, 0)] * n[(1, 1)] - n[(0, 1)] * n[(1, 0)];
+        // N is symmetric, so its adjugate is too.
+        let adj = Matrix3::new(c00, c01, c02, c01, c11, c12, c02, c12, c22);
+        return adj * rhs / det;
     }
-    pseudo_solve(normal, rhs)
+    pseudo_solve(n, rhs)
 }
+
+/// Below this `det N / (N00 N11 N22)` the solve switches to the pseudo-inverse.
+const WELL_CONDITIONED: f64 = 1e-8;
 
 /// `N^+ rhs` by the symmetric eigen decomposition, dropping eigenvalues below
 /// `RANK_TOLERANCE` times the largest.

@@ -1,0 +1,146 @@
+//! Invalid parameters are rejected with the field named; valid ones pass.
+
+use quadgait_core::{Data, Gait, GaitLadder, Model, Params, Simulator};
+
+fn expect_error(mutate: impl FnOnce(&mut Params), field: &str, shown: &str) {
+    let mut p = Params::default();
+    mutate(&mut p);
+    let err = Model::new(p).expect_err(field);
+    assert_eq!(err.field, field);
+    let msg = err.to_string();
+    assert!(
+        msg.contains(shown),
+        "message {msg:?} should contain {shown:?}"
+    );
+}
+
+#[test]
+fn defaults_are_valid() {
+    Model::new(Params::default()).unwrap();
+}
+
+#[test]
+fn a_table_of_invalid_values_is_rejected_by_field() {
+    expect_error(
+        |p| p.body.mass = -3.0,
+        "body.mass",
+        "body.mass must be > 0, got -3",
+    );
+    expect_error(
+        |p| p.body.inertia = 0.0,
+        "body.inertia",
+        "body.inertia must be > 0, got 0",
+    );
+    expect_error(
+        |p| p.body.gravity = f64::NAN,
+        "body.gravity",
+        "must be finite, got NaN",
+    );
+    expect_error(
+        |p| p.body.hip_offset[2] = 0.0,
+        "body.hip_offset",
+        "body.hip_offset[2] must be non-zero",
+    );
+    expect_error(|p| p.control.height = -1.2, "control.height", "got -1.2");
+    expect_error(
+        |p| p.control.k_y = f64::INFINITY,
+        "control.k_y",
+        "must be finite, got inf",
+    );
+    expect_error(|p| p.control.b_psi = -1.0, "control.b_psi", "must be > 0");
+    expect_error(
+        |p| p.control.pitch = 4.0,
+        "control.pitch",
+        "must be in (0, 3.14",
+    );
+    expect_error(|p| p.cpg.swing_time = 0.0, "cpg.swing_time", "must be > 0");
+    expect_error(|p| p.cpg.swing_lag = -0.01, "cpg.swing_lag", "must be > 0");
+    expect_error(
+        |p| p.cpg.coupling_gain = -5.0,
+        "cpg.coupling_gain",
+        "must be > 0",
+    );
+    expect_error(
+        |p| p.cpg.beta0 = 0.6,
+        "cpg.beta0",
+        "must be in (0.25, 0.5), got 0.6",
+    );
+    expect_error(|p| p.cpg.beta0 = 0.5, "cpg.beta0", "got 0.5");
+    expect_error(
+        |p| p.energy.viscosity = 0.0,
+        "energy.viscosity",
+        "must be > 0",
+    );
+    expect_error(
+        |p| p.switching.ratio = 1.1,
+        "switching.ratio",
+        "must be > 1.1547",
+    );
+    expect_error(
+        |p| p.switching.dwell_cycles = -1.0,
+        "switching.dwell_cycles",
+        "must be >= 0",
+    );
+    expect_error(|p| p.dt = 0.0, "dt", "dt must be > 0, got 0");
+    expect_error(|p| p.dt = 0.1, "dt", "dt must be <= 0.01");
+    expect_error(
+        |p| {
+            p.gaits =
+                GaitLadder::from_gaits(&[Gait::new("walk", 0.75), Gait::new("odd", 1.2)]).unwrap()
+        },
+        "gaits.beta",
+        "gaits[1].beta must be in (0, 1), got 1.2",
+    );
+    expect_error(
+        |p| {
+            p.gaits =
+                GaitLadder::from_gaits(&[Gait::new("trot", 0.5), Gait::new("walk", 0.75)]).unwrap()
+        },
+        "gaits.beta",
+        "gaits[1].beta must be < 0.5",
+    );
+    expect_error(
+        |p| p.gaits = GaitLadder::from_gaits(&[]).unwrap(),
+        "gaits",
+        "gaits must hold 1 to 8 gaits, got 0",
+    );
+}
+
+#[test]
+fn too_many_gaits_is_an_error_not_a_panic() {
+    let many: Vec<Gait> = (0..9)
+        .map(|k| Gait::new("g", 0.9 - 0.05 * k as f64))
+        .collect();
+    let err = GaitLadder::from_gaits(&many).unwrap_err();
+    assert_eq!(err.field, "gaits");
+}
+
+#[test]
+fn bad_initial_conditions_are_errors() {
+    let model = Model::new(Params::default()).unwrap();
+    assert_eq!(Data::new(&model, 3, 1.0).unwrap_err().field, "initial.gait");
+    assert_eq!(
+        Data::new(&model, 0, f64::NAN).unwrap_err().field,
+        "initial.speed"
+    );
+    assert_eq!(
+        Data::new(&model, 0, -1.0).unwrap_err().field,
+        "initial.speed"
+    );
+    let err = Simulator::new(Params::default(), "canter", 1.0).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "initial.gait must name a gait of the ladder"
+    );
+}
+
+#[test]
+fn bad_speed_commands_are_refused_and_leave_the_state_alone() {
+    let mut sim = Simulator::new(Params::default(), "walk", 1.0).unwrap();
+    let before = sim.data;
+    for v in [f64::NAN, f64::INFINITY, -0.5] {
+        let err = sim.step(v).unwrap_err();
+        assert!(err.to_string().contains("speed command"), "{err}");
+    }
+    assert_eq!(sim.data, before);
+}
