@@ -128,6 +128,9 @@ pub enum StepError {
     InvalidSpeed(f64),
     /// The simulation has already stopped (fall or non-finite state); reset it first.
     Halted(crate::events::HaltReason),
+    /// The state holds a gait index that is not on the model's ladder (a state restored
+    /// from another model, or edited by hand).
+    GaitOutOfRange(u8),
 }
 
 impl fmt::Display for StepError {
@@ -137,6 +140,9 @@ impl fmt::Display for StepError {
                 write!(f, "speed command must be finite and >= 0 m/s, got {v}")
             }
             Self::Halted(why) => write!(f, "the simulation has stopped ({why}); reset it first"),
+            Self::GaitOutOfRange(g) => {
+                write!(f, "state.controller.gait {g} is not on the model's ladder")
+            }
         }
     }
 }

@@ -99,6 +99,10 @@ pub struct LegDiagnostics {
     pub friction_ratio: f64,
     /// Hip target theta_d after the step, rad.
     pub hip_target: f64,
+    /// Leg angle theta after the step, rad.
+    pub theta: f64,
+    /// Leg length r after the step, m.
+    pub length: f64,
 }
 
 /// What one step reports.
@@ -123,6 +127,7 @@ pub struct Diagnostics {
 
 /// Diagnostics and events of one step.
 #[derive(Clone, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StepReport {
     /// Values of this step.
     pub diagnostics: Diagnostics,
@@ -150,6 +155,9 @@ pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, St
     }
     if !(speed.is_finite() && speed >= 0.0) {
         return Err(StepError::InvalidSpeed(speed));
+    }
+    if data.gait() >= model.num_gaits() {
+        return Err(StepError::GaitOutOfRange(data.controller.gait));
     }
     let p = model.params();
     let dt = p.dt;
@@ -201,7 +209,7 @@ pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, St
     d.gait = cmd.gait;
     for i in 0..NUM_LEGS {
         let f = cmd.force[i];
-        d.legs[i] = crate::sim::LegDiagnostics {
+        d.legs[i] = LegDiagnostics {
             contact: obs.legs[i].contact,
             active: cmd.active[i],
             tau: cmd.tau[i],
@@ -212,6 +220,8 @@ pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, St
                 0.0
             },
             hip_target: cmd.hip_target[i],
+            theta: data.plant.legs[i].theta,
+            length: data.plant.legs[i].length,
         };
     }
 

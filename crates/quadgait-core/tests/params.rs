@@ -144,3 +144,11 @@ fn bad_speed_commands_are_refused_and_leave_the_state_alone() {
     }
     assert_eq!(sim.data, before);
 }
+
+#[test]
+fn a_state_with_a_gait_off_the_ladder_is_refused() {
+    let mut sim = Simulator::new(Params::default(), "walk", 1.0).unwrap();
+    sim.data.controller.gait = 7;
+    let err = sim.step(1.0).unwrap_err();
+    assert_eq!(err, quadgait_core::StepError::GaitOutOfRange(7));
+}
