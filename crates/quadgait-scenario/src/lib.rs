@@ -1,1 +1,49 @@
-//! Scenario files for quadgait (skeleton).
+//! # quadgait-scenario
+//!
+//! Scenario files for quadgait, shared by the `quadgait` command line and the Python
+//! package so that one TOML file gives the same numbers, bit for bit, from both.
+//!
+//! A [`Scenario`] is the core's parameter sections (the core's own serde types:
+//! [`quadgait_core::Body`], [`quadgait_core::Control`], ...; no second copy of the
+//! parameter list), an initial gait and speed, a [`SpeedProfile`] and what to record.
+//! [`run`] steps the model and returns a [`RunOutput`]: the sampled [`Trace`], every event
+//! and a [`Summary`]; [`RunOutput::write_to`] writes `trace.csv`, `events.csv`,
+//! `summary.json` and `scenario.toml` atomically.
+//!
+//! ```
+//! use quadgait_scenario::{run, Scenario};
+//!
+//! let s = Scenario::from_toml_str(r#"
+//!     name = "walk-to-trot"
+//!     duration = 5.0
+//!     [speed]
+//!     profile = "steps"
+//!     initial = 1.0
+//!     steps = [{ time = 2.0, speed = 3.0 }]
+//! "#).unwrap();
+//! let out = run(&s).unwrap();
+//! assert_eq!(out.summary.switches.len(), 1);
+//! assert_eq!(out.summary.switches[0].to_name, "trot");
+//!
+//! let e = Scenario::from_toml_str("name = \"x\"\nduration = 1.0\n[body]\nmass = -3\n[speed]\nprofile = \"constant\"\nvalue = 1.0\n").unwrap_err();
+//! assert_eq!(e.to_string(), "line 4, column 8: body.mass must be > 0, got -3");
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod profile;
+pub mod run;
+pub mod scenario;
+pub mod write;
+
+pub use error::{Located, ScenarioError};
+pub use profile::{ProfileError, Ramp, SpeedPoint, SpeedProfile};
+pub use run::{
+    run, trace_columns, EnergySummary, EventRecord, GaitSummary, HaltRecord, PredictedSwitch,
+    RunOutput, Summary, SwitchRecord, Trace, TRACE_COLUMNS,
+};
+pub use scenario::{Initial, Output, Scenario, MAX_STEPS, MAX_TRACE_ROWS};
+pub use write::{
+    write_atomic, EVENTS_FILE, EVENT_COLUMNS, SCENARIO_FILE, SUMMARY_FILE, TRACE_FILE,
+};

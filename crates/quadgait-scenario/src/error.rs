@@ -1,0 +1,130 @@
+//! The one error type of this crate. Every message is one line and names the key (or file)
+//! and the offending value.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// Where in a scenario text a problem sits, and what it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Located {
+    /// The file, when the text came from one.
+    pub file: Option<PathBuf>,
+    /// 1-based line of the offending key or value, when known.
+    pub line: Option<usize>,
+    /// 1-based column (in characters), when known.
+    pub column: Option<usize>,
+    /// Dotted key path, for example `body.mass` or `gaits[1].beta`; empty for the whole
+    /// document.
+    pub key: String,
+    /// One-line description that names the key and the value, for example
+    /// `body.mass must be > 0, got -3`.
+    pub message: String,
+}
+
+impl fmt::Display for Located {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (&self.file, self.line, self.column) {
+            (Some(p), Some(l), Some(c)) => write!(f, "{}:{l}:{c}: ", p.display())?,
+            (Some(p), Some(l), None) => write!(f, "{}:{l}: ", p.display())?,
+            (Some(p), None, _) => write!(f, "{}: ", p.display())?,
+            (None, Some(l), Some(c)) => write!(f, "line {l}, column {c}: ")?,
+            (None, Some(l), None) => write!(f, "line {l}: ")?,
+            (None, None, _) => {}
+        }
+        f.write_str(&self.message)
+    }
+}
+
+/// Everything that can go wrong reading, checking, running or writing a scenario.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The scenario file cannot be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The text is not TOML (or JSON), or does not fit the schema: unknown key, wrong type,
+    /// missing key.
+    #[error("{0}")]
+    Syntax(Located),
+    /// A value is outside its valid range (negative mass, dt = 0, times out of order...).
+    #[error("{0}")]
+    Invalid(Located),
+    /// An output file or folder cannot be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file or folder.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The simulator refused a step (cannot happen for a validated scenario; kept so that no
+    /// failure is ever silent).
+    #[error("step refused at t = {time} s: {source}")]
+    Step {
+        /// Simulated time, s.
+        time: f64,
+        /// The core's reason.
+        #[source]
+        source: quadgait_core::StepError,
+    },
+}
+
+impl ScenarioError {
+    /// Attaches the file name to a syntax or validation error (no effect on the others).
+    pub fn in_file(mut self, path: impl Into<PathBuf>) -> Self {
+        if let Self::Syntax(l) | Self::Invalid(l) = &mut self {
+            l.file = Some(path.into());
+        }
+        self
+    }
+
+    /// The key path the error is about, if it is about one (`body.mass`).
+    pub fn key(&self) -> Option<&str> {
+        match self {
+            Self::Syntax(l) | Self::Invalid(l) if !l.key.is_empty() => Some(&l.key),
+            _ => None,
+        }
+    }
+
+    /// The 1-based line of the offending key, when known.
+    pub fn line(&self) -> Option<usize> {
+        match self {
+            Self::Syntax(l) | Self::Invalid(l) => l.line,
+            _ => None,
+        }
+    }
+
+    pub(crate) fn invalid(key: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::Invalid(Located {
+            file: None,
+            line: None,
+            column: None,
+            key: key.into(),
+            message: message.into(),
+        })
+    }
+}
+
+/// Flattens a message onto one line (parsers sometimes add context lines).
+pub(crate) fn one_line(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for (i, part) in s
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .enumerate()
+    {
+        if i > 0 {
+            out.push_str("; ");
+        }
+        out.push_str(part);
+    }
+    out
+}

@@ -1,0 +1,526 @@
+//! The scenario schema, its parsers (TOML, JSON) and its validation.
+
+use crate::error::{one_line, Located, ScenarioError};
+use crate::profile::{Ramp, SpeedProfile};
+use quadgait_core::{Body, Control, Cpg, Energy, GaitLadder, Model, ParamError, Params, Switching};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Most simulation steps one scenario may take (1e9: about 11 days of model time at 1 ms).
+pub const MAX_STEPS: u64 = 1_000_000_000;
+
+/// Most trace rows one scenario may record (each row holds 66 numbers, 528 bytes): raise
+/// `output.every` for longer runs.
+pub const MAX_TRACE_ROWS: u64 = 1_000_000;
+
+/// Longest scenario name, in bytes.
+pub const MAX_NAME: usize = 100;
+
+/// The starting state of a run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Initial {
+    /// Name of the starting gait on the ladder (`gaits`). Default: the ladder's first
+    /// (slowest) gait, `walk` with the default ladder.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gait: Option<String>,
+    /// Starting forward speed, m/s (the trunk starts moving at it, in the steady gait).
+    /// Default: the speed profile's command at t = 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+}
+
+/// What a run records and which files [`crate::RunOutput::write_to`] writes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Output {
+    /// A trace row is recorded after every `every`-th step (and after the last step).
+    /// At least 1. Default 10 (every 10 ms at dt = 1 ms).
+    pub every: u64,
+    /// Write `trace.csv`. Default true.
+    pub trace: bool,
+    /// Write `events.csv`. Default true.
+    pub events: bool,
+    /// Write `summary.json`. Default true.
+    pub summary: bool,
+    /// Write `scenario.toml`, the scenario itself, so the folder alone repeats the run.
+    /// Default true.
+    pub scenario: bool,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Self {
+            every: 10,
+            trace: true,
+            events: true,
+            summary: true,
+            scenario: true,
+        }
+    }
+}
+
+fn default_dt() -> f64 {
+    Params::default().dt
+}
+
+/// One scenario: the model's parameters (sections of [`quadgait_core::Params`], each on
+/// top of its defaults), the initial state, the speed command, and what to record.
+///
+/// Deserialized from TOML (or JSON, same schema) with unknown keys rejected:
+///
+/// ```toml
+/// name = "walk-to-trot"   # also the output folder's name: letters, digits, - _ .
+/// duration = 8.0          # s of model time
+/// dt = 0.001              # s, the fixed step (default 0.001)
+///
+/// [body]                  # any key of quadgait_core::Body, e.g. mass = 500.0
+/// [control]               # quadgait_core::Control
+/// [cpg]                   # quadgait_core::Cpg
+/// [energy]                # quadgait_core::Energy
+/// [switching]             # quadgait_core::Switching
+/// # [[gaits]]             # optional ladder, slowest first: name = "walk", beta = 0.75
+///
+/// [initial]
+/// gait = "walk"           # default: the ladder's first gait
+/// speed = 1.0             # m/s; default: the speed command at t = 0
+///
+/// [speed]                 # see crate::profile for the four kinds
+/// profile = "steps"
+/// initial = 1.0
+/// steps = [{ time = 2.0, speed = 3.0 }]
+///
+/// [output]
+/// every = 10              # trace row every N steps
+/// trace = true            # which files to write
+/// events = true
+/// summary = true
+/// scenario = true
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name, also the output folder's: 1 to 100 characters among letters, digits, `-`, `_`
+    /// and `.`, not starting with `.`.
+    pub name: String,
+    /// Simulated time, s (finite, > 0). The run takes `round(duration / dt)` steps.
+    pub duration: f64,
+    /// Fixed time step, s. Default 0.001.
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+    /// Trunk and legs (defaults: SPEC section 10).
+    #[serde(default)]
+    pub body: Body,
+    /// Trunk controller.
+    #[serde(default)]
+    pub control: Control,
+    /// Oscillators and swing legs.
+    #[serde(default)]
+    pub cpg: Cpg,
+    /// Energy model.
+    #[serde(default)]
+    pub energy: Energy,
+    /// Switching rule.
+    #[serde(default)]
+    pub switching: Switching,
+    /// The gait ladder, slowest first (TOML `[[gaits]]` tables with `name` and `beta`).
+    /// Default walk 0.75, trot 0.5, gallop 0.25.
+    #[serde(default)]
+    pub gaits: GaitLadder,
+    /// Starting gait and speed.
+    #[serde(default)]
+    pub initial: Initial,
+    /// Forward speed command, m/s over time.
+    pub speed: SpeedProfile,
+    /// Sampling and files.
+    #[serde(default)]
+    pub output: Output,
+}
+
+impl Scenario {
+    /// A scenario with every parameter at its default.
+    pub fn new(name: &str, duration: f64, speed: SpeedProfile) -> Self {
+        let p = Params::default();
+        Self {
+            name: name.to_string(),
+            duration,
+            dt: p.dt,
+            body: p.body,
+            control: p.control,
+            cpg: p.cpg,
+            energy: p.energy,
+            switching: p.switching,
+            gaits: p.gaits,
+            initial: Initial::default(),
+            speed,
+            output: Output::default(),
+        }
+    }
+
+    /// The embedded default: the default body, 2 s of walking at 0.5 m/s, a 30 s ramp to
+    /// 12 m/s, 6 s there, a 30 s ramp back to 0.5 m/s and 6 s more (74 s in all). The ramps
+    /// (0.38 m/s^2) are slow against the speed loop's time constant m / B_X = 1 s, so the
+    /// measured speed trails the command by about 0.4 m/s and the four switches
+    /// (walk -> trot -> gallop -> trot -> walk) happen at the speeds SPEC section 8
+    /// predicts.
+    pub fn default_ramp() -> Self {
+        let mut s = Self::new(
+            "default-ramp",
+            74.0,
+            SpeedProfile::Ramps {
+                initial: 0.5,
+                ramps: vec![
+                    Ramp {
+                        start: 2.0,
+                        end: 32.0,
+                        speed: 12.0,
+                    },
+                    Ramp {
+                        start: 38.0,
+                        end: 68.0,
+                        speed: 0.5,
+                    },
+                ],
+            },
+        );
+        s.initial.gait = Some("walk".into());
+        s
+    }
+
+    /// Parses and validates a TOML scenario. Errors name the key path and the line.
+    pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
+        let de = toml::de::Deserializer::parse(text)
+            .map_err(|e| ScenarioError::Syntax(locate_toml(text, "", e.message(), e.span())))?;
+        let s: Self = serde_path_to_error::deserialize(de).map_err(|e| {
+            let key = path_key(e.path());
+            let inner = e.inner();
+            let msg = if key.is_empty() {
+                inner.message().to_string()
+            } else {
+                format!("{key}: {}", inner.message())
+            };
+            ScenarioError::Syntax(locate_toml(text, &key, &msg, inner.span()))
+        })?;
+        s.validate().map_err(|e| with_toml_line(e, text))?;
+        Ok(s)
+    }
+
+    /// Parses and validates a JSON scenario (same schema as TOML).
+    pub fn from_json_str(text: &str) -> Result<Self, ScenarioError> {
+        let mut de = serde_json::Deserializer::from_str(text);
+        let s: Self = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let key = path_key(e.path());
+            let inner = e.inner();
+            // serde_json appends " at line L column C" to its messages; the location goes
+            // in front instead.
+            let raw = inner.to_string();
+            let raw = match raw.rfind(" at line ") {
+                Some(i) => raw[..i].to_string(),
+                None => raw,
+            };
+            let message = if key.is_empty() {
+                one_line(&raw)
+            } else {
+                format!("{key}: {}", one_line(&raw))
+            };
+            ScenarioError::Syntax(Located {
+                file: None,
+                line: (inner.line() > 0).then_some(inner.line()),
+                column: (inner.column() > 0).then_some(inner.column()),
+                key,
+                message,
+            })
+        })?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Reads, parses and validates a scenario file: JSON if its name ends in `.json`, else
+    /// TOML. Errors start with the file name.
+    pub fn from_path(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let is_json = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        let parsed = if is_json {
+            Self::from_json_str(&text)
+        } else {
+            Self::from_toml_str(&text)
+        };
+        parsed.map_err(|e| e.in_file(path))
+    }
+
+    /// The scenario as TOML; [`Scenario::from_toml_str`] reads it back to an equal value
+    /// (floats are written in their shortest exact form).
+    pub fn to_toml_string(&self) -> String {
+        match toml::to_string(self) {
+            Ok(s) => s,
+            // Every field is a number, string, bool, array or table: serializing cannot
+            // fail. Should it ever, the message ends up in the file, not silently nowhere.
+            Err(e) => format!("# quadgait: this scenario could not be written as TOML: {e}\n"),
+        }
+    }
+
+    /// The scenario as pretty JSON (same schema).
+    pub fn to_json_string(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+
+    /// The full parameter set of the run: the file's sections on top of the defaults.
+    pub fn params(&self) -> Params {
+        Params {
+            dt: self.dt,
+            body: self.body,
+            control: self.control,
+            cpg: self.cpg,
+            energy: self.energy,
+            switching: self.switching,
+            gaits: self.gaits.clone(),
+        }
+    }
+
+    /// Number of steps the run takes: `round(duration / dt)`.
+    pub fn steps(&self) -> u64 {
+        let n = (self.duration / self.dt).round();
+        if n.is_finite() && n >= 0.0 {
+            n as u64
+        } else {
+            0
+        }
+    }
+
+    /// Ladder index of the initial gait (0 when unset). Valid after [`Scenario::validate`].
+    pub fn initial_gait(&self) -> usize {
+        match &self.initial.gait {
+            Some(name) => self.gaits.index_of(name).unwrap_or(0),
+            None => 0,
+        }
+    }
+
+    /// Initial forward speed, m/s: `initial.speed`, else the command at t = 0.
+    pub fn initial_speed(&self) -> f64 {
+        self.initial.speed.unwrap_or_else(|| self.speed.at(0.0))
+    }
+
+    /// Checks everything a run needs; the error names the key and the value.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        validate_name(&self.name)?;
+        if !self.duration.is_finite() {
+            return Err(ScenarioError::invalid(
+                "duration",
+                format!("duration must be a finite time in s, got {}", self.duration),
+            ));
+        }
+        if !(self.duration > 0.0) {
+            return Err(ScenarioError::invalid(
+                "duration",
+                format!("duration must be > 0 s, got {}", self.duration),
+            ));
+        }
+        let params = self.params();
+        params.validate().map_err(param_error)?;
+        let n = self.steps();
+        if n == 0 {
+            return Err(ScenarioError::invalid(
+                "duration",
+                format!(
+                    "duration must be at least one step (dt = {} s), got {}",
+                    self.dt, self.duration
+                ),
+            ));
+        }
+        if n > MAX_STEPS {
+            return Err(ScenarioError::invalid(
+                "duration",
+                format!(
+                    "duration / dt must be at most {MAX_STEPS} steps, got {n} (duration = {} s, dt = {} s)",
+                    self.duration, self.dt
+                ),
+            ));
+        }
+        if let Some(name) = &self.initial.gait {
+            if self.gaits.index_of(name).is_none() {
+                let names: Vec<&str> = self.gaits.gaits().iter().map(|g| g.name.as_str()).collect();
+                return Err(ScenarioError::invalid(
+                    "initial.gait",
+                    format!(
+                        "initial.gait must name a gait of the ladder ({}), got \"{name}\"",
+                        names.join(", ")
+                    ),
+                ));
+            }
+        }
+        if let Some(v) = self.initial.speed {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ScenarioError::invalid(
+                    "initial.speed",
+                    format!("initial.speed must be a finite speed >= 0 m/s, got {v}"),
+                ));
+            }
+        }
+        self.speed
+            .validate()
+            .map_err(|e| ScenarioError::invalid(e.key.clone(), e.to_string()))?;
+        let every = self.output.every;
+        if every == 0 {
+            return Err(ScenarioError::invalid(
+                "output.every",
+                "output.every must be >= 1 step, got 0",
+            ));
+        }
+        let rows = n / every + 1;
+        if rows > MAX_TRACE_ROWS {
+            return Err(ScenarioError::invalid(
+                "output.every",
+                format!(
+                    "output.every = {every} gives {rows} trace rows for {n} steps, more than {MAX_TRACE_ROWS}: raise output.every to at least {}",
+                    n.div_ceil(MAX_TRACE_ROWS - 1)
+                ),
+            ));
+        }
+        // The core's own checks of the initial state (belt and braces: the same rules).
+        let model = Model::new(params).map_err(param_error)?;
+        quadgait_core::Data::new(&model, self.initial_gait(), self.initial_speed())
+            .map_err(param_error)?;
+        Ok(())
+    }
+}
+
+fn validate_name(name: &str) -> Result<(), ScenarioError> {
+    let ok_char = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
+    let problem = if name.is_empty() {
+        Some("must not be empty")
+    } else if name.len() > MAX_NAME {
+        Some("must be at most 100 characters")
+    } else if name.starts_with('.') {
+        Some("must not start with `.`")
+    } else if !name.chars().all(ok_char) {
+        Some("may hold only letters, digits, `-`, `_` and `.` (it names the output folder)")
+    } else {
+        None
+    };
+    match problem {
+        Some(p) => Err(ScenarioError::invalid(
+            "name",
+            format!("name {p}, got \"{}\"", name.escape_default()),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// A core parameter error, whose field names are the scenario file's keys already
+/// (`body.mass`, `gaits[1].beta`, `initial.speed`).
+pub(crate) fn param_error(e: ParamError) -> ScenarioError {
+    let key = match (e.index, e.field.split_once('.')) {
+        (Some(i), Some(("gaits", rest))) => format!("gaits[{i}].{rest}"),
+        (Some(i), _) => format!("{}[{i}]", e.field),
+        (None, _) => e.field.to_string(),
+    };
+    ScenarioError::invalid(key, e.to_string())
+}
+
+/// `serde_path_to_error`'s path as a key string: `body.mass`, `gaits[1].beta`; empty at
+/// the root.
+fn path_key(path: &serde_path_to_error::Path) -> String {
+    let s = path.to_string();
+    if s == "." {
+        String::new()
+    } else {
+        s
+    }
+}
+
+/// 1-based (line, column) of byte `offset` in `text`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = text.get(..offset).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+fn locate_toml(
+    text: &str,
+    key: &str,
+    message: &str,
+    span: Option<std::ops::Range<usize>>,
+) -> Located {
+    let (line, column) = match span {
+        Some(s) => {
+            let (l, c) = line_col(text, s.start);
+            (Some(l), Some(c))
+        }
+        None => (None, None),
+    };
+    Located {
+        file: None,
+        line,
+        column,
+        key: key.to_string(),
+        message: one_line(message),
+    }
+}
+
+/// Adds the line of the offending key to a validation error, looking the key path up in
+/// the parsed document (the nearest enclosing key that is present, when the value itself
+/// is a default).
+fn with_toml_line(mut e: ScenarioError, text: &str) -> ScenarioError {
+    let ScenarioError::Invalid(loc) = &mut e else {
+        return e;
+    };
+    let Ok(root) = toml::de::DeTable::parse(text) else {
+        return e;
+    };
+    let root = toml::de::DeValue::Table(root.into_inner());
+    let mut cur = &root;
+    let mut span = None;
+    for seg in split_key(&loc.key) {
+        let next = match seg {
+            Seg::Key(k) => cur.get(k),
+            Seg::Index(i) => cur.get(i),
+        };
+        match next {
+            Some(v) => {
+                span = Some(v.span());
+                cur = v.get_ref();
+            }
+            None => break,
+        }
+    }
+    if let Some(s) = span {
+        let (l, c) = line_col(text, s.start);
+        loc.line = Some(l);
+        loc.column = Some(c);
+    }
+    e
+}
+
+enum Seg<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+/// `gaits[1].beta` -> `gaits`, 1, `beta`.
+fn split_key(key: &str) -> Vec<Seg<'_>> {
+    let mut out = Vec::new();
+    for part in key.split('.').filter(|p| !p.is_empty()) {
+        let mut rest = part;
+        if let Some(i) = rest.find('[') {
+            out.push(Seg::Key(&rest[..i]));
+            rest = &rest[i..];
+            while let Some(stripped) = rest.strip_prefix('[') {
+                let Some(end) = stripped.find(']') else { break };
+                if let Ok(n) = stripped[..end].parse() {
+                    out.push(Seg::Index(n));
+                }
+                rest = &stripped[end + 1..];
+            }
+        } else {
+            out.push(Seg::Key(rest));
+        }
+    }
+    out
+}

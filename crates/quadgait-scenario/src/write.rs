@@ -1,0 +1,206 @@
+//! Output files, written atomically: each goes to a temporary file in the same folder,
+//! is flushed to disk, then renamed over the final name, so an interrupted run never
+//! leaves a half file under the final name.
+
+use crate::error::ScenarioError;
+use crate::run::{EventRecord, RunOutput};
+use quadgait_core::{Event, HaltReason, LEG_NAMES};
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Names of the files [`RunOutput::write_to`] can write.
+pub const TRACE_FILE: &str = "trace.csv";
+/// The event log.
+pub const EVENTS_FILE: &str = "events.csv";
+/// The summary.
+pub const SUMMARY_FILE: &str = "summary.json";
+/// The scenario, to repeat the run.
+pub const SCENARIO_FILE: &str = "scenario.toml";
+
+/// Header of `events.csv`.
+pub const EVENT_COLUMNS: &str = "time,event,leg,foot_x,from,to,speed,energy,amplitude,reason";
+
+static COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Writes `path` atomically: `fill` writes into a buffered temporary file next to it
+/// (`.NAME.tmp-PID-N`), which is synced and renamed over `path`. On any error the
+/// temporary file is removed and `path` is left as it was.
+pub fn write_atomic(
+    path: &Path,
+    fill: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>,
+) -> Result<(), ScenarioError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".into());
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}-{n}", std::process::id()));
+    let err = |source| ScenarioError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let result = (|| {
+        let file = File::create(&tmp)?;
+        let mut w = BufWriter::with_capacity(1 << 16, file);
+        fill(&mut w)?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        drop(file);
+        fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = fs::remove_file(&tmp);
+        return Err(err(e));
+    }
+    Ok(())
+}
+
+/// Creates `dir` and its parents; the error names the folder.
+pub fn create_dir(dir: &Path) -> Result<(), ScenarioError> {
+    fs::create_dir_all(dir).map_err(|source| ScenarioError::Write {
+        path: dir.to_path_buf(),
+        source,
+    })
+}
+
+impl RunOutput {
+    /// Writes the files the scenario's `[output]` asks for into `dir` (created if needed):
+    /// `trace.csv`, `events.csv`, `summary.json`, `scenario.toml`, each atomically.
+    pub fn write_to(&self, dir: &Path) -> Result<(), ScenarioError> {
+        self.write_files(dir).map(|_| ())
+    }
+
+    /// As [`RunOutput::write_to`], returning the paths written.
+    pub fn write_files(&self, dir: &Path) -> Result<Vec<PathBuf>, ScenarioError> {
+        create_dir(dir)?;
+        let out = &self.summary.scenario.output;
+        let mut written = Vec::new();
+        if out.trace {
+            let p = dir.join(TRACE_FILE);
+            write_atomic(&p, |w| self.trace.write_csv(w))?;
+            written.push(p);
+        }
+        if out.events {
+            let p = dir.join(EVENTS_FILE);
+            write_atomic(&p, |w| self.write_events_csv(w))?;
+            written.push(p);
+        }
+        if out.summary {
+            let p = dir.join(SUMMARY_FILE);
+            write_atomic(&p, |w| {
+                serde_json::to_writer_pretty(&mut *w, &self.summary)?;
+                w.write_all(b"\n")
+            })?;
+            written.push(p);
+        }
+        if out.scenario {
+            let p = dir.join(SCENARIO_FILE);
+            let text = format!(
+                "# The scenario of this run, as read; `quadgait run {SCENARIO_FILE}` repeats it.\n{}",
+                self.summary.scenario.to_toml_string()
+            );
+            write_atomic(&p, |w| w.write_all(text.as_bytes()))?;
+            written.push(p);
+        }
+        Ok(written)
+    }
+
+    /// Writes the event log as CSV (header [`EVENT_COLUMNS`]): `event` is `touch_down`,
+    /// `lift_off`, `switch` or `halt`; `leg` a leg name; `from`/`to` gait names; `speed`
+    /// m/s, `energy` J/m and `amplitude` rad of a switch; `reason` a halt's code. Cells that
+    /// do not apply are empty.
+    pub fn write_events_csv(&self, w: &mut impl Write) -> io::Result<()> {
+        let gaits = self.summary.params.gaits.gaits();
+        let gname = |i: u8| gaits.get(i as usize).map_or("?", |g| g.name.as_str());
+        let leg = |i: u8| LEG_NAMES.get(i as usize).copied().unwrap_or("?");
+        writeln!(w, "{EVENT_COLUMNS}")?;
+        for EventRecord { time, event, .. } in &self.events {
+            match event {
+                Event::TouchDown { leg: l, foot_x } => {
+                    writeln!(w, "{time},touch_down,{},{foot_x},,,,,,", leg(*l))?
+                }
+                Event::LiftOff { leg: l } => writeln!(w, "{time},lift_off,{},,,,,,,", leg(*l))?,
+                Event::Switch(s) => writeln!(
+                    w,
+                    "{time},switch,,,{},{},{},{},{},",
+                    gname(s.from),
+                    gname(s.to),
+                    s.speed,
+                    s.energy,
+                    s.amplitude
+                )?,
+                Event::Halt(h) => {
+                    let (l, code) = match h {
+                        HaltReason::TrunkOnGround => ("", "trunk_on_ground"),
+                        HaltReason::HipOnGround(i) => (leg(*i), "hip_on_ground"),
+                        HaltReason::LegHorizontal(i) => (leg(*i), "leg_horizontal"),
+                        HaltReason::NonFinite => ("", "non_finite"),
+                        _ => ("", "other"),
+                    };
+                    writeln!(w, "{time},halt,{l},,,,,,,{code}")?
+                }
+                _ => writeln!(w, "{time},other,,,,,,,,")?,
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn temp_dir(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!(
+            "quadgait-scenario-{tag}-{}-{}",
+            std::process::id(),
+            COUNTER.fetch_add(1, Ordering::Relaxed)
+        ));
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn listing(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_failed_write_keeps_the_old_file_and_leaves_no_temp() {
+        let d = temp_dir("atomic");
+        let p = d.join("x.csv");
+        write_atomic(&p, |w| w.write_all(b"old\n")).unwrap();
+        let e = write_atomic(&p, |w| {
+            w.write_all(b"half a fi")?;
+            Err(io::Error::other("interrupted"))
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("x.csv"), "{e}");
+        assert_eq!(fs::read_to_string(&p).unwrap(), "old\n");
+        assert_eq!(listing(&d), vec!["x.csv".to_string()]);
+        write_atomic(&p, |w| w.write_all(b"new\n")).unwrap();
+        assert_eq!(fs::read_to_string(&p).unwrap(), "new\n");
+        assert_eq!(listing(&d), vec!["x.csv".to_string()]);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn an_unwritable_folder_is_named() {
+        let d = temp_dir("unwritable");
+        let file = d.join("plain-file");
+        fs::write(&file, b"x").unwrap();
+        let e = create_dir(&file.join("sub")).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.starts_with("cannot write ") && msg.contains("plain-file"),
+            "{msg}"
+        );
+        fs::remove_dir_all(&d).unwrap();
+    }
+}
