@@ -1,0 +1,89 @@
+//! The sweep's error type: one line that names the key (or file) and the value.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong reading, running or writing a sweep.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SweepError {
+    /// The file cannot be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Not TOML/JSON, or not the schema (unknown key, wrong type), or an invalid value.
+    #[error("{}{}{message}", file.as_ref().map(|f| format!("{}:", f.display())).unwrap_or_default(), line.map(|l| format!("{l}: ")).unwrap_or_else(|| if file.is_some() { " ".into() } else { String::new() }))]
+    Invalid {
+        /// The file, when known.
+        file: Option<PathBuf>,
+        /// 1-based line, when known.
+        line: Option<usize>,
+        /// Dotted key path (`grid.body.mass`, `cost_table.speeds[2]`).
+        key: String,
+        /// What is wrong, naming the key and the value.
+        message: String,
+    },
+    /// An output could not be written.
+    #[error(transparent)]
+    Output(#[from] quadgait_scenario::ScenarioError),
+    /// The simulator refused a step (cannot happen for a validated sweep).
+    #[error("grid point {point}: step refused: {source}")]
+    Step {
+        /// Grid point.
+        point: usize,
+        /// The core's reason.
+        #[source]
+        source: quadgait_core::StepError,
+    },
+}
+
+impl SweepError {
+    pub(crate) fn invalid(key: &str, message: String) -> Self {
+        Self::Invalid {
+            file: None,
+            line: None,
+            key: key.to_string(),
+            message,
+        }
+    }
+
+    pub(crate) fn syntax(key: &str, message: &str, line: Option<usize>) -> Self {
+        let message = message
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect::<Vec<_>>()
+            .join("; ");
+        let message = if key.is_empty() || key == "." || message.contains(key) {
+            message
+        } else {
+            format!("{key}: {message}")
+        };
+        Self::Invalid {
+            file: None,
+            line,
+            key: key.to_string(),
+            message,
+        }
+    }
+
+    /// Attaches the file name.
+    pub fn in_file(mut self, path: &std::path::Path) -> Self {
+        if let Self::Invalid { file, .. } = &mut self {
+            *file = Some(path.to_path_buf());
+        }
+        self
+    }
+
+    /// The key path the error is about, if any.
+    pub fn key(&self) -> Option<&str> {
+        match self {
+            Self::Invalid { key, .. } if !key.is_empty() => Some(key),
+            _ => None,
+        }
+    }
+}

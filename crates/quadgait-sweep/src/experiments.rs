@@ -1,0 +1,191 @@
+//! The two experiments at one grid point: a transition map (ramps up and down) and one
+//! steady run of the cost table.
+
+use crate::definition::{CostTable, TransitionMap};
+use crate::error::SweepError;
+use quadgait_core::{step, Data, Event, Model, Params};
+use serde::{Deserialize, Serialize};
+
+/// The switches between one pair of adjacent rungs on the way up and on the way down.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RungTransition {
+    /// Ladder index of the slower gait (higher duty factor).
+    pub lower: usize,
+    /// Name of the slower gait.
+    pub lower_name: String,
+    /// Name of the faster gait.
+    pub upper_name: String,
+    /// Measured speed at the first switch lower -> upper during the ramp up, m/s (NaN if
+    /// none).
+    pub up_speed: f64,
+    /// Measured speed at the first switch upper -> lower during the ramp down, m/s (NaN if
+    /// none).
+    pub down_speed: f64,
+    /// `up_speed - down_speed`, m/s: the hysteresis width.
+    pub hysteresis: f64,
+    /// SPEC section 8: `x_up v0(lower)`, m/s.
+    pub predicted_up: f64,
+    /// SPEC section 8: `v0(upper) / x_up`, m/s.
+    pub predicted_down: f64,
+}
+
+/// Result of the transition map at one point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TransitionResult {
+    /// One entry per adjacent pair of rungs.
+    pub rungs: Vec<RungTransition>,
+    /// Number of switches in the whole run.
+    pub switches: usize,
+    /// Why the run stopped early, if it did.
+    pub halted: Option<String>,
+}
+
+/// Runs the ramp up and down of `map` from the slowest gait.
+pub fn transition_map(
+    params: &Params,
+    map: &TransitionMap,
+    point: usize,
+) -> Result<TransitionResult, SweepError> {
+    let model =
+        Model::new(params.clone()).map_err(|e| SweepError::invalid("base", e.to_string()))?;
+    let mut data = Data::new(&model, 0, map.v_min)
+        .map_err(|e| SweepError::invalid("transition_map.v_min", e.to_string()))?;
+    let n = (map.duration() / params.dt).round() as u64;
+    let peak_end = map.peak_end();
+    let rungs_n = model.num_gaits().saturating_sub(1);
+    let mut up = vec![f64::NAN; rungs_n];
+    let mut down = vec![f64::NAN; rungs_n];
+    let mut switches = 0;
+    let mut halted = None;
+    for k in 0..n {
+        let t = k as f64 * params.dt;
+        let report = step(&model, &mut data, map.speed_at(t))
+            .map_err(|source| SweepError::Step { point, source })?;
+        for e in &report.events {
+            match e {
+                Event::Switch(s) => {
+                    switches += 1;
+                    let (from, to) = (s.from as usize, s.to as usize);
+                    if to == from + 1 && t < peak_end && up[from].is_nan() {
+                        up[from] = s.speed;
+                    } else if from == to + 1 && t >= peak_end && down[to].is_nan() {
+                        down[to] = s.speed;
+                    }
+                }
+                Event::Halt(h) => halted = Some(h.to_string()),
+                _ => {}
+            }
+        }
+        if halted.is_some() {
+            break;
+        }
+    }
+    let names = params.gaits.gaits();
+    let rungs = (0..rungs_n)
+        .map(|i| RungTransition {
+            lower: i,
+            lower_name: names[i].name.to_string(),
+            upper_name: names[i + 1].name.to_string(),
+            up_speed: up[i],
+            down_speed: down[i],
+            hysteresis: up[i] - down[i],
+            predicted_up: model.predicted_switch_speeds(i).0,
+            predicted_down: model.predicted_switch_speeds(i + 1).1,
+        })
+        .collect();
+    Ok(TransitionResult {
+        rungs,
+        switches,
+        halted,
+    })
+}
+
+/// Result of one steady run of the cost table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CostResult {
+    /// Ladder index of the gait.
+    pub gait: usize,
+    /// Its name.
+    pub gait_name: String,
+    /// Its duty factor.
+    pub beta: f64,
+    /// Commanded speed, m/s.
+    pub speed_command: f64,
+    /// Mean forward speed over the measuring window, m/s.
+    pub mean_speed: f64,
+    /// Eq (1) at the mean speed, J/m.
+    pub model_energy: f64,
+    /// Measured muscle viscosity at the hip joint rate, J/m.
+    pub muscle_hip_per_m: f64,
+    /// Measured muscle viscosity at the leg angle rate, J/m (eq 3 as the paper derives it).
+    pub muscle_theta_per_m: f64,
+    /// Measured basal term (eq 14), J/m.
+    pub basal_per_m: f64,
+    /// `muscle_theta_per_m + basal_per_m`, the measured counterpart of eq (1), J/m.
+    pub measured_per_m: f64,
+    /// Mechanical cost of transport, dimensionless.
+    pub cost_of_transport: f64,
+    /// Largest vertical ground force of any leg in the window, N.
+    pub peak_force: f64,
+    /// Largest friction ratio |F_X| / F_Y any stance leg needed in the window.
+    pub friction_needed: f64,
+    /// Whether the run fell (or diverged); then the measured values are NaN.
+    pub fell: bool,
+}
+
+/// One steady run in ladder gait `gait` at `speed` (m/s), switching off.
+pub fn cost_run(
+    params: &Params,
+    table: &CostTable,
+    gait: usize,
+    speed: f64,
+    point: usize,
+) -> Result<CostResult, SweepError> {
+    let mut p = params.clone();
+    p.switching.enabled = false;
+    let model = Model::new(p).map_err(|e| SweepError::invalid("base", e.to_string()))?;
+    let mut data = Data::new(&model, gait, speed)
+        .map_err(|e| SweepError::invalid("cost_table.speeds", e.to_string()))?;
+    let dt = params.dt;
+    let n = (table.duration / dt).round() as u64;
+    let start = n - ((table.measure / dt).round() as u64).min(n);
+    let (mut peak, mut friction, mut fell) = (0.0f64, 0.0f64, false);
+    for k in 0..n {
+        if k == start {
+            data.energy.reset();
+        }
+        let report =
+            step(&model, &mut data, speed).map_err(|source| SweepError::Step { point, source })?;
+        if k >= start {
+            for l in &report.diagnostics.legs {
+                peak = peak.max(l.force[1]);
+                friction = friction.max(l.friction_ratio);
+            }
+        }
+        if report.halt().is_some() {
+            fell = true;
+            break;
+        }
+    }
+    let beta = params.gaits.gaits()[gait].beta;
+    let e = &data.energy;
+    let nan_if = |x: f64| if fell { f64::NAN } else { x };
+    let mean_speed = nan_if(e.mean_speed());
+    let b = &params.body;
+    Ok(CostResult {
+        gait,
+        gait_name: params.gaits.gaits()[gait].name.to_string(),
+        beta,
+        speed_command: speed,
+        mean_speed,
+        model_energy: nan_if(model.energy.energy(mean_speed, beta)),
+        muscle_hip_per_m: nan_if(e.muscle_hip_per_distance()),
+        muscle_theta_per_m: nan_if(e.muscle_theta_per_distance()),
+        basal_per_m: nan_if(e.basal_per_distance()),
+        measured_per_m: nan_if(e.muscle_theta_per_distance() + e.basal_per_distance()),
+        cost_of_transport: nan_if(e.cost_of_transport(b.mass, b.gravity)),
+        peak_force: nan_if(peak),
+        friction_needed: nan_if(friction),
+        fell,
+    })
+}

@@ -1,0 +1,221 @@
+//! Plots of a sweep (SVG, plotters): the gait map and energy against speed.
+
+use crate::error::SweepError;
+use crate::results::SweepResult;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// The gait map.
+pub const GAIT_MAP_FILE: &str = "gait_map.svg";
+/// Energy against speed.
+pub const ENERGY_FILE: &str = "energy_speed.svg";
+
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+];
+
+fn plot_err(e: impl std::fmt::Display) -> SweepError {
+    SweepError::invalid("plot", format!("cannot draw: {e}"))
+}
+
+fn save(path: &Path, svg: &str) -> Result<(), SweepError> {
+    quadgait_scenario::write_atomic(path, |w| std::io::Write::write_all(w, svg.as_bytes()))?;
+    Ok(())
+}
+
+/// Draws the plots the result has data for; returns the files written.
+pub fn write_plots(r: &SweepResult, dir: &Path) -> Result<Vec<PathBuf>, SweepError> {
+    let mut out = Vec::new();
+    if !r.transitions.is_empty() {
+        let p = dir.join(GAIT_MAP_FILE);
+        save(&p, &gait_map(r).map_err(plot_err)?)?;
+        out.push(p);
+    }
+    if !r.costs.is_empty() {
+        let p = dir.join(ENERGY_FILE);
+        save(&p, &energy_speed(r).map_err(plot_err)?)?;
+        out.push(p);
+    }
+    Ok(out)
+}
+
+fn point_label(r: &SweepResult, point: usize) -> String {
+    let vals = &r.points[point];
+    if vals.is_empty() {
+        "base".to_string()
+    } else {
+        vals.iter()
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// Gait against speed: the up branch (solid) and the down branch (dashed) of every point.
+fn gait_map(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
+    let names: Vec<String> = r
+        .sweep
+        .base
+        .gaits
+        .gaits()
+        .iter()
+        .map(|g| g.name.to_string())
+        .collect();
+    let n = names.len() as f64;
+    let map = r.sweep.transition_map.clone().unwrap_or_default();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 520)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                "Gait map: gait against measured speed, ramp up (solid) and down (dashed)",
+                ("sans-serif", 18),
+            )
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(map.v_min..map.v_max, -0.5..n - 0.5)?;
+        chart
+            .configure_mesh()
+            .x_desc("forward speed (m/s)")
+            .y_desc("gait")
+            .y_labels(names.len())
+            .y_label_formatter(&|y: &f64| {
+                let i = y.round();
+                if (y - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
+                    names[i as usize].clone()
+                } else {
+                    String::new()
+                }
+            })
+            .draw()?;
+        for (k, (point, t)) in r.transitions.iter().enumerate() {
+            let c = COLOURS[k % COLOURS.len()];
+            let mut up = vec![(map.v_min, 0.0)];
+            let mut down = vec![(map.v_min, 0.0)];
+            for rung in &t.rungs {
+                let (lo, hi) = (rung.lower as f64, rung.lower as f64 + 1.0);
+                if rung.up_speed.is_finite() {
+                    up.extend([(rung.up_speed, lo), (rung.up_speed, hi)]);
+                }
+                if rung.down_speed.is_finite() {
+                    down.extend([(rung.down_speed, lo), (rung.down_speed, hi)]);
+                }
+            }
+            let top_up = up.last().map_or(0.0, |p| p.1);
+            let top_down = down.last().map_or(0.0, |p| p.1);
+            up.push((map.v_max, top_up));
+            down.push((map.v_max, top_down));
+            chart
+                .draw_series(LineSeries::new(up, c.stroke_width(2)))?
+                .label(point_label(r, *point))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+            chart.draw_series(DashedLineSeries::new(down, 6, 4, c.stroke_width(2).into()))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()?;
+        root.present()?;
+    }
+    Ok(svg)
+}
+
+/// Energy per distance against speed for the first grid point: measured (markers) beside
+/// eq (1) (lines), one colour per gait.
+fn energy_speed(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
+    let first = r.costs.first().map_or(0, |c| c.0);
+    let rows: Vec<_> = r
+        .costs
+        .iter()
+        .filter(|c| c.0 == first)
+        .map(|c| &c.1)
+        .collect();
+    let params = &r.sweep.point(first).map_err(|e| e.to_string())?.params;
+    let model = quadgait_core::Model::new(params.clone()).map_err(|e| e.to_string())?;
+    let vmax = rows.iter().map(|c| c.speed_command).fold(1.0f64, f64::max) * 1.05;
+    // Up to four times the least energy: eq (1) grows without bound at both ends.
+    let emax = rows
+        .iter()
+        .filter(|c| !c.fell)
+        .map(|c| c.measured_per_m.max(c.model_energy))
+        .fold(model.switch_energy, f64::max)
+        .min(4.0 * model.energy.min_energy())
+        * 1.1;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let caption = format!(
+            "Energy per distance: measured (markers) and eq (1) (lines), point {}",
+            point_label(r, first)
+        );
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, ("sans-serif", 17))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..vmax, 0.0..emax)?;
+        chart
+            .configure_mesh()
+            .x_desc("forward speed (m/s)")
+            .y_desc("energy per distance (J/m)")
+            .draw()?;
+        let mut gaits: Vec<usize> = rows.iter().map(|c| c.gait).collect();
+        gaits.dedup();
+        for g in gaits {
+            let c = COLOURS[g % COLOURS.len()];
+            let beta = params.gaits.gaits()[g].beta;
+            let name = params.gaits.gaits()[g].name.to_string();
+            let curve = (1..=300)
+                .map(|k| {
+                    let v = vmax * k as f64 / 300.0;
+                    (v, model.energy.energy(v, beta))
+                })
+                .filter(|p| p.1 <= emax);
+            chart
+                .draw_series(LineSeries::new(curve, c.stroke_width(2)))?
+                .label(format!("{name} (beta {beta})"))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+            let pts = rows
+                .iter()
+                .filter(|r| r.gait == g && !r.fell && r.measured_per_m <= emax)
+                .map(|r| (r.mean_speed, r.measured_per_m));
+            chart.draw_series(pts.map(|p| Circle::new(p, 4, c.filled())))?;
+            let falls = rows
+                .iter()
+                .filter(|r| r.gait == g && r.fell)
+                .map(|r| (r.speed_command, emax * 0.02));
+            chart.draw_series(falls.map(|p| Cross::new(p, 5, c.stroke_width(2))))?;
+        }
+        let esw = model.switch_energy;
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(0.0, esw), (vmax, esw)],
+                6,
+                4,
+                BLACK.stroke_width(1).into(),
+            ))?
+            .label("E_sw")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+        root.present()?;
+    }
+    Ok(svg)
+}

@@ -1,0 +1,210 @@
+//! Sweeps: the same tables whoever runs the tasks, the transition map at the speeds SPEC
+//! section 8 predicts, and bad definitions rejected with the key named.
+
+use quadgait_sweep::{run, run_task, Sweep, SweepResult, TaskResult};
+
+const SMALL: &str = r#"
+name = "small"
+[grid]
+"switching.ratio" = [1.2, 1.3]
+[transition_map]
+v_min = 0.5
+v_max = 11.0
+ramp_time = 25.0
+hold = 2.0
+[cost_table]
+speeds = [1.0, 3.0, 9.0]
+duration = 5.0
+measure = 2.0
+"#;
+
+fn csv(r: &SweepResult) -> (String, String) {
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    r.transition_csv(&mut a).unwrap();
+    r.cost_csv(&mut b).unwrap();
+    (String::from_utf8(a).unwrap(), String::from_utf8(b).unwrap())
+}
+
+#[test]
+fn serial_parallel_and_shipped_results_are_identical() {
+    let sweep = Sweep::from_toml_str(SMALL).unwrap();
+    assert_eq!(sweep.num_points(), 2);
+    assert_eq!(sweep.tasks().len(), 2 * (1 + 3 * 3));
+    let serial = run(&sweep, 1, || {}).unwrap();
+    let parallel = run(&sweep, 2, || {}).unwrap();
+    assert_eq!(csv(&serial), csv(&parallel));
+    // As another process would: each task alone, shipped as JSON, assembled out of order.
+    let mut shipped: Vec<TaskResult> = sweep
+        .tasks()
+        .into_iter()
+        .rev()
+        .map(|t| TaskResult::from_json_str(&run_task(&sweep, t).unwrap().to_json_string()).unwrap())
+        .collect();
+    shipped.rotate_left(3);
+    let assembled = SweepResult::assemble(&sweep, shipped).unwrap();
+    assert_eq!(csv(&assembled), csv(&serial));
+}
+
+/// Closed form of SPEC section 8: x + 1/x = 2 ratio.
+fn x_up(ratio: f64) -> f64 {
+    ratio + (ratio * ratio - 1.0).sqrt()
+}
+
+#[test]
+fn transition_map_matches_spec_section_8() {
+    let sweep = Sweep::from_toml_str(SMALL).unwrap();
+    let r = run(&sweep, 2, || {}).unwrap();
+    assert_eq!(r.transitions.len(), 2);
+    let v0 = [1.0, 3.0, 9.0]; // sqrt(K2/K1) / rho with the defaults
+    for (point, t) in &r.transitions {
+        let ratio = [1.2, 1.3][*point];
+        let x = x_up(ratio);
+        assert_eq!(t.halted, None);
+        assert_eq!(t.rungs.len(), 2);
+        for rung in &t.rungs {
+            let i = rung.lower;
+            let (up, down) = (x * v0[i], v0[i + 1] / x);
+            assert!(
+                (rung.up_speed / up - 1.0).abs() < 0.01,
+                "point {point} rung {i}: up {} vs {up}",
+                rung.up_speed
+            );
+            assert!(
+                (rung.down_speed / down - 1.0).abs() < 0.01,
+                "point {point} rung {i}: down {} vs {down}",
+                rung.down_speed
+            );
+            assert!(rung.hysteresis > 0.0, "up above down");
+        }
+    }
+    // A larger ratio widens the hysteresis.
+    assert!(r.transitions[1].1.rungs[0].hysteresis > r.transitions[0].1.rungs[0].hysteresis);
+}
+
+#[test]
+fn cost_table_is_least_near_each_gaits_optimal_speed() {
+    let sweep = Sweep::from_toml_str(SMALL).unwrap();
+    let r = run(&sweep, 2, || {}).unwrap();
+    for (_, c) in r.costs.iter().filter(|(p, _)| *p == 0) {
+        // The model column is eq (1) at the measured mean speed: minimal, 2 sqrt(K1 K2) =
+        // 1000 J/m, where the speed is the gait's v0.
+        let v0 = 3.0 * (1.0 - c.beta) / c.beta;
+        if (c.speed_command - v0).abs() < 1e-9 {
+            assert!(!c.fell, "{} at its v0 fell", c.gait_name);
+            assert!(
+                (c.model_energy - 1000.0).abs() < 5.0,
+                "{}: {}",
+                c.gait_name,
+                c.model_energy
+            );
+            assert!((c.mean_speed / v0 - 1.0).abs() < 0.01);
+            assert!(c.peak_force > 0.0 && c.friction_needed > 0.0);
+        }
+    }
+}
+
+#[test]
+fn outputs_are_written() {
+    let sweep = Sweep::from_toml_str(SMALL).unwrap();
+    let r = run(&sweep, 2, || {}).unwrap();
+    let dir = std::env::temp_dir().join(format!("quadgait-sweep-test-{}", std::process::id()));
+    let files = r.write_to(&dir).unwrap();
+    let names: Vec<String> = files
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    for n in [
+        "transition_map.csv",
+        "cost_table.csv",
+        "sweep.json",
+        "gait_map.svg",
+        "energy_speed.svg",
+    ] {
+        assert!(names.contains(&n.to_string()), "{n} missing from {names:?}");
+        let text = std::fs::read_to_string(dir.join(n)).unwrap();
+        assert!(text.len() > 100, "{n} is nearly empty");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap();
+    let back = Sweep::from_json_str(&json["sweep"].to_string()).unwrap();
+    assert_eq!(back, sweep);
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left behind");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn rejected(text: &str, key: &str, shown: &str) {
+    let err = Sweep::from_toml_str(text).expect_err(key);
+    let msg = err.to_string();
+    assert_eq!(err.key(), Some(key), "{msg}");
+    assert!(msg.contains(shown), "{msg:?} should contain {shown:?}");
+    assert!(!msg.contains('\n'), "one line: {msg:?}");
+}
+
+#[test]
+fn bad_sweeps_are_rejected_with_the_key_named() {
+    rejected(
+        "name = \"x\"\n[transition_map]\nv_mx = 3.0\n",
+        "transition_map.v_mx",
+        "unknown field `v_mx`",
+    );
+    rejected(
+        "name = \"x\"\n[transition_map]\n[grid]\n\"body.mas\" = [1.0]\n",
+        "grid.body.mas",
+        "not a parameter",
+    );
+    rejected(
+        "name = \"x\"\n[transition_map]\n[grid]\n\"body.mass\" = [500.0, -3.0]\n",
+        "grid.body.mass",
+        "body.mass must be > 0, got -3",
+    );
+    rejected(
+        "name = \"x\"\n[transition_map]\n[grid]\n\"switching.ratio\" = [1.1]\n",
+        "grid.switching.ratio",
+        "must be > 1.1547",
+    );
+    rejected(
+        "name = \"x\"\n[transition_map]\n[grid]\n\"body\" = [1.0]\n",
+        "grid.body",
+        "names a section",
+    );
+    rejected(
+        "name = \"x\"\n[cost_table]\nspeeds = []\n",
+        "cost_table.speeds",
+        "must not be empty",
+    );
+    rejected(
+        "name = \"x\"\n[cost_table]\nspeeds = [1.0, -2.0]\n",
+        "cost_table.speeds[1]",
+        "got -2",
+    );
+    rejected(
+        "name = \"x\"\n[cost_table]\ngaits = [\"canter\"]\n",
+        "cost_table.gaits[0]",
+        "\"canter\" is not a gait",
+    );
+    rejected(
+        "name = \"x\"\n[transition_map]\nv_min = 5.0\nv_max = 2.0\n",
+        "transition_map.v_max",
+        "> v_min",
+    );
+    rejected(
+        "name = \"x\"\n[transition_map]\n[base.body]\nmass = 0.0\n",
+        "base.body.mass",
+        "body.mass must be > 0",
+    );
+    let err = Sweep::from_toml_str("name = \"x\"\n").unwrap_err();
+    assert!(err
+        .to_string()
+        .contains("needs [transition_map] or [cost_table]"));
+    let err =
+        Sweep::from_toml_str("name = \"x\"\n[transition_map]\nhold = \"long\"\n").unwrap_err();
+    assert!(
+        err.to_string().starts_with("4: ") || err.to_string().contains("hold"),
+        "{err}"
+    );
+}
