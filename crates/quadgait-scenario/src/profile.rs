@@ -174,13 +174,13 @@ impl SpeedProfile {
                     time_ok(key("start"), r.start)?;
                     time_ok(key("end"), r.end)?;
                     speed_ok(key("speed"), r.speed)?;
-                    if !(r.end > r.start) {
+                    if r.end <= r.start {
                         return Err(ProfileError::new(
                             key("end"),
                             format!("must be > start = {}, got {}", r.start, r.end),
                         ));
                     }
-                    if !(r.start >= prev_end) {
+                    if r.start < prev_end {
                         return Err(ProfileError::new(
                             key("start"),
                             format!(
@@ -269,7 +269,7 @@ fn points_ok(what: &str, points: &[SpeedPoint]) -> Result<(), ProfileError> {
     for (i, p) in points.iter().enumerate() {
         time_ok(format!("speed.{what}[{i}].time"), p.time)?;
         speed_ok(format!("speed.{what}[{i}].speed"), p.speed)?;
-        if !(p.time > prev) {
+        if p.time <= prev {
             return Err(ProfileError::new(
                 format!("speed.{what}[{i}].time"),
                 format!(

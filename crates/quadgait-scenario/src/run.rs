@@ -496,3 +496,133 @@ fn row(model: &Model, data: &Data, report: &StepReport, time: f64) -> [f64; TRAC
     r[j..].copy_from_slice(&tail);
     r
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::profile::{SpeedPoint, SpeedProfile};
+
+    fn short(profile: SpeedProfile, gait: &str, duration: f64) -> Scenario {
+        let mut s = Scenario::new("t", duration, profile);
+        s.initial.gait = Some(gait.into());
+        s
+    }
+
+    #[test]
+    fn columns_follow_the_contract() {
+        let c = trace_columns();
+        assert_eq!(c.len(), TRACE_COLUMNS);
+        assert_eq!(TRACE_COLUMNS, 66);
+        assert_eq!(&c[..3], &["time", "X", "Y"]);
+        assert_eq!(
+            &c[12..16],
+            &["phase_LF", "phase_RF", "phase_LH", "phase_RH"]
+        );
+        assert_eq!(c[TRACE_COLUMNS - 1], "cot");
+        let mut u = c.clone();
+        u.sort();
+        u.dedup();
+        assert_eq!(u.len(), c.len(), "duplicate column names");
+    }
+
+    #[test]
+    fn runs_are_bit_identical_and_csv_keeps_the_bits() {
+        let s = short(
+            SpeedProfile::Steps {
+                initial: 1.0,
+                steps: vec![SpeedPoint {
+                    time: 0.5,
+                    speed: 2.5,
+                }],
+            },
+            "walk",
+            1.5,
+        );
+        let a = run(&s).unwrap();
+        let b = run(&s).unwrap();
+        assert_eq!(a.trace, b.trace);
+        let ja = serde_json::to_string(&a.summary).unwrap();
+        assert_eq!(ja, serde_json::to_string(&b.summary).unwrap());
+
+        assert_eq!(a.trace.len(), 1500 / 10);
+        assert!(a.trace.data.iter().all(|c| c.len() == a.trace.len()));
+        let mut csv = Vec::new();
+        a.trace.write_csv(&mut csv).unwrap();
+        let text = String::from_utf8(csv).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next().unwrap(), a.trace.columns.join(","));
+        for (r, line) in lines.enumerate() {
+            for (j, cell) in line.split(',').enumerate() {
+                let v: f64 = cell.parse().unwrap();
+                assert_eq!(v.to_bits(), a.trace.data[j][r].to_bits(), "row {r} col {j}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_step_lands_on_its_time_and_rows_are_every_n_steps() {
+        let mut s = short(
+            SpeedProfile::Steps {
+                initial: 1.0,
+                steps: vec![SpeedPoint {
+                    time: 0.25,
+                    speed: 1.5,
+                }],
+            },
+            "walk",
+            0.5,
+        );
+        s.output.every = 1;
+        let out = run(&s).unwrap();
+        let t = out.trace.column("time").unwrap();
+        let v = out.trace.column("speed_command").unwrap();
+        assert_eq!(t.len(), 500);
+        // Row k ends step k + 1, which was commanded with the profile at k dt.
+        assert_eq!(v[249], 1.0);
+        assert_eq!(v[250], 1.5);
+        assert!((t[0] - 0.001).abs() < 1e-15 && (t[499] - 0.5).abs() < 1e-12);
+        assert_eq!(out.summary.steps, 500);
+        assert_eq!(out.summary.falls, 0);
+        assert!(out.summary.halted.is_none());
+    }
+
+    #[test]
+    fn a_fall_ends_the_run_and_is_reported() {
+        // The bound without ankle torque cannot hold pitch (SPEC section 6): it falls.
+        let mut s = short(SpeedProfile::Constant { value: 9.0 }, "gallop", 30.0);
+        s.control.ankle_torque = false;
+        s.output.every = 1000;
+        let out = run(&s).unwrap();
+        let h = out.summary.halted.as_ref().expect("the run should fall");
+        assert!(h.fall);
+        assert_eq!(out.summary.falls, 1);
+        assert!(out.summary.duration < 30.0);
+        // The last trace row is the halting step.
+        let t = out.trace.column("time").unwrap();
+        assert!((t[t.len() - 1] - h.time).abs() < 1e-12);
+        assert!(matches!(out.events.last().unwrap().event, Event::Halt(_)));
+        assert!(out.summary.mean_speed_last_quarter.is_nan());
+    }
+
+    #[test]
+    fn predicted_switch_speeds_follow_the_closed_form() {
+        let s = short(SpeedProfile::Constant { value: 1.0 }, "walk", 0.01);
+        let out = run(&s).unwrap();
+        let r: f64 = 1.2;
+        let x = r + (r * r - 1.0).sqrt();
+        let want = [(0, 1, x), (1, 2, 3.0 * x), (1, 0, 3.0 / x), (2, 1, 9.0 / x)];
+        for (from, to, v) in want {
+            let p = out
+                .summary
+                .predicted_switch_speeds
+                .iter()
+                .find(|p| p.from == from && p.to == to)
+                .unwrap();
+            assert!(
+                (p.speed - v).abs() < 1e-9,
+                "{from}->{to}: {} vs {v}",
+                p.speed
+            );
+        }
+    }
+}

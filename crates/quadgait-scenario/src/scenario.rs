@@ -314,7 +314,8 @@ impl Scenario {
                 format!("duration must be a finite time in s, got {}", self.duration),
             ));
         }
-        if !(self.duration > 0.0) {
+        // Finite from here on.
+        if self.duration <= 0.0 {
             return Err(ScenarioError::invalid(
                 "duration",
                 format!("duration must be > 0 s, got {}", self.duration),
@@ -523,4 +524,221 @@ fn split_key(key: &str) -> Vec<Seg<'_>> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::profile::SpeedPoint;
+
+    const HEAD: &str =
+        "name = \"t\"\nduration = 1.0\n[speed]\nprofile = \"constant\"\nvalue = 1.0\n";
+
+    fn err(text: &str) -> ScenarioError {
+        match Scenario::from_toml_str(text) {
+            Ok(s) => panic!("accepted: {s:?}"),
+            Err(e) => e,
+        }
+    }
+
+    fn every_kind() -> Vec<SpeedProfile> {
+        vec![
+            SpeedProfile::Constant { value: 1.25 },
+            SpeedProfile::Steps {
+                initial: 1.0,
+                steps: vec![SpeedPoint {
+                    time: 2.0,
+                    speed: 3.0,
+                }],
+            },
+            Scenario::default_ramp().speed,
+            SpeedProfile::Points {
+                points: vec![
+                    SpeedPoint {
+                        time: 0.0,
+                        speed: 0.1,
+                    },
+                    SpeedPoint {
+                        time: 1.0 / 3.0,
+                        speed: std::f64::consts::PI,
+                    },
+                ],
+            },
+        ]
+    }
+
+    #[test]
+    fn toml_and_json_round_trip_bit_for_bit() {
+        for speed in every_kind() {
+            let mut s = Scenario::default_ramp();
+            s.speed = speed;
+            // Values with long binary expansions must survive the text form exactly.
+            s.body.mass = 0.1 + 0.2;
+            s.control.pitch = std::f64::consts::FRAC_PI_2 * (1.0 - 1e-13);
+            s.initial.speed = Some(1.0 / 7.0);
+            s.output.every = 7;
+            s.output.events = false;
+            s.gaits = GaitLadder::from_gaits(&[
+                quadgait_core::Gait::new("slow", 0.7),
+                quadgait_core::Gait::new("fast", 0.5),
+            ])
+            .unwrap();
+            s.cpg.beta0 = 0.55;
+            s.initial.gait = Some("fast".into());
+            let back = Scenario::from_toml_str(&s.to_toml_string()).unwrap();
+            assert_eq!(back, s);
+            assert_eq!(back.body.mass.to_bits(), s.body.mass.to_bits());
+            let back = Scenario::from_json_str(&s.to_json_string()).unwrap();
+            assert_eq!(back, s);
+        }
+    }
+
+    #[test]
+    fn missing_sections_take_the_core_defaults() {
+        let s = Scenario::from_toml_str(HEAD).unwrap();
+        assert_eq!(s.params(), Params::default());
+        assert_eq!(s.output, Output::default());
+        assert_eq!(s.initial_gait(), 0);
+        assert_eq!(s.initial_speed(), 1.0);
+        assert_eq!(s.steps(), 1000);
+    }
+
+    #[test]
+    fn overrides_land_in_the_core_params() {
+        let s = Scenario::from_toml_str(&format!(
+            "{HEAD}[body]\nmass = 420\n[switching]\nspeed_source = \"commanded\"\n[[gaits]]\nname = \"amble\"\nbeta = 0.6\n"
+        ))
+        .unwrap();
+        let p = s.params();
+        assert_eq!(p.body.mass, 420.0);
+        assert_eq!(p.body.inertia, Body::default().inertia);
+        assert_eq!(
+            p.switching.speed_source,
+            quadgait_core::SpeedSource::Commanded
+        );
+        assert_eq!(p.gaits.len(), 1);
+        assert_eq!(p.gaits.gaits()[0].name.as_str(), "amble");
+    }
+
+    #[test]
+    fn errors_name_the_key_the_value_and_the_line() {
+        let e = err(&format!("{HEAD}[body]\nmass = -3\n"));
+        assert_eq!(e.key(), Some("body.mass"));
+        assert_eq!(e.line(), Some(7));
+        assert_eq!(
+            e.to_string(),
+            "line 7, column 8: body.mass must be > 0, got -3"
+        );
+
+        let e = err(&format!("{HEAD}[body]\nmas = 3\n"));
+        assert_eq!(e.key(), Some("body.mas"));
+        assert_eq!(e.line(), Some(7));
+        assert!(e.to_string().contains("unknown field `mas`"), "{e}");
+
+        let e = err(&format!("{HEAD}[body]\nmass = \"heavy\"\n"));
+        assert_eq!(e.key(), Some("body.mass"));
+        assert!(e.to_string().contains("\"heavy\""), "{e}");
+
+        let e = err(&format!(
+            "{HEAD}[[gaits]]\nname = \"walk\"\nbeta = 0.75\n[[gaits]]\nname = \"trot\"\nbeta = 1.2\n"
+        ));
+        assert_eq!(e.key(), Some("gaits[1].beta"));
+        assert_eq!(e.line(), Some(11));
+        assert!(e.to_string().ends_with("got 1.2"), "{e}");
+
+        let e = err(&format!("{HEAD}[switching]\nratio = 1.1\n"));
+        assert_eq!(e.key(), Some("switching.ratio"));
+        assert!(e.to_string().contains("got 1.1"), "{e}");
+
+        let e = err(&format!(
+            "{HEAD}[body]\nhip_offset = [0.6, 0.6, -0.6, 0.0]\n"
+        ));
+        assert_eq!(e.key(), Some("body.hip_offset[3]"));
+        assert_eq!(e.line(), Some(7));
+
+        let e = err("name = \"t\"\nduration = nan\n[speed]\nprofile = \"constant\"\nvalue = 1.0\n");
+        assert_eq!(e.key(), Some("duration"));
+        assert_eq!(e.line(), Some(2));
+        assert!(e.to_string().contains("NaN"), "{e}");
+
+        let e = err(
+            "name = \"t\"\nduration = 1.0\ndt = 0\n[speed]\nprofile = \"constant\"\nvalue = 1.0\n",
+        );
+        assert_eq!(e.key(), Some("dt"));
+        assert!(e.to_string().ends_with("dt must be > 0, got 0"), "{e}");
+
+        let e = err("name = \"t\"\nduration = 1.0\n[speed]\nprofile = \"points\"\npoints = []\n");
+        assert_eq!(e.key(), Some("speed.points"));
+
+        let e = err("name = \"t\"\nduration = 1.0\n[speed]\nprofile = \"steps\"\ninitial = 1\nsteps = [{ time = 2, speed = 1 }, { time = 1, speed = 2 }]\n");
+        assert_eq!(e.key(), Some("speed.steps[1].time"));
+        assert_eq!(e.line(), Some(6));
+
+        let e = err("name = \"t\"\nduration = 1.0\n[speed]\nprofile = \"steps\"\nvalue = 1\n");
+        assert!(e.to_string().contains("`value` is not used"), "{e}");
+
+        let e = err(&format!("{HEAD}[initial]\ngait = \"canter\"\n"));
+        assert_eq!(e.key(), Some("initial.gait"));
+        assert!(e.to_string().contains("canter"), "{e}");
+
+        let e = err(&format!("{HEAD}[initial]\nspeed = -1\n"));
+        assert_eq!(e.key(), Some("initial.speed"));
+
+        let e = err(&format!("{HEAD}[output]\nevery = 0\n"));
+        assert_eq!(e.key(), Some("output.every"));
+
+        let e =
+            err("name = \"a/b\"\nduration = 1.0\n[speed]\nprofile = \"constant\"\nvalue = 1.0\n");
+        assert_eq!(e.key(), Some("name"));
+
+        let e = err("name = \"t\"\nduration = 1.0\n");
+        assert!(e.to_string().contains("missing field `speed`"), "{e}");
+
+        let e = err("this is not toml");
+        assert!(matches!(e, ScenarioError::Syntax(_)));
+        assert_eq!(e.line(), Some(1));
+
+        // Every message is one line.
+        for text in ["[speed\n", "x = [1,\n2,\n", "name = 1\n"] {
+            let msg = err(text).to_string();
+            assert!(!msg.contains('\n'), "{msg:?}");
+        }
+    }
+
+    #[test]
+    fn json_errors_name_the_key_and_line() {
+        let e = Scenario::from_json_str(
+            "{\n\"name\": \"t\",\n\"duration\": 1,\n\"body\": {\"mass\": \"x\"}\n}",
+        )
+        .unwrap_err();
+        assert_eq!(e.key(), Some("body.mass"));
+        assert_eq!(e.line(), Some(4));
+        let e = Scenario::from_json_str(
+            "{\"name\": \"t\", \"duration\": 1, \"speed\": {\"profile\": \"constant\", \"value\": 1}, \"body\": {\"mass\": -3}}",
+        )
+        .unwrap_err();
+        assert_eq!(e.to_string(), "body.mass must be > 0, got -3");
+    }
+
+    #[test]
+    fn file_errors_start_with_the_file() {
+        let e = Scenario::from_path(Path::new("/nonexistent/dir/x.toml")).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("cannot read /nonexistent/dir/x.toml: "),
+            "{e}"
+        );
+        let e = err(&format!("{HEAD}[body]\nmass = -3\n")).in_file("a.toml");
+        assert_eq!(e.to_string(), "a.toml:7:8: body.mass must be > 0, got -3");
+    }
+
+    #[test]
+    fn too_many_trace_rows_are_refused_with_a_fix() {
+        let e = err("name = \"t\"\nduration = 2000.0\n[output]\nevery = 1\n[speed]\nprofile = \"constant\"\nvalue = 1.0\n");
+        assert_eq!(e.key(), Some("output.every"));
+        assert!(
+            e.to_string().contains("raise output.every to at least 3"),
+            "{e}"
+        );
+    }
 }
