@@ -1,9 +1,291 @@
-//! The paper's figures as SVG (skeleton; see the issue on the CLI).
+//! # quadgait-figures
+//!
+//! The figures of Ito, Yuasa & Ito (1996) redrawn from the quadgait model, as SVG files
+//! (plotters with its SVG backend only: pure Rust, text as SVG `<text>`, no font files).
+//!
+//! | file | paper | content |
+//! | --- | --- | --- |
+//! | `fig03_energy_speed.svg` | Fig. 3 | eq (1) E(v) for walk, trot, gallop; minima v0; E_sw |
+//! | `fig04_equal_energy.svg` | Fig. 4 | crossings of adjacent curves, switch speeds at E_sw, speed range of each gait with the simulated switches |
+//! | `fig05_amplitude_speed.svg` | Fig. 5 | eq (15) Theta(v) per gait; Theta0 at every v0 |
+//! | `fig06_energy_amplitude.svg` | Fig. 6 | eq (16) E(Theta), minimum at Theta0; eqs (1)+(15) points of each gait on it |
+//! | `fig08_potential.svg` | Fig. 8 | the potential (17) along D1 and D2 for each duty factor |
+//! | `fig09_hip_angles_steady.svg` | Fig. 9 | hip angles in steady walk 1 m/s, trot 3 m/s, gallop 9 m/s |
+//! | `fig10_walk_to_trot.svg` ... `fig13_trot_to_walk.svg` | Figs. 10-13 | speed steps: speeds with the switch, hip angles |
+//! | `footfall_walk.svg`, `footfall_trot.svg`, `footfall_gallop.svg` | (Hildebrand) | stance bars per leg in each steady gait |
+//! | `footfall_walk_to_trot.svg` ... | (Hildebrand) | stance bars through each transition of Figs. 10-13 |
+//!
+//! The closed-form figures come from [`data`], the simulated ones from [`runs`]; both
+//! return plain numbers so that the figures' content can be tested without SVG.
+//!
+//! ```no_run
+//! let written = quadgait_figures::write_all(std::path::Path::new("figures")).unwrap();
+//! assert!(written.len() >= 10);
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
+pub mod data;
+mod draw;
+pub mod runs;
+
+pub use draw::{clip_polyline, AMPLITUDE, D1, D2, ENERGY, GAIT, HIP, LEG, POTENTIAL, SPEED, TIME};
+
+use quadgait_core::{Model, Params};
+use std::fmt;
+use std::fs;
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Writes every figure into `dir` and returns the paths written.
-pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let _ = dir;
-    Err("figures are not implemented yet".to_string())
+/// Why drawing or writing the figures failed. `Display` is one line naming the run or
+/// file and the cause.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum FigureError {
+    /// The parameters do not validate.
+    Params {
+        /// Which run or figure needed them.
+        run: String,
+        /// The core's message, for example `body.mass must be > 0, got -3`.
+        message: String,
+    },
+    /// The ladder lacks a gait a figure needs (walk, trot, gallop).
+    MissingGait {
+        /// Which run.
+        run: String,
+        /// The gait name looked for.
+        gait: String,
+    },
+    /// The core refused a step.
+    Step {
+        /// Which run.
+        run: String,
+        /// The core's message.
+        message: String,
+    },
+    /// A simulation fell or diverged.
+    Halted {
+        /// Which run.
+        run: String,
+        /// Simulated time of the halt, s.
+        time: f64,
+        /// The core's halt reason, for example `fall: the trunk reached the ground`.
+        reason: String,
+    },
+    /// plotters failed to draw a figure.
+    Draw {
+        /// File name of the figure.
+        figure: String,
+        /// plotters' message.
+        message: String,
+    },
+    /// A file or the output directory could not be written.
+    Io {
+        /// The path concerned.
+        path: PathBuf,
+        /// What was being done, for example `create directory`.
+        action: &'static str,
+        /// The system's message.
+        message: String,
+    },
+}
+
+impl fmt::Display for FigureError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Params { run, message } => write!(f, "{run}: invalid parameters: {message}"),
+            Self::MissingGait { run, gait } => write!(
+                f,
+                "{run}: the gait ladder has no gait named \"{gait}\" (the figures need walk, trot and gallop)"
+            ),
+            Self::Step { run, message } => write!(f, "{run}: step refused: {message}"),
+            Self::Halted { run, time, reason } => {
+                write!(f, "{run}: the simulation halted at t = {time:.3} s: {reason}")
+            }
+            Self::Draw { figure, message } => write!(f, "drawing {figure} failed: {message}"),
+            Self::Io {
+                path,
+                action,
+                message,
+            } => write!(f, "cannot {action} {}: {message}", path.display()),
+        }
+    }
+}
+
+impl std::error::Error for FigureError {}
+
+impl From<FigureError> for String {
+    fn from(e: FigureError) -> Self {
+        e.to_string()
+    }
+}
+
+/// One rendered figure: its file name and its SVG text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Figure {
+    /// File name, for example `fig03_energy_speed.svg`.
+    pub file: String,
+    /// The SVG document.
+    pub svg: String,
+}
+
+/// File names of every figure [`write_all`] writes, in order.
+pub fn file_names() -> Vec<String> {
+    let mut v: Vec<String> = [
+        "fig03_energy_speed.svg",
+        "fig04_equal_energy.svg",
+        "fig05_amplitude_speed.svg",
+        "fig06_energy_amplitude.svg",
+        "fig08_potential.svg",
+        "fig09_hip_angles_steady.svg",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    v.extend(runs::STEPS.iter().map(|s| s.file.to_string()));
+    v.extend(
+        runs::STEADY
+            .iter()
+            .map(|s| format!("footfall_{}.svg", s.gait)),
+    );
+    v.extend(runs::STEPS.iter().map(|s| s.footfall_file.to_string()));
+    v
+}
+
+fn drawn(file: &str, r: draw::DrawResult<String>) -> Result<Figure, FigureError> {
+    r.map(|svg| Figure {
+        file: file.to_string(),
+        svg,
+    })
+    .map_err(|e| FigureError::Draw {
+        figure: file.to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// Runs the simulations and renders every figure in memory with `params`, in the order of
+/// [`file_names`]. The speeds are the paper's ([`runs::STEADY`], [`runs::STEPS`]); the
+/// ladder must have gaits named walk, trot and gallop.
+pub fn render_all(params: &Params) -> Result<Vec<Figure>, FigureError> {
+    let model = Model::new(params.clone()).map_err(|e| FigureError::Params {
+        run: "figures".into(),
+        message: e.to_string(),
+    })?;
+    let steady = runs::STEADY
+        .iter()
+        .map(|s| runs::steady(params, s).map(|t| (*s, t)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let steps = runs::STEPS
+        .iter()
+        .map(|s| runs::speed_step(params, s).map(|t| (*s, t)))
+        .collect::<Result<Vec<_>, _>>()?;
+
+    let mut out = vec![
+        drawn("fig03_energy_speed.svg", draw::fig03(&model))?,
+        drawn("fig04_equal_energy.svg", draw::fig04(&model, &steps))?,
+        drawn("fig05_amplitude_speed.svg", draw::fig05(&model))?,
+        drawn("fig06_energy_amplitude.svg", draw::fig06(&model))?,
+        drawn("fig08_potential.svg", draw::fig08(&model))?,
+        drawn("fig09_hip_angles_steady.svg", draw::fig09(&steady))?,
+    ];
+    for (spec, tr) in &steps {
+        out.push(drawn(spec.file, draw::fig_step(&model, spec, tr))?);
+    }
+    for (spec, tr) in &steady {
+        let file = format!("footfall_{}.svg", spec.gait);
+        let beta = model
+            .params()
+            .gaits
+            .get(model.params().gaits.index_of(spec.gait).unwrap_or(0))
+            .map(|g| g.beta)
+            .unwrap_or(f64::NAN);
+        let (d1, d2) = quadgait_core::cpg::target_minimum(beta, model.params().cpg.beta0);
+        let pi = std::f64::consts::PI;
+        let title = format!(
+            "Footfall diagram: steady {} at {} m/s (β = {}, D1 = {:.2}π, D2 = {:.2}π)",
+            spec.gait,
+            spec.speed,
+            beta,
+            d1 / pi,
+            d2 / pi
+        );
+        out.push(drawn(
+            &file,
+            draw::footfall(&title, tr, tr.window_start, tr.window_end, true),
+        )?);
+    }
+    for (spec, tr) in &steps {
+        let title = format!(
+            "Footfall diagram: {} → {}, speed step {} → {} m/s at {} s (Fig. {})",
+            spec.gait, spec.expected, spec.from_speed, spec.to_speed, spec.at, spec.figure
+        );
+        out.push(drawn(
+            spec.footfall_file,
+            draw::footfall(&title, tr, tr.window_start, tr.window_end, false),
+        )?);
+    }
+    Ok(out)
+}
+
+static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, then a
+/// rename, so an interrupted write never leaves a half file under the final name.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FigureError> {
+    let io = |action: &'static str, p: &Path, e: std::io::Error| FigureError::Io {
+        path: p.to_path_buf(),
+        action,
+        message: e.to_string(),
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "figure".into());
+    let tmp = dir.join(format!(
+        ".{name}.tmp-{}-{}",
+        std::process::id(),
+        TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let result = fs::File::create(&tmp)
+        .map_err(|e| io("create", &tmp, e))
+        .and_then(|mut f| {
+            f.write_all(bytes)
+                .and_then(|()| f.sync_all())
+                .map_err(|e| io("write", &tmp, e))
+        })
+        .and_then(|()| fs::rename(&tmp, path).map_err(|e| io("rename into", path, e)));
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Renders every figure with `params` ([`render_all`]) and writes them into `dir`
+/// (created if missing), atomically. Nothing is written unless every figure rendered.
+/// Returns the paths written, in the order of [`file_names`].
+pub fn write_all_with(dir: &Path, params: &Params) -> Result<Vec<PathBuf>, FigureError> {
+    let figures = render_all(params)?;
+    fs::create_dir_all(dir).map_err(|e| FigureError::Io {
+        path: dir.to_path_buf(),
+        action: "create directory",
+        message: e.to_string(),
+    })?;
+    let mut written = Vec::with_capacity(figures.len());
+    for f in &figures {
+        let path = dir.join(&f.file);
+        write_atomic(&path, f.svg.as_bytes())?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Writes every figure, drawn with the default parameters ([`Params::default`]), into
+/// `dir` (created if missing) and returns the paths written.
+pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
+    write_all_with(dir, &Params::default())
 }

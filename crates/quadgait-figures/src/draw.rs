@@ -1,0 +1,1120 @@
+//! Rendering: each function draws one figure into an SVG string (plotters, SVG backend,
+//! text as SVG `<text>`, so no font files are needed).
+
+use crate::data::{self, GaitCurve};
+use crate::runs::{SteadySpec, StepSpec, Trace};
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use quadgait_core::{Model, LEG_NAMES, NUM_LEGS};
+use std::ops::Range;
+
+/// What a renderer returns: the SVG text, or plotters' error.
+pub(crate) type DrawResult<T = ()> = Result<T, Box<dyn std::error::Error + Send + Sync>>;
+type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Axis label: forward speed.
+pub const SPEED: &str = "speed v (m/s)";
+/// Axis label: energy per unit distance.
+pub const ENERGY: &str = "energy per distance E (J/m)";
+/// Axis label: stance amplitude of eq (15).
+pub const AMPLITUDE: &str = "stance amplitude Θ (deg)";
+/// Axis label: hip (leg) angle from the downward vertical.
+pub const HIP: &str = "hip angle θ (deg)";
+/// Axis label: time.
+pub const TIME: &str = "time t (s)";
+/// Axis label: the potential (17).
+pub const POTENTIAL: &str = "potential P (dimensionless)";
+/// Axis label: phase difference D1.
+pub const D1: &str = "phase difference D1 (rad)";
+/// Axis label: phase difference D2.
+pub const D2: &str = "phase difference D2 (rad)";
+/// Axis label: the legs of a footfall diagram.
+pub const LEG: &str = "leg (bar = stance)";
+/// Axis label: the gait rows of Fig. 4's lower panel.
+pub const GAIT: &str = "gait";
+
+const FONT: &str = "sans-serif";
+const V_MAX: f64 = 12.0;
+const GREY: RGBColor = RGBColor(110, 110, 110);
+const BAR: RGBColor = RGBColor(40, 40, 40);
+
+/// Colour of ladder gait `i` (walk blue, trot green, gallop red, then more).
+fn gait_color(i: usize) -> RGBColor {
+    const C: [RGBColor; 6] = [
+        RGBColor(31, 100, 180),
+        RGBColor(30, 150, 50),
+        RGBColor(210, 40, 40),
+        RGBColor(150, 80, 170),
+        RGBColor(200, 130, 0),
+        RGBColor(0, 150, 150),
+    ];
+    C[i % C.len()]
+}
+
+/// Colour and dash of leg `i`: left legs solid, right legs dashed, so that legs moving
+/// together (LF with RH in the trot, LF with RF in the bound) both stay visible.
+fn leg_style(i: usize) -> (RGBColor, bool) {
+    const C: [RGBColor; NUM_LEGS] = [
+        RGBColor(220, 30, 30),
+        RGBColor(40, 90, 200),
+        RGBColor(40, 150, 40),
+        RGBColor(150, 60, 170),
+    ];
+    (C[i], i == 1 || i == 3)
+}
+
+fn text_style(size: f64, color: RGBColor) -> TextStyle<'static> {
+    TextStyle {
+        color: color.to_backend_color(),
+        ..TextStyle::from((FONT, size).into_font())
+    }
+}
+
+fn anchored(size: f64, color: RGBColor, h: HPos, v: VPos) -> TextStyle<'static> {
+    text_style(size, color).pos(Pos::new(h, v))
+}
+
+/// Renders into a `w` x `h` px SVG string.
+fn svg(size: (u32, u32), f: impl for<'a> FnOnce(&Area<'a>) -> DrawResult) -> DrawResult<String> {
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        f(&root)?;
+        root.present()?;
+    }
+    Ok(s)
+}
+
+/// Title at the top, a footnote at the bottom; returns the area between.
+fn frame<'a>(root: &Area<'a>, title: &str, note: &str) -> DrawResult<Area<'a>> {
+    let (w, h) = root.dim_in_pixel();
+    root.draw(&Text::new(
+        title.to_string(),
+        (w as i32 / 2, 8),
+        anchored(22.0, BLACK, HPos::Center, VPos::Top),
+    ))?;
+    let lines: Vec<&str> = note.lines().filter(|l| !l.is_empty()).collect();
+    for (k, l) in lines.iter().rev().enumerate() {
+        root.draw(&Text::new(
+            l.to_string(),
+            (10, h as i32 - 6 - 17 * k as i32),
+            anchored(13.0, GREY, HPos::Left, VPos::Bottom),
+        ))?;
+    }
+    Ok(root.margin(38, 4 + 17 * lines.len() as u32, 6, 14))
+}
+
+/// How to build one chart.
+struct Axes<'f> {
+    x: Range<f64>,
+    y: Range<f64>,
+    x_desc: &'f str,
+    y_desc: &'f str,
+    caption: Option<&'f str>,
+    x_fmt: Option<&'f dyn Fn(&f64) -> String>,
+    y_fmt: Option<&'f dyn Fn(&f64) -> String>,
+    x_labels: usize,
+    y_labels: usize,
+    y_area: u32,
+    right: u32,
+}
+
+impl<'f> Axes<'f> {
+    fn new(x: Range<f64>, y: Range<f64>, x_desc: &'f str, y_desc: &'f str) -> Self {
+        Self {
+            x,
+            y,
+            x_desc,
+            y_desc,
+            caption: None,
+            x_fmt: None,
+            y_fmt: None,
+            x_labels: 13,
+            y_labels: 8,
+            y_area: 70,
+            right: 18,
+        }
+    }
+}
+
+fn build<'a, 'b>(area: &'a Area<'b>, ax: &Axes) -> DrawResult<Chart<'a, 'b>> {
+    let mut b = ChartBuilder::on(area);
+    b.margin(8)
+        .margin_right(ax.right)
+        .x_label_area_size(48)
+        .y_label_area_size(ax.y_area);
+    if let Some(c) = ax.caption {
+        b.caption(c, (FONT, 17));
+    }
+    let mut ch = b.build_cartesian_2d(ax.x.clone(), ax.y.clone())?;
+    let default_fmt = |v: &f64| trim(*v);
+    let mut mesh = ch.configure_mesh();
+    mesh.x_desc(ax.x_desc)
+        .y_desc(ax.y_desc)
+        .x_labels(ax.x_labels)
+        .y_labels(ax.y_labels)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .max_light_lines(4)
+        .light_line_style(RGBColor(240, 240, 240))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .x_label_formatter(ax.x_fmt.unwrap_or(&default_fmt))
+        .y_label_formatter(ax.y_fmt.unwrap_or(&default_fmt));
+    mesh.draw()?;
+    Ok(ch)
+}
+
+/// A tick number without float noise: `2`, `0.5`, `1500`.
+fn trim(v: f64) -> String {
+    let s = format!("{:.3}", v);
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".to_string()
+    } else {
+        s.to_string()
+    }
+}
+
+/// `x` (in units of pi) as `0`, `π/2`, `π`, `3π/2`, `2π`.
+fn pi_label(x: &f64) -> String {
+    let q = (x * 4.0).round() as i64;
+    if ((x * 4.0) - q as f64).abs() > 1e-6 {
+        return format!("{}π", trim(*x));
+    }
+    match q {
+        0 => "0".into(),
+        2 => "π/2".into(),
+        4 => "π".into(),
+        6 => "3π/2".into(),
+        8 => "2π".into(),
+        _ => format!("{}π", trim(*x)),
+    }
+}
+
+/// Splits a polyline into the pieces inside the box `x` x `y`, cutting segments at the
+/// box's edges (Liang-Barsky); non-finite points break the line.
+pub fn clip_polyline(
+    points: &[(f64, f64)],
+    x: &Range<f64>,
+    y: &Range<f64>,
+) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut cur: Vec<(f64, f64)> = Vec::new();
+    let inside = |p: (f64, f64)| p.0 >= x.start && p.0 <= x.end && p.1 >= y.start && p.1 <= y.end;
+    for w in points.windows(2) {
+        let (p, q) = (w[0], w[1]);
+        if !(p.0.is_finite() && p.1.is_finite() && q.0.is_finite() && q.1.is_finite()) {
+            if cur.len() > 1 {
+                out.push(std::mem::take(&mut cur));
+            }
+            cur.clear();
+            continue;
+        }
+        let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+        let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+        let mut visible = true;
+        for (pk, qk) in [
+            (-dx, p.0 - x.start),
+            (dx, x.end - p.0),
+            (-dy, p.1 - y.start),
+            (dy, y.end - p.1),
+        ] {
+            if pk == 0.0 {
+                if qk < 0.0 {
+                    visible = false;
+                }
+            } else {
+                let r = qk / pk;
+                if pk < 0.0 {
+                    t0 = t0.max(r);
+                } else {
+                    t1 = t1.min(r);
+                }
+            }
+        }
+        if !visible || t0 > t1 {
+            if cur.len() > 1 {
+                out.push(std::mem::take(&mut cur));
+            }
+            cur.clear();
+            continue;
+        }
+        let a = if t0 > 0.0 {
+            (p.0 + t0 * dx, p.1 + t0 * dy)
+        } else {
+            p
+        };
+        let b = if t1 < 1.0 {
+            (p.0 + t1 * dx, p.1 + t1 * dy)
+        } else {
+            q
+        };
+        if cur.is_empty() || !inside(p) || t0 > 0.0 {
+            if cur.len() > 1 {
+                out.push(std::mem::take(&mut cur));
+            }
+            cur.clear();
+            cur.push(a);
+        }
+        cur.push(b);
+        if t1 < 1.0 {
+            out.push(std::mem::take(&mut cur));
+        }
+    }
+    if cur.len() > 1 {
+        out.push(cur);
+    }
+    out
+}
+
+/// A legend swatch: a 26 px line, dashed or solid (one dash as long as the swatch).
+fn legend_line(
+    style: ShapeStyle,
+    dashed: bool,
+) -> impl Fn((i32, i32)) -> DashedPathElement<std::vec::IntoIter<(i32, i32)>, i32> {
+    let (dash, gap) = if dashed { (6, 4) } else { (26, 4) };
+    move |(x, y)| DashedPathElement::new(vec![(x, y), (x + 26, y)], dash, gap, style)
+}
+
+/// Draws a polyline clipped to the chart, with an optional legend entry.
+fn line<'a, 'b: 'a>(
+    ch: &mut Chart<'a, 'b>,
+    points: &[(f64, f64)],
+    style: ShapeStyle,
+    dashed: bool,
+    label: Option<String>,
+) -> DrawResult {
+    let pieces = clip_polyline(points, &ch.x_range(), &ch.y_range());
+    let mut labelled = false;
+    for piece in pieces {
+        let anno = if dashed {
+            ch.draw_series(DashedLineSeries::new(piece, 6, 4, style))?
+        } else {
+            ch.draw_series(LineSeries::new(piece, style))?
+        };
+        if !labelled {
+            if let Some(l) = &label {
+                anno.label(l.clone()).legend(legend_line(style, dashed));
+                labelled = true;
+            }
+        }
+    }
+    if !labelled {
+        if let Some(l) = label {
+            let corner = (ch.x_range().start, ch.y_range().start);
+            ch.draw_series(LineSeries::new(vec![corner], style))?
+                .label(l)
+                .legend(legend_line(style, dashed));
+        }
+    }
+    Ok(())
+}
+
+/// A marker with a text beside it (offset in px).
+fn marker<'a, 'b: 'a>(
+    ch: &mut Chart<'a, 'b>,
+    at: (f64, f64),
+    color: RGBColor,
+    filled: bool,
+    text: String,
+    offset: (i32, i32),
+    h: HPos,
+) -> DrawResult {
+    let style = if filled {
+        color.filled()
+    } else {
+        color.stroke_width(2)
+    };
+    let e = EmptyElement::at(at)
+        + Circle::new((0, 0), 5, style)
+        + Text::new(text, offset, anchored(14.0, color, h, VPos::Center));
+    ch.draw_series(std::iter::once(e))?;
+    Ok(())
+}
+
+fn legend<'a, 'b: 'a>(ch: &mut Chart<'a, 'b>, pos: SeriesLabelPosition) -> DrawResult {
+    ch.configure_series_labels()
+        .position(pos)
+        .margin(10)
+        .label_font((FONT, 14))
+        .background_style(WHITE.mix(0.88))
+        .border_style(RGBColor(160, 160, 160))
+        .draw()?;
+    Ok(())
+}
+
+/// Right margin, px, that [`leg_key`] needs.
+const OUTSIDE_LEGEND: u32 = 72;
+
+/// The key of the four legs' line styles, in the right margin of `area` (plotters clips
+/// series legends to the plot, so this one is drawn on the panel itself).
+fn leg_key(area: &Area) -> DrawResult {
+    let (w, _) = area.dim_in_pixel();
+    let x = w as i32 - OUTSIDE_LEGEND as i32 + 12;
+    for (leg, name) in LEG_NAMES.iter().enumerate() {
+        let y = 60 + 22 * leg as i32;
+        let (c, dashed) = leg_style(leg);
+        area.draw(&legend_line(c.stroke_width(2), dashed)((x, y)))?;
+        area.draw(&Text::new(
+            *name,
+            (x + 30, y),
+            anchored(14.0, BLACK, HPos::Left, VPos::Center),
+        ))?;
+    }
+    Ok(())
+}
+
+/// A y range covering `lo..hi` with a margin, in steps of 10, at least `-min_half..min_half`.
+fn angle_range(lo: f64, hi: f64, min_half: f64) -> Range<f64> {
+    let lo = if lo.is_finite() { lo } else { -min_half };
+    let hi = if hi.is_finite() { hi } else { min_half };
+    let lo = ((lo - 2.0) / 10.0).floor() * 10.0;
+    let hi = ((hi + 2.0) / 10.0).ceil() * 10.0;
+    lo.min(-min_half)..hi.max(min_half)
+}
+
+fn trace_angle_range(tr: &Trace, t0: f64, t1: f64) -> Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (k, th) in tr.theta_deg.iter().enumerate() {
+        if tr.time[k] >= t0 && tr.time[k] <= t1 {
+            for &a in th {
+                lo = lo.min(a);
+                hi = hi.max(a);
+            }
+        }
+    }
+    angle_range(lo, hi, 30.0)
+}
+
+fn gait_label(c: &GaitCurve) -> String {
+    format!("{} (β = {})", c.name, trim(c.beta))
+}
+
+fn params_note(model: &Model) -> String {
+    let e = &model.energy;
+    format!(
+        "Ito, Yuasa & Ito (1996); quadgait defaults: K1 = 4b/Y_d² = {:.1} J s/m², K2 = {} J/s, Y_d = {} m, T_sw = {} s, E_sw = {} × 2√(K1K2) = {:.0} J/m",
+        e.k1,
+        trim(e.k2),
+        trim(e.height),
+        trim(e.swing_time),
+        trim(model.params().switching.ratio),
+        model.switch_energy
+    )
+}
+
+/// Fig. 3: eq (1) against speed per gait, minima and E_sw.
+pub fn fig03(model: &Model) -> DrawResult<String> {
+    let d = data::energy_speed(model, V_MAX, 1200);
+    let note = params_note(model);
+    svg((960, 640), |root| {
+        let area = frame(
+            root,
+            "Fig. 3  Energy per distance vs speed, eq (1): walk, trot, gallop",
+            &note,
+        )?;
+        let y_max = 3.0 * d.min_energy;
+        let mut ch = build(&area, &Axes::new(0.0..V_MAX, 0.0..y_max, SPEED, ENERGY))?;
+        for (i, c) in d.curves.iter().enumerate() {
+            line(
+                &mut ch,
+                &c.points,
+                gait_color(i).stroke_width(3),
+                false,
+                Some(gait_label(c)),
+            )?;
+        }
+        line(
+            &mut ch,
+            &[(0.0, d.switch_energy), (V_MAX, d.switch_energy)],
+            BLACK.stroke_width(1),
+            true,
+            Some(format!(
+                "switching threshold E_sw = {:.0} J/m",
+                d.switch_energy
+            )),
+        )?;
+        for (i, &(v0, e)) in d.minima.iter().enumerate() {
+            marker(
+                &mut ch,
+                (v0, e),
+                gait_color(i),
+                true,
+                format!("v0 = {} m/s", trim(v0)),
+                (0, 22),
+                HPos::Center,
+            )?;
+        }
+        ch.draw_series(std::iter::once(Text::new(
+            format!(
+                "minimum 2√(K1K2) = {:.0} J/m in every gait, at v0 = √(K2/K1)(1-β)/β",
+                d.min_energy
+            ),
+            (0.3, 0.12 * y_max),
+            anchored(14.0, BLACK, HPos::Left, VPos::Center),
+        )))?;
+        legend(&mut ch, SeriesLabelPosition::UpperRight)
+    })
+}
+
+/// Fig. 4: equal-energy speeds: crossings of adjacent curves, where each meets E_sw,
+/// and (lower panel) the speed range each gait is kept in, with the simulated switches.
+pub fn fig04(model: &Model, steps: &[(StepSpec, Trace)]) -> DrawResult<String> {
+    let d = data::equal_energy(model, V_MAX, 1200);
+    let note = params_note(model);
+    let names: Vec<String> = d.curves.curves.iter().map(|c| c.name.clone()).collect();
+    let n = names.len();
+    svg((960, 900), |root| {
+        let area = frame(
+            root,
+            "Fig. 4  Speeds of equal energy: curve crossings and switch speeds (E = E_sw)",
+            &note,
+        )?;
+        let (top, bottom) = area.split_vertically(530);
+        let e_min = d.curves.min_energy;
+        let e_sw = d.curves.switch_energy;
+        let mut ax = Axes::new(0.0..V_MAX, 0.95 * e_min..1.5 * e_min, SPEED, ENERGY);
+        ax.caption = Some("(a) E(v) near the minima; E_sw and the crossings");
+        let mut ch = build(&top, &ax)?;
+        for (i, c) in d.curves.curves.iter().enumerate() {
+            line(
+                &mut ch,
+                &c.points,
+                gait_color(i).stroke_width(3),
+                false,
+                Some(gait_label(c)),
+            )?;
+        }
+        line(
+            &mut ch,
+            &[(0.0, e_sw), (V_MAX, e_sw)],
+            BLACK.stroke_width(1),
+            true,
+            Some(format!("E_sw = {:.0} J/m", e_sw)),
+        )?;
+        for c in &d.crossings {
+            let e = EmptyElement::at((c.speed, c.energy))
+                + Rectangle::new([(-5, -5), (5, 5)], BLACK.filled())
+                + Text::new(
+                    format!("{:.3}", c.speed),
+                    (0, 46),
+                    anchored(14.0, BLACK, HPos::Center, VPos::Center),
+                );
+            ch.draw_series(std::iter::once(e))?;
+        }
+        ch.draw_series(std::iter::once(
+            EmptyElement::at((0.0, 0.0)) + Rectangle::new([(0, 0), (0, 0)], BLACK.filled()),
+        ))?
+        .label("adjacent curves cross: equal energy at v = √(v0_a v0_b)")
+        .legend(|(x, y)| Rectangle::new([(x + 8, y - 5), (x + 18, y + 5)], BLACK.filled()));
+        let gaits = model.params().gaits.gaits();
+        for b in &d.bands {
+            let col = gait_color(b.gait);
+            if b.has_faster {
+                let next = model.energy.energy(b.up_speed, gaits[b.gait + 1].beta);
+                line(
+                    &mut ch,
+                    &[(b.up_speed, e_sw), (b.up_speed, next)],
+                    gait_color(b.gait + 1).stroke_width(2),
+                    true,
+                    None,
+                )?;
+                marker(
+                    &mut ch,
+                    (b.up_speed, e_sw),
+                    col,
+                    true,
+                    format!("{:.3}", b.up_speed),
+                    (8, -14),
+                    HPos::Left,
+                )?;
+            }
+            if b.has_slower {
+                let prev = model.energy.energy(b.down_speed, gaits[b.gait - 1].beta);
+                line(
+                    &mut ch,
+                    &[(b.down_speed, e_sw), (b.down_speed, prev)],
+                    gait_color(b.gait - 1).stroke_width(2),
+                    true,
+                    None,
+                )?;
+                marker(
+                    &mut ch,
+                    (b.down_speed, e_sw),
+                    col,
+                    false,
+                    format!("{:.3}", b.down_speed),
+                    (-8, -14),
+                    HPos::Right,
+                )?;
+            }
+        }
+        let origin = (0.0, 0.0);
+        ch.draw_series(std::iter::once(Circle::new(origin, 0, BLACK.filled())))?
+            .label("E = E_sw above v0 (Θ > Θ0): switch to the next faster gait")
+            .legend(|(x, y)| Circle::new((x + 13, y), 5, BLACK.filled()));
+        ch.draw_series(std::iter::once(Circle::new(origin, 0, BLACK.filled())))?
+            .label("E = E_sw below v0 (Θ < Θ0): switch to the next slower gait")
+            .legend(|(x, y)| Circle::new((x + 13, y), 5, BLACK.stroke_width(2)));
+        ch.draw_series(std::iter::once(Circle::new(origin, 0, BLACK.filled())))?
+            .label("drop to the new gait's energy at the switch speed")
+            .legend(legend_line(GREY.stroke_width(2), true));
+        legend(&mut ch, SeriesLabelPosition::UpperRight)?;
+
+        // (b): the speed range of each gait, rows top to bottom in ladder order.
+        let row = |g: usize| (n - 1 - g) as f64;
+        let fmt = move |y: &f64| {
+            let r = y.round();
+            if (y - r).abs() < 1e-6 && r >= 0.0 && (r as usize) < n {
+                names[n - 1 - r as usize].clone()
+            } else {
+                String::new()
+            }
+        };
+        let mut ax = Axes::new(0.0..V_MAX, -0.6..(n as f64 - 0.4), SPEED, GAIT);
+        ax.caption =
+            Some("(b) speeds each gait is kept at (E ≤ E_sw), predicted vs simulated switches");
+        ax.y_fmt = Some(&fmt);
+        ax.y_labels = n + 1;
+        let mut ch = build(&bottom, &ax)?;
+        for (k, c) in d.crossings.iter().enumerate() {
+            line(
+                &mut ch,
+                &[(c.speed, -0.6), (c.speed, n as f64 - 0.4)],
+                BLACK.stroke_width(1),
+                true,
+                (k == 0).then(|| "equal-energy speeds (panel a, squares)".to_string()),
+            )?;
+        }
+        for b in &d.bands {
+            let lo = if b.has_slower { b.down_speed } else { 0.0 };
+            let hi = if b.has_faster { b.up_speed } else { V_MAX };
+            let y = row(b.gait);
+            ch.draw_series(std::iter::once(Rectangle::new(
+                [(lo, y - 0.28), (hi, y + 0.28)],
+                gait_color(b.gait).mix(0.35).filled(),
+            )))?;
+            ch.draw_series(std::iter::once(
+                EmptyElement::at((b.optimal_speed, y))
+                    + PathElement::new(vec![(0, -14), (0, 14)], BLACK.stroke_width(3))
+                    + Text::new(
+                        format!("v0 = {}", trim(b.optimal_speed)),
+                        (0, -20),
+                        anchored(13.0, BLACK, HPos::Center, VPos::Center),
+                    ),
+            ))?;
+            if b.has_slower {
+                ch.draw_series(std::iter::once(Text::new(
+                    format!("{:.3}", b.down_speed),
+                    (lo, y - 0.42),
+                    anchored(13.0, BLACK, HPos::Center, VPos::Center),
+                )))?;
+            }
+            if b.has_faster {
+                ch.draw_series(std::iter::once(Text::new(
+                    format!("{:.3}", b.up_speed),
+                    (hi, y - 0.42),
+                    anchored(13.0, BLACK, HPos::Center, VPos::Center),
+                )))?;
+            }
+        }
+        let mut first = true;
+        for (_, tr) in steps {
+            for s in &tr.switches {
+                let e = EmptyElement::at((s.speed, row(s.from)))
+                    + Cross::new((0, 0), 7, BLACK.stroke_width(3));
+                let a = ch.draw_series(std::iter::once(e))?;
+                if first {
+                    a.label("simulated switch, measured speed (Figs. 10-13)")
+                        .legend(|(x, y)| Cross::new((x + 13, y), 6, BLACK.stroke_width(3)));
+                    first = false;
+                }
+            }
+        }
+        ch.draw_series(std::iter::once(Rectangle::new(
+            [(0.0, 0.0), (0.0, 0.0)],
+            GREY.mix(0.35).filled(),
+        )))?
+        .label("kept: no switch while E ≤ E_sw (bars overlap = hysteresis)")
+        .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 26, y + 6)], GREY.mix(0.35).filled()));
+        legend(&mut ch, SeriesLabelPosition::UpperRight)
+    })
+}
+
+/// Fig. 5: eq (15) against speed per gait; Theta0 reached at every v0.
+pub fn fig05(model: &Model) -> DrawResult<String> {
+    let d = data::amplitude_speed(model, V_MAX, 600);
+    let f = data::energy_amplitude(model, 60.0, 10, 2);
+    let note = params_note(model);
+    svg((960, 640), |root| {
+        let area = frame(
+            root,
+            "Fig. 5  Stance amplitude needed for each speed, eq (15), per gait",
+            &note,
+        )?;
+        let mut ch = build(&area, &Axes::new(0.0..V_MAX, 0.0..90.0, SPEED, AMPLITUDE))?;
+        for (i, c) in d.curves.iter().enumerate() {
+            line(
+                &mut ch,
+                &c.points,
+                gait_color(i).stroke_width(3),
+                false,
+                Some(gait_label(c)),
+            )?;
+        }
+        let t0 = d.optimal_amplitude_deg;
+        line(
+            &mut ch,
+            &[(0.0, t0), (V_MAX, t0)],
+            BLACK.stroke_width(1),
+            true,
+            Some(format!("Θ0 = {:.2}° (least energy, eq 16)", t0)),
+        )?;
+        let (lo, hi) = f.switch_amplitudes_deg;
+        for (t, what) in [(lo, "lower"), (hi, "upper")] {
+            line(
+                &mut ch,
+                &[(0.0, t), (V_MAX, t)],
+                GREY.stroke_width(1),
+                true,
+                if what == "lower" {
+                    Some(format!("Θ where E = E_sw: {:.2}° and {:.2}°", lo, hi))
+                } else {
+                    None
+                },
+            )?;
+        }
+        for (i, &(v0, t)) in d.optimal_points.iter().enumerate() {
+            marker(
+                &mut ch,
+                (v0, t),
+                gait_color(i),
+                true,
+                format!("v0 = {} m/s", trim(v0)),
+                (6, 16),
+                HPos::Left,
+            )?;
+        }
+        legend(&mut ch, SeriesLabelPosition::LowerRight)
+    })
+}
+
+/// Fig. 6: eq (16) against amplitude, minimum at Theta0; the gaits' (15)+(1) points.
+pub fn fig06(model: &Model) -> DrawResult<String> {
+    let d = data::energy_amplitude(model, 60.0, 1200, 20);
+    let note = params_note(model);
+    svg((960, 640), |root| {
+        let area = frame(
+            root,
+            "Fig. 6  Energy per distance vs stance amplitude, eq (16): one curve for all β",
+            &note,
+        )?;
+        let (t0, e0) = d.minimum;
+        let y_max = 3.0 * e0;
+        let mut ch = build(&area, &Axes::new(0.0..60.0, 0.0..y_max, AMPLITUDE, ENERGY))?;
+        line(
+            &mut ch,
+            &d.curve,
+            BLACK.stroke_width(3),
+            false,
+            Some("eq (16), independent of β".into()),
+        )?;
+        let (xr, yr) = (ch.x_range(), ch.y_range());
+        for (i, g) in d.gait_points.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = g
+                .points
+                .iter()
+                .copied()
+                .filter(|&(x, y)| xr.contains(&x) && yr.contains(&y))
+                .collect();
+            let col = gait_color(i);
+            let label = format!("{}: eq (1) vs eq (15) at the same speeds", gait_label(g));
+            let st = col.stroke_width(2);
+            match i % 3 {
+                0 => {
+                    ch.draw_series(pts.into_iter().map(|p| Circle::new(p, 6, st)))?
+                        .label(label)
+                        .legend(move |(x, y)| Circle::new((x + 13, y), 6, st));
+                }
+                1 => {
+                    ch.draw_series(pts.into_iter().map(|p| TriangleMarker::new(p, 7, st)))?
+                        .label(label)
+                        .legend(move |(x, y)| TriangleMarker::new((x + 13, y), 7, st));
+                }
+                _ => {
+                    ch.draw_series(pts.into_iter().map(|p| Cross::new(p, 5, st)))?
+                        .label(label)
+                        .legend(move |(x, y)| Cross::new((x + 13, y), 5, st));
+                }
+            }
+        }
+        let e_sw = d.switch_energy;
+        line(
+            &mut ch,
+            &[(0.0, e_sw), (60.0, e_sw)],
+            GREY.stroke_width(1),
+            true,
+            Some(format!("E_sw = {:.0} J/m", e_sw)),
+        )?;
+        let (lo, hi) = d.switch_amplitudes_deg;
+        for (t, txt, h, dx, y) in [
+            (
+                lo,
+                format!("← Θ < {:.1}°: to higher β (slower gait)", lo),
+                HPos::Left,
+                6,
+                0.45,
+            ),
+            (
+                hi,
+                format!("Θ > {:.1}°: to lower β (faster gait) →", hi),
+                HPos::Left,
+                6,
+                0.25,
+            ),
+        ] {
+            line(
+                &mut ch,
+                &[(t, 0.0), (t, e_sw)],
+                GREY.stroke_width(1),
+                true,
+                None,
+            )?;
+            ch.draw_series(std::iter::once(
+                EmptyElement::at((t, y * e0))
+                    + Text::new(txt, (dx, 0), anchored(14.0, BLACK, h, VPos::Center)),
+            ))?;
+        }
+        marker(
+            &mut ch,
+            (t0, e0),
+            BLACK,
+            true,
+            format!("Θ0 = {:.2}°, E = {:.0} J/m", t0, e0),
+            (0, 22),
+            HPos::Center,
+        )?;
+        legend(&mut ch, SeriesLabelPosition::UpperRight)
+    })
+}
+
+/// Fig. 8: slices of the potential (17) through its minimum; rows per gait, left D1,
+/// right D2.
+pub fn fig08(model: &Model) -> DrawResult<String> {
+    let d = data::potential_slices(model, 721);
+    let beta0 = model.params().cpg.beta0;
+    let rows = d.len();
+    svg((960, 260 * rows as u32 + 80), |root| {
+        let area = frame(
+            root,
+            "Fig. 8  Potential (17) of the phase-difference targets: left D1, right D2",
+            &format!(
+                "P = -sin((β-β0)π) sin(D1-π/2) - cos(D2-2πβ), β0 = {}; each panel a slice through the minimum (the other target at its minimum); dot = minimum",
+                trim(beta0)
+            ),
+        )?;
+        let cells = area.split_evenly((rows, 2));
+        for (k, s) in d.iter().enumerate() {
+            for (j, (pts, desc, min)) in [(&s.d1, D1, s.minimum.0), (&s.d2, D2, s.minimum.1)]
+                .into_iter()
+                .enumerate()
+            {
+                let cap = format!(
+                    "β = {} ({}): {} minimum at {}",
+                    trim(s.beta),
+                    s.name,
+                    if j == 0 { "D1" } else { "D2" },
+                    pi_label(&(min / std::f64::consts::PI))
+                );
+                let mut ax = Axes::new(0.0..2.0, -2.2..1.2, desc, POTENTIAL);
+                ax.caption = Some(&cap);
+                ax.x_fmt = Some(&pi_label);
+                ax.x_labels = 5;
+                ax.y_labels = 5;
+                ax.y_area = 60;
+                let mut ch = build(&cells[2 * k + j], &ax)?;
+                line(&mut ch, pts, gait_color(k).stroke_width(3), false, None)?;
+                let x = min / std::f64::consts::PI;
+                // 0 and 2 pi are the same phase difference: mark both ends.
+                let xs = if x.abs() < 1e-9 {
+                    vec![0.0, 2.0]
+                } else {
+                    vec![x]
+                };
+                ch.draw_series(
+                    xs.into_iter()
+                        .map(|x| Circle::new((x, s.minimum_value), 6, BLACK.filled())),
+                )?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// Indices of `tr` within `[t0, t1]`, every `stride`-th.
+fn window_indices(tr: &Trace, t0: f64, t1: f64, max_points: usize) -> Vec<usize> {
+    let idx: Vec<usize> = (0..tr.time.len())
+        .filter(|&k| tr.time[k] >= t0 - 1e-9 && tr.time[k] <= t1 + 1e-9)
+        .collect();
+    let stride = idx.len().div_ceil(max_points.max(1)).max(1);
+    let mut out: Vec<usize> = idx.iter().copied().step_by(stride).collect();
+    if let (Some(&last), Some(&l)) = (idx.last(), out.last()) {
+        if last != l {
+            out.push(last);
+        }
+    }
+    out
+}
+
+fn hip_lines<'a, 'b: 'a>(ch: &mut Chart<'a, 'b>, tr: &Trace, t0: f64, t1: f64) -> DrawResult {
+    let idx = window_indices(tr, t0, t1, 2500);
+    for leg in 0..NUM_LEGS {
+        let pts: Vec<(f64, f64)> = idx
+            .iter()
+            .map(|&k| (tr.time[k], tr.theta_deg[k][leg]))
+            .collect();
+        let (c, dashed) = leg_style(leg);
+        line(ch, &pts, c.stroke_width(2), dashed, None)?;
+    }
+    Ok(())
+}
+
+fn gait_bands<'a, 'b: 'a>(
+    ch: &mut Chart<'a, 'b>,
+    tr: &Trace,
+    y: &Range<f64>,
+    names: bool,
+) -> DrawResult {
+    for (a, b, g) in tr.gait_segments() {
+        ch.draw_series(std::iter::once(Rectangle::new(
+            [(a, y.start), (b, y.end)],
+            gait_color(g).mix(0.10).filled(),
+        )))?;
+        if names {
+            ch.draw_series(std::iter::once(
+                EmptyElement::at((a, y.end))
+                    + Text::new(
+                        tr.gait_names[g].clone(),
+                        (8, 12),
+                        anchored(16.0, gait_color(g), HPos::Left, VPos::Center),
+                    ),
+            ))?;
+        }
+    }
+    Ok(())
+}
+
+/// Fig. 9: hip angles in the three steady gaits, one panel each.
+pub fn fig09(steady: &[(SteadySpec, Trace)]) -> DrawResult<String> {
+    let rows = steady.len().max(1);
+    svg((1000, 300 * rows as u32 + 70), |root| {
+        let area = frame(
+            root,
+            "Fig. 9  Hip angles of the four legs in steady walk, trot and gallop",
+            "θ from the downward vertical, positive with the foot behind the hip (rises in stance); left legs solid, right legs dashed; switching off",
+        )?;
+        let panels = area.split_evenly((rows, 1));
+        for (k, (spec, tr)) in steady.iter().enumerate() {
+            let cap = format!(
+                "({}) {} at {} m/s, {} cycles after {} s",
+                (b'a' + k as u8) as char,
+                spec.gait,
+                trim(spec.speed),
+                trim(crate::runs::STEADY_CYCLES),
+                trim(tr.window_start)
+            );
+            let yr = trace_angle_range(tr, tr.window_start, tr.window_end);
+            let mut ax = Axes::new(tr.window_start..tr.window_end, yr, TIME, HIP);
+            ax.caption = Some(&cap);
+            ax.x_labels = 12;
+            ax.right = OUTSIDE_LEGEND;
+            let mut ch = build(&panels[k], &ax)?;
+            hip_lines(&mut ch, tr, tr.window_start, tr.window_end)?;
+            leg_key(&panels[k])?;
+        }
+        Ok(())
+    })
+}
+
+fn switch_text(tr: &Trace, s: &crate::runs::SwitchMark) -> String {
+    format!(
+        "{} → {} at t = {:.3} s, v = {:.3} m/s",
+        tr.gait_names[s.from], tr.gait_names[s.to], s.time, s.speed
+    )
+}
+
+/// Figs. 10-13: a speed step; upper panel speeds and the switch, lower panel hip angles.
+pub fn fig_step(model: &Model, spec: &StepSpec, tr: &Trace) -> DrawResult<String> {
+    let title = format!(
+        "Fig. {}  Speed step {} → {} m/s at {} s: {} → {}",
+        spec.figure,
+        trim(spec.from_speed),
+        trim(spec.to_speed),
+        trim(spec.at),
+        spec.gait,
+        spec.expected
+    );
+    let mut note = String::from(
+        "Shaded: gait in force (switching rule on, measured speed). Lower: θ from the downward vertical; left legs solid, right legs dashed.",
+    );
+    if spec.figure == 13 {
+        note.push_str("\nThe paper's caption of Fig. 13 says \"trot to gallop\"; its text (and the physics) say trot to walk: a misprint (SPEC 11.5).");
+    }
+    svg((1000, 820), |root| {
+        let area = frame(root, &title, &note)?;
+        let (top, bottom) = area.split_vertically(340);
+        let (t0, t1) = (tr.window_start, tr.window_end);
+        let v_top = 1.25 * spec.from_speed.max(spec.to_speed);
+        let yr = 0.0..v_top;
+        let mut ax = Axes::new(t0..t1, yr.clone(), TIME, SPEED);
+        ax.caption = Some("speed: measured Xdot and commanded Xdot_d");
+        ax.right = OUTSIDE_LEGEND;
+        let mut ch = build(&top, &ax)?;
+        gait_bands(&mut ch, tr, &yr, true)?;
+        let idx = window_indices(tr, t0, t1, 2500);
+        let cmd: Vec<(f64, f64)> = idx.iter().map(|&k| (tr.time[k], tr.command[k])).collect();
+        let meas: Vec<(f64, f64)> = idx.iter().map(|&k| (tr.time[k], tr.speed[k])).collect();
+        line(
+            &mut ch,
+            &cmd,
+            RGBColor(90, 90, 90).stroke_width(2),
+            true,
+            Some("commanded Xdot_d".into()),
+        )?;
+        line(
+            &mut ch,
+            &meas,
+            BLACK.stroke_width(2),
+            false,
+            Some("measured Xdot".into()),
+        )?;
+        for s in &tr.switches {
+            let (up, down) = model.predicted_switch_speeds(s.from);
+            let predicted = if s.to > s.from { up } else { down };
+            line(
+                &mut ch,
+                &[(t0, predicted), (t1, predicted)],
+                gait_color(s.to).stroke_width(1),
+                true,
+                Some(format!(
+                    "predicted switch speed {:.3} m/s (SPEC 8)",
+                    predicted
+                )),
+            )?;
+            line(
+                &mut ch,
+                &[(s.time, 0.0), (s.time, v_top)],
+                RED.stroke_width(2),
+                false,
+                None,
+            )?;
+            marker(
+                &mut ch,
+                (s.time, s.speed),
+                RED,
+                true,
+                switch_text(tr, s),
+                (10, if s.to > s.from { -16 } else { 16 }),
+                HPos::Left,
+            )?;
+        }
+        let pos = if spec.to_speed < spec.from_speed {
+            SeriesLabelPosition::UpperRight
+        } else {
+            SeriesLabelPosition::LowerRight
+        };
+        legend(&mut ch, pos)?;
+
+        let yr = trace_angle_range(tr, t0, t1);
+        let mut ax = Axes::new(t0..t1, yr.clone(), TIME, HIP);
+        ax.caption = Some("hip angles θ of the four legs");
+        ax.right = OUTSIDE_LEGEND;
+        let mut ch = build(&bottom, &ax)?;
+        gait_bands(&mut ch, tr, &yr, false)?;
+        hip_lines(&mut ch, tr, t0, t1)?;
+        for s in &tr.switches {
+            line(
+                &mut ch,
+                &[(s.time, yr.start), (s.time, yr.end)],
+                RED.stroke_width(2),
+                false,
+                None,
+            )?;
+        }
+        leg_key(&bottom)
+    })
+}
+
+/// A footfall (Hildebrand) diagram of `tr` over `[t0, t1]` s: one row per leg (LF top),
+/// stance as filled bars; switches as red lines; gait bands shaded.
+pub fn footfall(
+    title: &str,
+    tr: &Trace,
+    t0: f64,
+    t1: f64,
+    with_fractions: bool,
+) -> DrawResult<String> {
+    let names = LEG_NAMES;
+    let fmt = move |y: &f64| {
+        let r = y.round();
+        if (y - r).abs() < 1e-6 && (0.0..NUM_LEGS as f64).contains(&r) {
+            names[NUM_LEGS - 1 - r as usize].to_string()
+        } else {
+            String::new()
+        }
+    };
+    let note = if with_fractions {
+        "Bars: stance (foot on the ground); caption: measured stance fraction of each leg over the window (the duty factor β)."
+    } else {
+        "Bars: stance (foot on the ground); shaded: gait in force; red line: the switch."
+    };
+    let fractions = with_fractions.then(|| {
+        let parts: Vec<String> = (0..NUM_LEGS)
+            .map(|l| format!("{} {:.3}", LEG_NAMES[l], tr.stance_fraction(l, t0, t1)))
+            .collect();
+        format!("stance fraction: {}", parts.join(", "))
+    });
+    svg((1000, 360), |root| {
+        let area = frame(root, title, note)?;
+        let top = if with_fractions { 0.4 } else { 0.0 };
+        let yr = -0.6..(NUM_LEGS as f64 - 0.4 + (0.4 - top));
+        let mut ax = Axes::new(t0..t1, yr.clone(), TIME, LEG);
+        ax.y_fmt = Some(&fmt);
+        ax.y_labels = NUM_LEGS + 1;
+        ax.x_labels = 16;
+        ax.caption = fractions.as_deref();
+        let mut ch = build(&area, &ax)?;
+        if !with_fractions {
+            gait_bands(&mut ch, tr, &yr, true)?;
+        }
+        for leg in 0..NUM_LEGS {
+            let y = (NUM_LEGS - 1 - leg) as f64;
+            let bars: Vec<(f64, f64)> = tr.stance[leg]
+                .iter()
+                .map(|&(a, b)| (a.max(t0), b.min(t1)))
+                .filter(|&(a, b)| b > a)
+                .collect();
+            ch.draw_series(
+                bars.into_iter()
+                    .map(|(a, b)| Rectangle::new([(a, y - 0.3), (b, y + 0.3)], BAR.filled())),
+            )?;
+        }
+        for s in &tr.switches {
+            if s.time >= t0 && s.time <= t1 {
+                line(
+                    &mut ch,
+                    &[(s.time, yr.start), (s.time, yr.end)],
+                    RED.stroke_width(2),
+                    false,
+                    None,
+                )?;
+            }
+        }
+        Ok(())
+    })
+}
