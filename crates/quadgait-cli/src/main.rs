@@ -1,1 +1,238 @@
-fn main() {}
+//! `quadgait`: run, batch and check scenario files of the Ito-Yuasa-Ito (1996) quadruped
+//! model, and draw the paper's figures.
+//!
+//! ```text
+//! quadgait run [SCENARIO.toml] [-o DIR]        one scenario (default: the embedded ramp)
+//! quadgait batch FILES...|DIR [-j N] [-o DIR]  many scenarios on all cores
+//! quadgait check SCENARIO.toml                 validate without running
+//! quadgait figures [-o DIR]                    the paper's figures as SVG
+//! ```
+//!
+//! Errors are one line on stderr, `error: ...`, with a non-zero exit code; a closed pipe on
+//! stdout (`quadgait run | head`) is not an error.
+
+mod batch;
+mod report;
+
+use clap::{Parser, Subcommand};
+use quadgait_scenario::{run, write::create_dir, Scenario, ScenarioError};
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Simulate the Ito, Yuasa & Ito (1996) quadruped: CPG, trunk control and energy-based
+/// gait transitions (walk, trot, gallop).
+#[derive(Debug, Parser)]
+#[command(name = "quadgait", version)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run one scenario and print its gait switches, speeds, falls and energies.
+    ///
+    /// Without a file, runs the embedded default: the default body on a speed ramp
+    /// 0.5 -> 12 -> 0.5 m/s (walk -> trot -> gallop -> trot -> walk).
+    Run {
+        /// Scenario file (TOML, or JSON if it ends in .json). Default: the embedded ramp.
+        scenario: Option<PathBuf>,
+        /// Output folder [default: out/<scenario name>].
+        #[arg(short, long, value_name = "DIR")]
+        output: Option<PathBuf>,
+    },
+    /// Run many scenarios in parallel; one failure never stops the others.
+    Batch {
+        /// Scenario files, or folders whose *.toml and *.json files are all run.
+        #[arg(required = true, value_name = "FILES...|DIR")]
+        inputs: Vec<PathBuf>,
+        /// Parallel jobs [default: the number of CPUs].
+        #[arg(short, long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
+        jobs: Option<u32>,
+        /// Output folder; each scenario writes DIR/<scenario name>/.
+        #[arg(short, long, value_name = "DIR", default_value = "out")]
+        output: PathBuf,
+        /// Run only every N-th scenario of the sorted list, starting at K (0-based), for
+        /// job arrays: `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<batch::Shard>,
+    },
+    /// Validate a scenario file without running it.
+    Check {
+        /// Scenario file (TOML, or JSON if it ends in .json).
+        scenario: PathBuf,
+    },
+    /// Draw the paper's figures (SPEC section 12) and footfall diagrams as SVG.
+    Figures {
+        /// Output folder.
+        #[arg(short, long, value_name = "DIR", default_value = "out/figures")]
+        output: PathBuf,
+    },
+}
+
+/// Why a command stopped.
+#[derive(Debug)]
+pub(crate) enum CliError {
+    /// A one-line message for `error: ...`.
+    Msg(String),
+    /// Stdout was closed by its reader: stop quietly, successfully.
+    Pipe,
+}
+
+impl From<io::Error> for CliError {
+    fn from(e: io::Error) -> Self {
+        if e.kind() == io::ErrorKind::BrokenPipe {
+            Self::Pipe
+        } else {
+            Self::Msg(format!("cannot write to stdout: {e}"))
+        }
+    }
+}
+
+impl From<ScenarioError> for CliError {
+    fn from(e: ScenarioError) -> Self {
+        Self::Msg(e.to_string())
+    }
+}
+
+fn main() -> ExitCode {
+    // A bug must still end in one line, not a backtrace.
+    std::panic::set_hook(Box::new(|info| {
+        let msg = panic_message(info.payload());
+        let at = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        let _ = writeln!(
+            io::stderr(),
+            "error: internal error (a bug in quadgait, please report it): {msg}{at}"
+        );
+    }));
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => return usage_error(e),
+    };
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli)));
+    match result {
+        Ok(Ok(code)) => code,
+        Ok(Err(CliError::Pipe)) => ExitCode::SUCCESS,
+        Ok(Err(CliError::Msg(m))) => {
+            let _ = writeln!(io::stderr(), "error: {m}");
+            ExitCode::FAILURE
+        }
+        // The hook has printed the one-line message.
+        Err(_) => ExitCode::from(101),
+    }
+}
+
+/// The text of a panic payload.
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+/// Help and version go to stdout with success; a usage error is one line on stderr.
+fn usage_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            let _ = e.print();
+            ExitCode::SUCCESS
+        }
+        // `quadgait` alone: the help, on stderr, as a usage error.
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let _ = e.print();
+            ExitCode::from(2)
+        }
+        _ => {
+            let text = e.render().to_string();
+            let first = text
+                .lines()
+                .map(str::trim)
+                .find(|l| !l.is_empty())
+                .unwrap_or("invalid arguments");
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            let _ = writeln!(io::stderr(), "error: {first} (see `quadgait --help`)");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<ExitCode, CliError> {
+    let stdout = io::stdout();
+    let mut out = stdout.lock();
+    match cli.command {
+        Command::Run { scenario, output } => cmd_run(scenario.as_deref(), output, &mut out),
+        Command::Batch {
+            inputs,
+            jobs,
+            output,
+            shard,
+        } => batch::cmd_batch(&inputs, jobs, &output, shard, &mut out),
+        Command::Check { scenario } => cmd_check(&scenario, &mut out),
+        Command::Figures { output } => cmd_figures(&output, &mut out),
+    }
+}
+
+fn cmd_run(
+    file: Option<&Path>,
+    output: Option<PathBuf>,
+    out: &mut impl Write,
+) -> Result<ExitCode, CliError> {
+    let scenario = match file {
+        Some(p) => Scenario::from_path(p)?,
+        None => Scenario::default_ramp(),
+    };
+    let dir = output.unwrap_or_else(|| Path::new("out").join(&scenario.name));
+    // Fail before simulating if the folder cannot be made.
+    create_dir(&dir)?;
+    let start = Instant::now();
+    let result = run(&scenario)?;
+    let simulated = start.elapsed();
+    let files = result.write_files(&dir)?;
+    let total = start.elapsed();
+    report::print_run(out, &result.summary, &dir, &files, simulated, total)?;
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn cmd_check(file: &Path, out: &mut impl Write) -> Result<ExitCode, CliError> {
+    let s = Scenario::from_path(file)?;
+    let gait = s
+        .gaits
+        .get(s.initial_gait())
+        .map_or("?", |g| g.name.as_str());
+    writeln!(
+        out,
+        "ok: {}: scenario \"{}\", {} s in {} steps of {} s, speed profile {} (up to {} m/s), starting in {} at {} m/s",
+        file.display(),
+        s.name,
+        s.duration,
+        s.steps(),
+        s.dt,
+        s.speed.kind(),
+        s.speed.max_speed(),
+        gait,
+        s.initial_speed()
+    )?;
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn cmd_figures(dir: &Path, out: &mut impl Write) -> Result<ExitCode, CliError> {
+    create_dir(dir)?;
+    let paths = quadgait_figures::write_all(dir).map_err(|e| CliError::Msg(e.to_string()))?;
+    for p in &paths {
+        writeln!(out, "{}", p.display())?;
+    }
+    writeln!(out, "{} figures in {}", paths.len(), dir.display())?;
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
+}

@@ -57,6 +57,35 @@ pub fn write_atomic(
     Ok(())
 }
 
+/// Removes temporary files that a killed earlier run left in `dir` (`.NAME.tmp-PID-N`
+/// whose process no longer exists). Only where `/proc` tells which processes live (Linux);
+/// elsewhere they stay, harmless, under names no reader looks at.
+fn remove_stale_temp_files(dir: &Path) {
+    let proc_dir = Path::new("/proc");
+    if !proc_dir.join("self").exists() {
+        return;
+    }
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        let Some(rest) = name.strip_prefix('.') else {
+            continue;
+        };
+        let Some((_, tail)) = rest.split_once(".tmp-") else {
+            continue;
+        };
+        let Some(pid) = tail.split('-').next().and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        if pid != std::process::id() && !proc_dir.join(pid.to_string()).exists() {
+            let _ = fs::remove_file(e.path());
+        }
+    }
+}
+
 /// Creates `dir` and its parents; the error names the folder.
 pub fn create_dir(dir: &Path) -> Result<(), ScenarioError> {
     fs::create_dir_all(dir).map_err(|source| ScenarioError::Write {
@@ -75,6 +104,7 @@ impl RunOutput {
     /// As [`RunOutput::write_to`], returning the paths written.
     pub fn write_files(&self, dir: &Path) -> Result<Vec<PathBuf>, ScenarioError> {
         create_dir(dir)?;
+        remove_stale_temp_files(dir);
         let out = &self.summary.scenario.output;
         let mut written = Vec::new();
         if out.trace {

@@ -1,0 +1,638 @@
+//! End-to-end tests of the `quadgait` binary: the default run, every shipped scenario,
+//! batches with failures, bad inputs, and atomic output files.
+//!
+//! Expected switch speeds come from the closed form of SPEC section 8, computed here:
+//! `x_up = r + sqrt(r^2 - 1)` with `r = 1.2`, `v0 = 1, 3, 9` m/s; never from the program.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+const BIN: &str = env!("CARGO_BIN_EXE_quadgait");
+
+/// Number of trace columns of the contract (12 + 4 x 12 + 6).
+const TRACE_COLUMNS: usize = 66;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scenarios_dir() -> PathBuf {
+    repo().join("scenarios")
+}
+
+/// A fresh, empty folder under the system temp dir.
+fn temp(tag: &str) -> PathBuf {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let d = std::env::temp_dir().join(format!(
+        "quadgait-cli-test-{tag}-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    ));
+    let _ = fs::remove_dir_all(&d);
+    fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn quadgait(cwd: &Path, args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(cwd)
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// The switch speeds of SPEC section 8 for the default parameters.
+fn x_up() -> f64 {
+    let r: f64 = 1.2;
+    r + (r * r - 1.0).sqrt()
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    let s = fs::read_to_string(dir.join("summary.json")).unwrap();
+    serde_json::from_str(&s).unwrap()
+}
+
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// A trace file is complete: a header of 66 names, every row 66 numbers, a final newline,
+/// and the last row at `end` s (the last step is always recorded).
+fn assert_complete_trace(path: &Path, end: f64) {
+    let t = fs::read_to_string(path).unwrap();
+    assert!(
+        t.ends_with('\n'),
+        "{} does not end with a newline",
+        path.display()
+    );
+    let mut lines = t.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), TRACE_COLUMNS);
+    assert_eq!(header[0], "time");
+    let mut last = f64::NAN;
+    for l in lines {
+        let cells: Vec<&str> = l.split(',').collect();
+        assert_eq!(
+            cells.len(),
+            TRACE_COLUMNS,
+            "short row in {}",
+            path.display()
+        );
+        for c in &cells {
+            assert!(c.parse::<f64>().is_ok(), "not a number: {c:?}");
+        }
+        last = cells[0].parse().unwrap();
+    }
+    assert!(
+        (last - end).abs() < 1e-9,
+        "last row at {last} s, expected {end} s"
+    );
+}
+
+fn assert_no_temp_files(dir: &Path) {
+    for name in listing(dir) {
+        assert!(
+            !name.starts_with('.') && !name.contains(".tmp"),
+            "temporary file left behind: {}",
+            dir.join(name).display()
+        );
+    }
+}
+
+#[test]
+fn default_run_works_from_an_empty_folder_and_switches_at_the_predicted_speeds() {
+    let cwd = temp("default");
+    let out = quadgait(&cwd, &["run"]);
+    assert!(out.status.success(), "stderr: {}", text(&out.stderr));
+    assert!(out.stderr.is_empty(), "stderr: {}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    for pair in [
+        "walk -> trot",
+        "trot -> gallop",
+        "gallop -> trot",
+        "trot -> walk",
+    ] {
+        assert!(stdout.contains(pair), "table lacks {pair}:\n{stdout}");
+    }
+    assert!(stdout.contains("mean speed") && stdout.contains("falls"));
+    assert!(stdout.contains("energy per distance"));
+
+    let dir = cwd.join("out/default-ramp");
+    assert_eq!(
+        listing(&dir),
+        ["events.csv", "scenario.toml", "summary.json", "trace.csv"]
+    );
+    let s = summary(&dir);
+    assert_eq!(s["falls"], 0);
+    assert!(s["halted"].is_null());
+
+    let x = x_up();
+    let expected = [
+        ("walk", "trot", x * 1.0),
+        ("trot", "gallop", x * 3.0),
+        ("gallop", "trot", 9.0 / x),
+        ("trot", "walk", 3.0 / x),
+    ];
+    let switches = s["switches"].as_array().unwrap();
+    assert_eq!(switches.len(), 4, "{switches:?}");
+    // The measured speed, read back from the trace near each switch time.
+    let trace = fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let mut lines = trace.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (it, iv) = (
+        header.iter().position(|c| *c == "time").unwrap(),
+        header.iter().position(|c| *c == "Xdot").unwrap(),
+    );
+    let rows: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let c: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (c[it], c[iv])
+        })
+        .collect();
+    for (sw, (from, to, v)) in switches.iter().zip(expected) {
+        assert_eq!(sw["from_name"], from);
+        assert_eq!(sw["to_name"], to);
+        let speed = sw["speed"].as_f64().unwrap();
+        assert!(
+            (speed - v).abs() / v < 0.01,
+            "{from} -> {to} at {speed} m/s, SPEC 8 predicts {v} m/s"
+        );
+        let t = sw["time"].as_f64().unwrap();
+        let near = rows
+            .iter()
+            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+            .unwrap();
+        assert!(
+            (near.1 - v).abs() / v < 0.01,
+            "{from} -> {to}: trace speed {} m/s at {} s, predicted {v}",
+            near.1,
+            near.0
+        );
+        // The switch happens while the command moves the right way.
+        assert!(t > 2.0);
+    }
+    assert_complete_trace(&dir.join("trace.csv"), 74.0);
+    assert_no_temp_files(&dir);
+    fs::remove_dir_all(&cwd).unwrap();
+}
+
+#[test]
+fn the_shipped_default_ramp_file_is_the_embedded_default() {
+    let cwd = temp("same-default");
+    let a = quadgait(&cwd, &["run", "-o", "a"]);
+    let file = scenarios_dir().join("default-ramp.toml");
+    let b = quadgait(&cwd, &["run", file.to_str().unwrap(), "-o", "b"]);
+    assert!(a.status.success() && b.status.success());
+    for f in ["summary.json", "trace.csv", "events.csv", "scenario.toml"] {
+        assert!(
+            fs::read(cwd.join("a").join(f)).unwrap() == fs::read(cwd.join("b").join(f)).unwrap(),
+            "{f} differs between `run` and `run scenarios/default-ramp.toml`"
+        );
+    }
+    // The folder alone repeats the run, bit for bit.
+    let c = quadgait(&cwd, &["run", "a/scenario.toml", "-o", "c"]);
+    assert!(c.status.success(), "{}", text(&c.stderr));
+    assert!(
+        fs::read(cwd.join("a/trace.csv")).unwrap() == fs::read(cwd.join("c/trace.csv")).unwrap()
+    );
+    fs::remove_dir_all(&cwd).unwrap();
+}
+
+#[test]
+fn every_shipped_scenario_runs_and_does_what_its_comment_says() {
+    let x = x_up();
+    // name -> (expected switch (from, to, speed), steady command speed)
+    let expect: &[(&str, Option<(&str, &str, f64)>, Option<f64>)] = &[
+        ("steady-walk", None, Some(1.0)),
+        ("steady-trot", None, Some(3.0)),
+        ("steady-gallop", None, Some(9.0)),
+        ("walk-to-trot", Some(("walk", "trot", x)), None),
+        ("trot-to-gallop", Some(("trot", "gallop", 3.0 * x)), None),
+        ("gallop-to-trot", Some(("gallop", "trot", 9.0 / x)), None),
+        ("trot-to-walk", Some(("trot", "walk", 3.0 / x)), None),
+    ];
+    let cwd = temp("all");
+    let mut seen = 0;
+    for entry in fs::read_dir(scenarios_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        seen += 1;
+        let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let dir = cwd.join(&stem);
+        let check = quadgait(&cwd, &["check", path.to_str().unwrap()]);
+        assert!(check.status.success(), "{stem}: {}", text(&check.stderr));
+        let out = quadgait(
+            &cwd,
+            &["run", path.to_str().unwrap(), "-o", dir.to_str().unwrap()],
+        );
+        assert!(out.status.success(), "{stem}: {}", text(&out.stderr));
+        let s = summary(&dir);
+        assert_eq!(s["falls"], 0, "{stem} fell");
+        assert_eq!(
+            s["name"],
+            stem.as_str(),
+            "file name and scenario name differ"
+        );
+        let Some((_, switch, steady)) = expect.iter().find(|e| e.0 == stem) else {
+            assert_eq!(stem, "default-ramp", "a scenario this test does not know");
+            continue;
+        };
+        let switches = s["switches"].as_array().unwrap();
+        match switch {
+            None => assert!(switches.is_empty(), "{stem}: {switches:?}"),
+            Some((from, to, v)) => {
+                assert_eq!(switches.len(), 1, "{stem}: {switches:?}");
+                assert_eq!(switches[0]["from_name"], *from);
+                assert_eq!(switches[0]["to_name"], *to);
+                let speed = switches[0]["speed"].as_f64().unwrap();
+                assert!((speed - v).abs() / v < 0.01, "{stem}: {speed} vs {v}");
+            }
+        }
+        if let Some(v) = steady {
+            let m = s["mean_speed"].as_f64().unwrap();
+            assert!(
+                (m - v).abs() / v < 0.02,
+                "{stem}: mean speed {m}, commanded {v}"
+            );
+        }
+    }
+    assert_eq!(seen, 8, "scenarios/ should hold the 8 paper scenarios");
+    fs::remove_dir_all(&cwd).unwrap();
+}
+
+const GOOD: &str =
+    "name = \"good\"\nduration = 1.0\n[speed]\nprofile = \"constant\"\nvalue = 1.0\n";
+
+#[test]
+fn a_bad_file_in_a_batch_fails_alone_and_is_named() {
+    let cwd = temp("batch");
+    let inputs = cwd.join("in");
+    fs::create_dir_all(&inputs).unwrap();
+    for (f, name) in [
+        ("a.toml", "first"),
+        ("c.toml", "third"),
+        ("d.toml", "fourth"),
+    ] {
+        fs::write(
+            inputs.join(f),
+            GOOD.replace("\"good\"", &format!("\"{name}\"")),
+        )
+        .unwrap();
+    }
+    fs::write(
+        inputs.join("b-broken.toml"),
+        GOOD.replace("\"good\"", "\"second\"") + "[body]\nmass = -3\n",
+    )
+    .unwrap();
+    fs::write(inputs.join("notes.txt"), "not a scenario").unwrap();
+    let out = quadgait(&cwd, &["batch", "in", "-j", "2", "-o", "res"]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(
+        lines[0].starts_with("error: ") && lines[0].contains("b-broken.toml"),
+        "{err}"
+    );
+    assert!(lines[0].contains("body.mass must be > 0, got -3"), "{err}");
+    assert!(lines[1].contains("1 of 4"), "{err}");
+    for name in ["first", "third", "fourth"] {
+        assert!(
+            cwd.join("res").join(name).join("summary.json").is_file(),
+            "{name}"
+        );
+    }
+    assert!(!cwd.join("res/second").exists());
+    assert_eq!(
+        text(&out.stdout)
+            .lines()
+            .filter(|l| l.starts_with("ok "))
+            .count(),
+        3
+    );
+
+    // Two files with one name would overwrite each other: the second is refused.
+    fs::write(inputs.join("e.toml"), GOOD.replace("\"good\"", "\"first\"")).unwrap();
+    let out = quadgait(
+        &cwd,
+        &[
+            "batch",
+            "in/a.toml",
+            "in/e.toml",
+            "in/missing.toml",
+            "-o",
+            "res2",
+        ],
+    );
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(err.contains("also used by"), "{err}");
+    assert!(err.contains("missing.toml"), "{err}");
+    assert!(cwd.join("res2/first/summary.json").is_file());
+    fs::remove_dir_all(&cwd).unwrap();
+}
+
+#[test]
+fn shards_partition_the_sorted_list() {
+    let cwd = temp("shard");
+    let inputs = cwd.join("in");
+    fs::create_dir_all(&inputs).unwrap();
+    for i in 0..5 {
+        fs::write(
+            inputs.join(format!("s{i}.toml")),
+            GOOD.replace("\"good\"", &format!("\"s{i}\""))
+                .replace("1.0\n[speed]", "0.05\n[speed]"),
+        )
+        .unwrap();
+    }
+    for k in 0..2 {
+        let shard = format!("{k}/2");
+        let out = quadgait(
+            &cwd,
+            &["batch", "in", "--shard", &shard, "-o", "res", "-j", "1"],
+        );
+        assert!(out.status.success(), "{}", text(&out.stderr));
+    }
+    assert_eq!(listing(&cwd.join("res")), ["s0", "s1", "s2", "s3", "s4"]);
+    let out = quadgait(&cwd, &["batch", "in", "--shard", "0/2", "-o", "r2"]);
+    assert_eq!(listing(&cwd.join("r2")), ["s0", "s2", "s4"]);
+    assert!(out.status.success());
+    let bad = quadgait(&cwd, &["batch", "in", "--shard", "2/2"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert_eq!(text(&bad.stderr).lines().count(), 1);
+    fs::remove_dir_all(&cwd).unwrap();
+}
+
+/// One bad input: the file's text (None: no file is written), extra arguments, and the
+/// words the one-line message must contain.
+struct Bad {
+    what: &'static str,
+    toml: Option<String>,
+    output: Option<&'static str>,
+    expect: &'static [&'static str],
+}
+
+fn with(extra: &str) -> Option<String> {
+    Some(format!("{GOOD}{extra}"))
+}
+
+#[test]
+fn bad_inputs_give_one_clear_line_and_a_non_zero_exit() {
+    let cwd = temp("bad");
+    fs::write(cwd.join("plain-file"), "x").unwrap();
+    let cases = vec![
+        Bad {
+            what: "negative mass",
+            toml: with("[body]\nmass = -3\n"),
+            output: None,
+            expect: &["body.mass", "> 0", "-3", ":7:"],
+        },
+        Bad {
+            what: "beta 1.2",
+            toml: with("[[gaits]]\nname = \"walk\"\nbeta = 1.2\n"),
+            output: None,
+            expect: &["gaits[0].beta", "1.2"],
+        },
+        Bad {
+            what: "unknown key",
+            toml: with("[body]\nmas = 500\n"),
+            output: None,
+            expect: &["body.mas", "unknown field", ":7:"],
+        },
+        Bad {
+            what: "unknown top-level key",
+            toml: Some(format!("colour = \"red\"\n{GOOD}")),
+            output: None,
+            expect: &["colour", "unknown field", ":1:"],
+        },
+        Bad {
+            what: "wrong type",
+            toml: with("[body]\nmass = \"heavy\"\n"),
+            output: None,
+            expect: &["body.mass", "heavy", "invalid type"],
+        },
+        Bad {
+            what: "dt = 0",
+            toml: Some(GOOD.replace("duration = 1.0", "duration = 1.0\ndt = 0")),
+            output: None,
+            expect: &["dt must be > 0, got 0"],
+        },
+        Bad {
+            what: "duration NaN",
+            toml: Some(GOOD.replace("duration = 1.0", "duration = nan")),
+            output: None,
+            expect: &["duration", "NaN"],
+        },
+        Bad {
+            what: "empty speed profile",
+            toml: Some(GOOD.replace(
+                "profile = \"constant\"\nvalue = 1.0",
+                "profile = \"points\"\npoints = []",
+            )),
+            output: None,
+            expect: &["speed.points", "empty"],
+        },
+        Bad {
+            what: "time points out of order",
+            toml: Some(GOOD.replace(
+                "profile = \"constant\"\nvalue = 1.0",
+                "profile = \"points\"\npoints = [{ time = 0, speed = 1 }, { time = 2, speed = 2 }, { time = 1, speed = 3 }]",
+            )),
+            output: None,
+            expect: &["speed.points[2].time", "got 1"],
+        },
+        Bad {
+            what: "E_sw ratio 1.1",
+            toml: with("[switching]\nratio = 1.1\n"),
+            output: None,
+            expect: &["switching.ratio", "1.1", "1.154"],
+        },
+        Bad {
+            what: "negative speed",
+            toml: Some(GOOD.replace("value = 1.0", "value = -2")),
+            output: None,
+            expect: &["speed.value", "-2"],
+        },
+        Bad {
+            what: "unknown profile kind",
+            toml: Some(GOOD.replace("\"constant\"", "\"wobbly\"")),
+            output: None,
+            expect: &["speed.profile", "wobbly"],
+        },
+        Bad {
+            what: "hip offsets of the wrong length",
+            toml: with("[body]\nhip_offset = [0.6, 0.6, -0.6]\n"),
+            output: None,
+            expect: &["body.hip_offset", "length 3"],
+        },
+        Bad {
+            what: "unknown initial gait",
+            toml: with("[initial]\ngait = \"canter\"\n"),
+            output: None,
+            expect: &["initial.gait", "canter"],
+        },
+        Bad {
+            what: "not TOML",
+            toml: Some("name = \"x\n".into()),
+            output: None,
+            expect: &[":1:"],
+        },
+        Bad {
+            what: "missing file",
+            toml: None,
+            output: None,
+            expect: &["cannot read", "no-such-file.toml"],
+        },
+        Bad {
+            what: "output folder that cannot be written",
+            toml: Some(GOOD.into()),
+            output: Some("plain-file/sub"),
+            expect: &["cannot write", "plain-file/sub"],
+        },
+    ];
+    assert!(cases.len() >= 11);
+    for c in &cases {
+        let file = match &c.toml {
+            Some(t) => {
+                let f = cwd.join(format!("{}.toml", c.what.replace(' ', "-")));
+                fs::write(&f, t).unwrap();
+                f
+            }
+            None => cwd.join("no-such-file.toml"),
+        };
+        let f = file.to_str().unwrap();
+        let mut runs = vec![vec!["run", f, "-o", c.output.unwrap_or("out-bad")]];
+        if c.output.is_none() {
+            runs.push(vec!["check", f]);
+            runs.push(vec!["batch", f, "-o", "out-batch"]);
+        }
+        for args in runs {
+            let out = quadgait(&cwd, &args);
+            let err = text(&out.stderr);
+            assert!(!out.status.success(), "{}: {args:?} succeeded", c.what);
+            assert_eq!(out.status.code(), Some(1), "{}: {err}", c.what);
+            assert!(
+                !err.contains("panicked") && !err.contains("backtrace"),
+                "{err}"
+            );
+            let lines: Vec<&str> = err.lines().collect();
+            let first = lines.first().copied().unwrap_or("");
+            if args[0] != "batch" {
+                assert_eq!(lines.len(), 1, "{}: not one line: {err}", c.what);
+            }
+            assert!(first.starts_with("error: "), "{}: {err}", c.what);
+            for word in c.expect {
+                assert!(
+                    first.contains(word),
+                    "{}: {word:?} not in {first:?}",
+                    c.what
+                );
+            }
+        }
+    }
+    assert!(
+        !cwd.join("out-bad").exists(),
+        "a bad scenario still wrote output"
+    );
+    fs::remove_dir_all(&cwd).unwrap();
+}
+
+#[test]
+fn usage_errors_are_one_line_and_help_works() {
+    let cwd = temp("usage");
+    let out = quadgait(&cwd, &["run", "--no-such-flag"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        text(&out.stderr).lines().count(),
+        1,
+        "{}",
+        text(&out.stderr)
+    );
+    let out = quadgait(&cwd, &["batch", "x", "-j", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(text(&out.stderr).lines().count(), 1);
+    for sub in ["run", "batch", "check", "figures"] {
+        let out = quadgait(&cwd, &[sub, "--help"]);
+        assert!(out.status.success(), "{sub} --help");
+        assert!(text(&out.stdout).contains("Usage: quadgait"), "{sub}");
+    }
+    assert!(text(&quadgait(&cwd, &["figures", "--help"]).stdout).contains("--output"));
+    fs::remove_dir_all(&cwd).unwrap();
+}
+
+#[test]
+fn a_closed_stdout_is_not_an_error() {
+    let cwd = temp("pipe");
+    let mut child = Command::new(BIN)
+        .args(["run", "-o", "o"])
+        .current_dir(&cwd)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the read end before the table is printed.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
+    fs::remove_dir_all(&cwd).unwrap();
+}
+
+#[test]
+fn outputs_are_replaced_atomically() {
+    let cwd = temp("atomic");
+    // Long enough that a kill often lands inside a write: 60 s recorded at every step.
+    let big = "name = \"big\"\nduration = 60.0\n[output]\nevery = 1\n[speed]\nprofile = \"constant\"\nvalue = 3.0\n[initial]\ngait = \"trot\"\n";
+    fs::write(cwd.join("big.toml"), big).unwrap();
+    let ok = quadgait(&cwd, &["run", "big.toml", "-o", "o"]);
+    assert!(ok.status.success(), "{}", text(&ok.stderr));
+    let dir = cwd.join("o");
+    assert_complete_trace(&dir.join("trace.csv"), 60.0);
+    assert_no_temp_files(&dir);
+    let first = fs::read(dir.join("trace.csv")).unwrap();
+
+    // Interrupt reruns at several moments: whatever is under a final name stays complete
+    // (the old file or the new one, never half of one).
+    for delay_ms in [20u64, 60, 120, 250] {
+        let mut child = Command::new(BIN)
+            .args(["run", "big.toml", "-o", "o"])
+            .current_dir(&cwd)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = child.kill();
+        let _ = child.wait();
+        assert_complete_trace(&dir.join("trace.csv"), 60.0);
+        serde_json::from_str::<serde_json::Value>(
+            &fs::read_to_string(dir.join("summary.json")).unwrap(),
+        )
+        .expect("summary.json is complete JSON");
+        // Same inputs, same bits.
+        assert!(fs::read(dir.join("trace.csv")).unwrap() == first);
+    }
+    // A run to the end replaces everything and removes what killed runs left behind.
+    let ok = quadgait(&cwd, &["run", "big.toml", "-o", "o"]);
+    assert!(ok.status.success());
+    assert_eq!(
+        listing(&dir),
+        ["events.csv", "scenario.toml", "summary.json", "trace.csv"]
+    );
+    fs::remove_dir_all(&cwd).unwrap();
+}
