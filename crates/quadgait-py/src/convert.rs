@@ -1,0 +1,218 @@
+//! Conversions between Python objects, TOML values and the core's serde types.
+//!
+//! Python values reach the core's serde schema through [`toml::Value`], not JSON: TOML
+//! floats carry NaN and infinities, so `Params(mass=float("nan"))` reaches the core's
+//! validation and fails there with `body.mass must be finite, got NaN`, instead of
+//! failing as a type error. Deserialization goes through `serde_path_to_error`, so a
+//! wrong type or an unknown key names its dotted key path.
+
+use crate::errors::{Error, Result};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+
+/// Python object to a TOML value; `path` names it in errors.
+pub fn py_to_toml(obj: &Bound<'_, PyAny>, path: &str) -> Result<toml::Value> {
+    if obj.is_none() {
+        return Err(Error::type_error(
+            path,
+            format!("{path} must be a value, got None"),
+        ));
+    }
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(obj.extract::<bool>()?));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        return match obj.extract::<i64>() {
+            Ok(i) => Ok(toml::Value::Integer(i)),
+            // Beyond i64: keep it as a float so that range checks report it.
+            Err(_) => Ok(toml::Value::Float(obj.extract::<f64>()?)),
+        };
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(obj.extract::<f64>()?));
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(toml::Value::String(s.to_str()?.to_owned()));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (k, v) in d.iter() {
+            let key: String = k.extract().map_err(|_| {
+                Error::type_error(
+                    path,
+                    format!("{path}: keys must be str, got {}", type_name(&k)),
+                )
+            })?;
+            let sub = if path.is_empty() {
+                key.clone()
+            } else {
+                format!("{path}.{key}")
+            };
+            table.insert(key, py_to_toml(&v, &sub)?);
+        }
+        return Ok(toml::Value::Table(table));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let mut out = Vec::new();
+        for (i, item) in obj.try_iter()?.enumerate() {
+            out.push(py_to_toml(&item?, &format!("{path}[{i}]"))?);
+        }
+        return Ok(toml::Value::Array(out));
+    }
+    // numpy arrays and scalars: arrays through tolist(), scalars through item().
+    if obj.hasattr("tolist")? && obj.hasattr("ndim")? {
+        let list = obj.call_method0("tolist")?;
+        return py_to_toml(&list, path);
+    }
+    if obj.hasattr("__index__")? {
+        if let Ok(i) = obj.extract::<i64>() {
+            return Ok(toml::Value::Integer(i));
+        }
+    }
+    if obj.hasattr("__float__")? {
+        if let Ok(f) = obj.extract::<f64>() {
+            return Ok(toml::Value::Float(f));
+        }
+    }
+    Err(Error::type_error(
+        path,
+        format!(
+            "{path} must be a number, bool, str, list or dict, got {}",
+            type_name(obj)
+        ),
+    ))
+}
+
+/// TOML value to a Python object (tables to dicts, arrays to lists).
+pub fn toml_to_py<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        toml::Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any(),
+        toml::Value::Integer(i) => i.into_pyobject(py)?.into_any(),
+        toml::Value::Float(f) => PyFloat::new(py, *f).into_any(),
+        toml::Value::String(s) => PyString::new(py, s).into_any(),
+        toml::Value::Datetime(d) => PyString::new(py, &d.to_string()).into_any(),
+        toml::Value::Array(a) => {
+            let list = PyList::empty(py);
+            for item in a {
+                list.append(toml_to_py(py, item)?)?;
+            }
+            list.into_any()
+        }
+        toml::Value::Table(t) => {
+            let d = PyDict::new(py);
+            for (k, item) in t {
+                d.set_item(k, toml_to_py(py, item)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// The Python type name of `obj`, for messages.
+pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "object".into())
+}
+
+/// Serializes a serde value to TOML.
+pub fn to_toml_value<T: Serialize>(v: &T) -> Result<toml::Value> {
+    toml::Value::try_from(v).map_err(|e| Error::invalid("", format!("cannot serialize: {e}")))
+}
+
+/// Deserializes `T` from a TOML value, naming the key path in errors. `prefix` is put in
+/// front of the path (for example `"initial"`).
+pub fn from_toml_value<T: DeserializeOwned>(v: toml::Value, prefix: &str) -> Result<T> {
+    serde_path_to_error::deserialize::<_, T>(v).map_err(|e| {
+        let path = join(prefix, &e.path().to_string());
+        serde_error(path, e.inner().message().to_string(), None)
+    })
+}
+
+/// Deserializes `T` from TOML text, naming the file, line and key path in errors.
+pub fn from_toml_text<T: DeserializeOwned>(text: &str, source: &str) -> Result<T> {
+    let de = toml::Deserializer::parse(text).map_err(|e| {
+        let line = e.span().map(|s| line_of(text, s.start));
+        serde_error(
+            String::new(),
+            e.message().to_string(),
+            line.map(|l| (source, l)),
+        )
+    })?;
+    serde_path_to_error::deserialize::<_, T>(de).map_err(|e| {
+        let line = e.inner().span().map(|s| line_of(text, s.start));
+        serde_error(
+            e.path().to_string(),
+            e.inner().message().to_string(),
+            line.map(|l| (source, l)),
+        )
+    })
+}
+
+fn join(prefix: &str, path: &str) -> String {
+    match (prefix.is_empty(), path.is_empty() || path == ".") {
+        (true, _) => path.to_string(),
+        (false, true) => prefix.to_string(),
+        (false, false) => format!("{prefix}.{path}"),
+    }
+}
+
+fn line_of(text: &str, offset: usize) -> usize {
+    text.as_bytes()[..offset.min(text.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
+/// One line: `FILE:LINE: PATH: MESSAGE`; a wrong type becomes a `TypeError`, anything
+/// else (unknown key, wrong length, bad syntax) a `ParamError`.
+fn serde_error(path: String, message: String, at: Option<(&str, usize)>) -> Error {
+    let message = message.lines().next().unwrap_or("").trim().to_string();
+    let mut line = String::new();
+    if let Some((src, l)) = at {
+        line.push_str(&format!("{src}:{l}: "));
+    }
+    if !path.is_empty() && path != "." {
+        line.push_str(&format!("{path}: "));
+    }
+    line.push_str(&message);
+    if message.starts_with("invalid type") {
+        Error::type_error(path, line)
+    } else {
+        Error::invalid(path, line)
+    }
+}
+
+/// A finite or non-finite float argument named `field`: a real number (bool refused).
+pub fn float_arg(obj: &Bound<'_, PyAny>, field: &str) -> Result<f64> {
+    if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyString>() {
+        return Err(Error::type_error(
+            field,
+            format!("{field} must be a number, got {}", type_name(obj)),
+        ));
+    }
+    obj.extract::<f64>().map_err(|_| {
+        Error::type_error(
+            field,
+            format!("{field} must be a number, got {}", type_name(obj)),
+        )
+    })
+}
+
+/// A float argument that must be finite.
+pub fn finite_arg(obj: &Bound<'_, PyAny>, field: &str) -> Result<f64> {
+    let v = float_arg(obj, field)?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Error::value(
+            field,
+            v,
+            format!("{field} must be finite, got {v}"),
+        ))
+    }
+}

@@ -1,0 +1,111 @@
+//! # quadgait-py
+//!
+//! The extension module `quadgait._core` of the Python package `quadgait` (built by
+//! maturin from the repository's `pyproject.toml`; the pure-Python part lives in
+//! `python/quadgait`). A thin face over `quadgait-core` and `quadgait-scenario`: no model
+//! code here, only conversions, the run loop's recording and the error mapping
+//! ([`errors`], the one place where Rust errors become Python exceptions).
+//!
+//! Long loops stay in Rust: `Simulator._run` steps and records without touching Python
+//! (with the GIL released unless the speed is a Python callable) and hands whole numpy
+//! arrays back at the end.
+#![forbid(unsafe_code)]
+// `!(x > 0.0)` is meant: it is also true for NaN. `Ok(f()?)` converts between the
+// binding's error and `PyErr`, which clippy does not see through.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_question_mark)]
+
+pub mod controller;
+pub mod convert;
+pub mod errors;
+pub mod events;
+pub mod params;
+pub mod profile;
+pub mod record;
+pub mod scenario;
+pub mod sim;
+
+use pyo3::prelude::*;
+
+/// Native run of the core for benchmarks: `steps` steps of the default model in `gait` at
+/// `speed` m/s through `quadgait_core::Simulator::run_for`, nothing recorded, GIL
+/// released. Returns the wall time in seconds (what `Simulator.run` is compared with).
+#[pyfunction]
+#[pyo3(signature = (duration, gait = "walk", speed = 1.0))]
+fn _native_run_seconds(
+    py: Python<'_>,
+    duration: f64,
+    gait: &str,
+    speed: f64,
+) -> errors::Result<f64> {
+    let mut sim = quadgait_core::Simulator::new(quadgait_core::Params::default(), gait, speed)?;
+    let secs = py.detach(|| -> errors::Result<f64> {
+        let t = std::time::Instant::now();
+        let mut sink = 0.0;
+        sim.run_for(duration, |_| speed, |d, _| sink += d.plant.position[0])?;
+        std::hint::black_box(sink);
+        Ok(t.elapsed().as_secs_f64())
+    })?;
+    Ok(secs)
+}
+
+/// Native run of the scenario crate for benchmarks: `quadgait_scenario::run` of a
+/// constant-speed scenario of `duration` s, recording every step. Wall time, s.
+#[pyfunction]
+#[pyo3(signature = (duration, gait = "walk", speed = 1.0))]
+fn _native_scenario_seconds(
+    py: Python<'_>,
+    duration: f64,
+    gait: &str,
+    speed: f64,
+) -> errors::Result<f64> {
+    let mut s = quadgait_scenario::Scenario::new(
+        "bench",
+        duration,
+        quadgait_scenario::SpeedProfile::Constant { value: speed },
+    );
+    s.initial.gait = Some(gait.to_string());
+    s.output.every = 1;
+    let secs = py.detach(|| -> errors::Result<f64> {
+        let t = std::time::Instant::now();
+        let out = quadgait_scenario::run(&s)?;
+        std::hint::black_box(&out.trace);
+        Ok(t.elapsed().as_secs_f64())
+    })?;
+    Ok(secs)
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("ParamError", py.get_type::<errors::exc::ParamError>())?;
+    m.add(
+        "SimulationError",
+        py.get_type::<errors::exc::SimulationError>(),
+    )?;
+    m.add("ScenarioError", py.get_type::<errors::exc::ScenarioError>())?;
+    m.add_class::<params::PyParams>()?;
+    m.add_class::<params::Body>()?;
+    m.add_class::<params::Control>()?;
+    m.add_class::<params::Cpg>()?;
+    m.add_class::<params::Energy>()?;
+    m.add_class::<params::Switching>()?;
+    m.add_class::<params::Gait>()?;
+    m.add_class::<params::PyModel>()?;
+    m.add_class::<profile::PySpeedProfile>()?;
+    m.add_class::<events::PyEvent>()?;
+    m.add_class::<sim::PyState>()?;
+    m.add_class::<sim::PyStepResult>()?;
+    m.add_class::<sim::PySimulator>()?;
+    m.add_class::<controller::PyObservation>()?;
+    m.add_class::<controller::PyCommand>()?;
+    m.add_class::<controller::PyController>()?;
+    m.add_function(wrap_pyfunction!(scenario::_run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::default_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(_native_run_seconds, m)?)?;
+    m.add_function(wrap_pyfunction!(_native_scenario_seconds, m)?)?;
+    m.add("TRACE_COLUMNS", record::column_names())?;
+    m.add("LEG_NAMES", quadgait_core::LEG_NAMES.to_vec())?;
+    Ok(())
+}

@@ -1,0 +1,111 @@
+//! `quadgait.run_scenario`: a scenario file (or dict) run by `quadgait_scenario::run`, the
+//! code under the CLI's `quadgait run`, so both give the same numbers bit for bit.
+
+use crate::convert::{from_toml_value, py_to_toml, type_name};
+use crate::errors::{Error, Result};
+use crate::events::PyEvent;
+use crate::record::TimedEvent;
+use crate::sim::{columns_to_dict, serde_to_py};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use quadgait_scenario::{Scenario, ScenarioError};
+
+impl From<ScenarioError> for Error {
+    fn from(e: ScenarioError) -> Self {
+        match e {
+            ScenarioError::Read { path, source } => Error::Io {
+                path: path.display().to_string(),
+                source,
+            },
+            ScenarioError::Write { path, source } => Error::Io {
+                path: path.display().to_string(),
+                source,
+            },
+            other => Error::Scenario {
+                field: other.key().unwrap_or("").to_string(),
+                message: other.to_string(),
+            },
+        }
+    }
+}
+
+/// A validated scenario from a path (str or os.PathLike: TOML, or JSON when it ends in
+/// `.json`) or a dict of the same schema.
+pub fn load(source: &Bound<'_, PyAny>) -> Result<Scenario> {
+    if source.is_instance_of::<PyDict>() {
+        // Through a TOML value rather than JSON: NaN and infinities reach the validation
+        // and are reported as out of range, naming the key.
+        let s: Scenario = from_toml_value(py_to_toml(source, "")?, "").map_err(|e| match e {
+            Error::Value { field, message, .. } => Error::Scenario { field, message },
+            other => other,
+        })?;
+        s.validate()?;
+        return Ok(s);
+    }
+    let path: std::path::PathBuf = source.extract().map_err(|_| {
+        Error::type_error(
+            "source",
+            format!(
+                "run_scenario expects a path (str or os.PathLike) or a dict, got {}",
+                type_name(source)
+            ),
+        )
+    })?;
+    Ok(Scenario::from_path(&path)?)
+}
+
+/// Runs a scenario (see `load`) and returns `(columns, events, summary)`; with
+/// `output_dir`, also writes the CLI's files there (trace.csv, events.csv, summary.json,
+/// scenario.toml, as the scenario's `[output]` asks).
+#[pyfunction]
+#[pyo3(signature = (source, output_dir = None))]
+pub fn _run_scenario<'py>(
+    py: Python<'py>,
+    source: &Bound<'py, PyAny>,
+    output_dir: Option<std::path::PathBuf>,
+) -> Result<(Bound<'py, PyDict>, Bound<'py, PyList>, Bound<'py, PyAny>)> {
+    let scenario = load(source)?;
+    let out = py.detach(|| -> Result<_> {
+        let out = quadgait_scenario::run(&scenario)?;
+        if let Some(dir) = &output_dir {
+            out.write_to(dir)?;
+        }
+        Ok(out)
+    })?;
+    let names: Vec<String> = out
+        .summary
+        .params
+        .gaits
+        .gaits()
+        .iter()
+        .map(|g| g.name.as_str().to_string())
+        .collect();
+    let summary = serde_to_py(py, &out.summary)?;
+    let events = PyList::empty(py);
+    for e in &out.events {
+        let te = TimedEvent {
+            time: e.time,
+            speed_command: f64::NAN,
+            event: e.event,
+        };
+        events.append(PyEvent::new(&te, &names))?;
+    }
+    let columns = columns_to_dict(py, &out.trace.columns, out.trace.data)?;
+    Ok((columns, events, summary))
+}
+
+/// A scenario validated and returned as a dict of its full schema (defaults filled in).
+#[pyfunction]
+pub fn load_scenario<'py>(
+    py: Python<'py>,
+    source: &Bound<'py, PyAny>,
+) -> Result<Bound<'py, PyAny>> {
+    let s = load(source)?;
+    serde_to_py(py, &s)
+}
+
+/// The embedded default scenario (0.5 -> 12 -> 0.5 m/s ramps, 74 s) as a dict.
+#[pyfunction]
+pub fn default_scenario(py: Python<'_>) -> Result<Bound<'_, PyAny>> {
+    serde_to_py(py, &Scenario::default_ramp())
+}

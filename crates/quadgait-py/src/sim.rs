@@ -1,0 +1,1181 @@
+//! `quadgait.Simulator` (the Rust part: `quadgait.Simulator` in Python subclasses it and
+//! wraps `_run` into a `RunResult`), `quadgait.State` and `quadgait.StepResult`.
+
+use crate::convert::{
+    float_arg, from_toml_value, py_to_toml, to_toml_value, toml_to_py, type_name,
+};
+use crate::errors::{Error, Result};
+use crate::events::PyEvent;
+use crate::params::{PyModel, PyParams};
+use crate::profile::PySpeedProfile;
+use crate::record::{energy_delta, Recorder, TimedEvent};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+use quadgait_core::events::Event;
+use quadgait_core::{step, Data, Diagnostics, HaltReason, Model, StepReport, NUM_LEGS};
+use quadgait_scenario::{
+    EnergySummary, GaitSummary, HaltRecord, PredictedSwitch, SpeedProfile, SwitchRecord,
+};
+use serde::Serialize;
+
+/// Most trace values (rows x columns) one `run` may hold in memory: 2.5e8 floats, 2 GB.
+pub const MAX_TRACE_VALUES: u64 = 250_000_000;
+
+/// Steps between two checks for Ctrl-C while the GIL is released.
+const SIGNAL_CHECK_STEPS: u64 = 200_000;
+
+/// Names of the gaits of a model's ladder.
+pub fn gait_names(model: &Model) -> Vec<String> {
+    model
+        .params()
+        .gaits
+        .gaits()
+        .iter()
+        .map(|g| g.name.as_str().to_string())
+        .collect()
+}
+
+fn tuple4<T: Copy>(f: impl Fn(usize) -> T) -> (T, T, T, T) {
+    (f(0), f(1), f(2), f(3))
+}
+
+// ---------------------------------------------------------------------------------------
+// State
+
+/// A snapshot of everything that changes during a run (the core's `Data`): immutable, so
+/// it can be kept, compared and restored (`sim.state = saved`) for branching experiments.
+/// Two simulators restored to the same state and given the same commands stay
+/// bit-identical.
+#[pyclass(frozen, name = "State", module = "quadgait._core")]
+#[derive(Clone)]
+pub struct PyState {
+    pub(crate) data: Data,
+}
+
+#[pymethods]
+impl PyState {
+    /// Simulated time, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.data.time
+    }
+
+    /// Steps taken.
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.data.steps
+    }
+
+    /// Trunk pose (X, Y, psi): m, m, rad (psi from the downward vertical, pi/2 level).
+    #[getter]
+    fn position(&self) -> (f64, f64, f64) {
+        let p = self.data.plant.position;
+        (p[0], p[1], p[2])
+    }
+
+    /// Trunk velocity (Xdot, Ydot, psidot): m/s, m/s, rad/s.
+    #[getter]
+    fn velocity(&self) -> (f64, f64, f64) {
+        let v = self.data.plant.velocity;
+        (v[0], v[1], v[2])
+    }
+
+    /// Ladder index of the current gait.
+    #[getter]
+    fn gait(&self) -> usize {
+        self.data.gait()
+    }
+
+    /// Oscillator phases (LF, RF, LH, RH), rad in [0, 2 pi).
+    #[getter]
+    fn phase(&self) -> (f64, f64, f64, f64) {
+        tuple4(|i| self.data.controller.cpg.phase[i])
+    }
+
+    /// Phase-difference target D1 (right minus left), rad.
+    #[getter]
+    fn d1(&self) -> f64 {
+        self.data.controller.cpg.d1
+    }
+
+    /// Phase-difference target D2 (fore minus ipsilateral hind), rad.
+    #[getter]
+    fn d2(&self) -> f64 {
+        self.data.controller.cpg.d2
+    }
+
+    /// No gait switch before this time (dwell after a switch), s.
+    #[getter]
+    fn dwell_until(&self) -> f64 {
+        self.data.controller.dwell_until
+    }
+
+    /// Leg angles theta (LF, RF, LH, RH), rad from the downward vertical, positive with the
+    /// foot behind the hip.
+    #[getter]
+    fn theta(&self) -> (f64, f64, f64, f64) {
+        tuple4(|i| self.data.plant.legs[i].theta)
+    }
+
+    /// Leg lengths r (hip to foot), m.
+    #[getter]
+    fn length(&self) -> (f64, f64, f64, f64) {
+        tuple4(|i| self.data.plant.legs[i].length)
+    }
+
+    /// Foot positions along X of the stance legs, m (stale for swing legs).
+    #[getter]
+    fn foot_x(&self) -> (f64, f64, f64, f64) {
+        tuple4(|i| self.data.plant.legs[i].foot_x)
+    }
+
+    /// Whether each foot is on the ground.
+    #[getter]
+    fn contact(&self) -> (bool, bool, bool, bool) {
+        tuple4(|i| self.data.plant.legs[i].contact)
+    }
+
+    /// The energy integrals since the start (J; distance m, time s) as a dict.
+    #[getter]
+    fn energy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(toml_to_py(py, &to_toml_value(&self.data.energy)?)?)
+    }
+
+    /// Why the run stopped, or None while it runs.
+    #[getter]
+    fn halted(&self) -> Option<String> {
+        self.data.halted.map(|h| h.to_string())
+    }
+
+    /// What a controller observes in this state (`Observation`).
+    fn observation(&self) -> crate::controller::PyObservation {
+        crate::controller::PyObservation {
+            inner: self.data.plant.observe(),
+        }
+    }
+
+    /// The state as a nested dict (round-trips through `State.from_dict`).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(toml_to_py(py, &to_toml_value(&self.data)?)?)
+    }
+
+    /// A state from `to_dict()` output. It is checked when it is given to a simulator.
+    #[classmethod]
+    fn from_dict(_cls: &Bound<'_, pyo3::types::PyType>, d: &Bound<'_, PyAny>) -> Result<Self> {
+        let data: Data = from_toml_value(py_to_toml(d, "state")?, "state")?;
+        Ok(Self { data })
+    }
+
+    /// The same state (states are immutable).
+    fn copy(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
+        slf
+    }
+
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+        let ctor = slf.get_type().getattr("from_dict")?;
+        Ok((ctor, (slf.get().to_dict(slf.py())?,)))
+    }
+
+    /// Bit-for-bit equality of every state value.
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyState>()
+            .map(|o| {
+                let (a, b) = (to_toml_value(&o.get().data), to_toml_value(&self.data));
+                match (a, b) {
+                    (Ok(a), Ok(b)) => bits_eq(&a, &b),
+                    _ => false,
+                }
+            })
+            .unwrap_or(false)
+    }
+
+    fn __repr__(&self) -> String {
+        let p = self.data.plant.position;
+        format!(
+            "State(time={}, gait={}, X={}, Y={}, psi={}, halted={:?})",
+            self.data.time,
+            self.data.gait(),
+            p[0],
+            p[1],
+            p[2],
+            self.data.halted.map(|h| h.to_string())
+        )
+    }
+}
+
+/// Equality that compares floats by their bits (NaN equals NaN, 0.0 differs from -0.0).
+fn bits_eq(a: &toml::Value, b: &toml::Value) -> bool {
+    use toml::Value as V;
+    match (a, b) {
+        (V::Float(x), V::Float(y)) => x.to_bits() == y.to_bits(),
+        (V::Array(x), V::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(p, q)| bits_eq(p, q))
+        }
+        (V::Table(x), V::Table(y)) => {
+            x.len() == y.len()
+                && x.iter()
+                    .all(|(k, v)| y.get(k).is_some_and(|w| bits_eq(v, w)))
+        }
+        _ => a == b,
+    }
+}
+
+/// Checks that `data` can be stepped with `model` without breaking an invariant of the
+/// core (a gait index on the ladder, a physically checked plant, finite oscillators).
+fn check_state(model: &Model, data: &Data) -> Result<()> {
+    let g = data.controller.gait as usize;
+    if g >= model.num_gaits() {
+        return Err(Error::value(
+            "state.gait",
+            g as f64,
+            format!(
+                "state.gait must be an index below {} (the ladder of this simulator), got {g}",
+                model.num_gaits()
+            ),
+        ));
+    }
+    let c = &data.controller;
+    let finite = c.cpg.phase.iter().all(|p| p.is_finite())
+        && c.cpg.d1.is_finite()
+        && c.cpg.d2.is_finite()
+        && c.time.is_finite()
+        && c.dwell_until.is_finite()
+        && data.time.is_finite();
+    if !finite {
+        return Err(Error::invalid(
+            "state.controller",
+            "state.controller: phases, targets and times must be finite",
+        ));
+    }
+    if data.halted.is_none() {
+        if let Err(h) = data.plant.check(model) {
+            return Err(Error::invalid(
+                "state.plant",
+                format!("state.plant is not a state the simulator can step from: {h}"),
+            ));
+        }
+        for (i, l) in data.plant.legs.iter().enumerate() {
+            if l.contact && !(l.length > 0.0) {
+                return Err(Error::value(
+                    format!("state.plant.legs[{i}].length"),
+                    l.length,
+                    format!(
+                        "state.plant.legs[{i}].length must be > 0 in stance, got {}",
+                        l.length
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------
+// StepResult
+
+/// What one `Simulator.step` reports: the step's diagnostics and events.
+#[pyclass(frozen, name = "StepResult", module = "quadgait._core")]
+pub struct PyStepResult {
+    d: Diagnostics,
+    events: Vec<TimedEvent>,
+    names: std::sync::Arc<[String]>,
+}
+
+#[pymethods]
+impl PyStepResult {
+    /// Time at the end of the step, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.d.time
+    }
+
+    /// Commanded forward speed, m/s.
+    #[getter]
+    fn speed_command(&self) -> f64 {
+        self.d.speed_command
+    }
+
+    /// Speed the switching rule read, m/s.
+    #[getter]
+    fn speed_read(&self) -> f64 {
+        self.d.speed_read
+    }
+
+    /// Eq (1) at that speed in the gait in force during the step, J/m.
+    #[getter]
+    fn energy(&self) -> f64 {
+        self.d.energy
+    }
+
+    /// Eq (15) amplitude at that speed, rad.
+    #[getter]
+    fn amplitude(&self) -> f64 {
+        self.d.amplitude
+    }
+
+    /// Ladder index of the gait after the step.
+    #[getter]
+    fn gait(&self) -> u8 {
+        self.d.gait
+    }
+
+    /// Name of the gait after the step.
+    #[getter]
+    fn gait_name(&self) -> String {
+        self.names
+            .get(self.d.gait as usize)
+            .cloned()
+            .unwrap_or_default()
+    }
+
+    /// Legs (LF, RF, LH, RH) in contact at the start of the step.
+    #[getter]
+    fn contact(&self) -> (bool, bool, bool, bool) {
+        tuple4(|i| self.d.legs[i].contact)
+    }
+
+    /// Legs in contact and producing force (kept by the unilateral active set).
+    #[getter]
+    fn active(&self) -> (bool, bool, bool, bool) {
+        tuple4(|i| self.d.legs[i].active)
+    }
+
+    /// Actuator efforts per leg, 4 tuples (T_h, T_k, T_a): N m, N, N m.
+    #[getter]
+    fn tau(&self) -> [(f64, f64, f64); NUM_LEGS] {
+        core_array(|i| {
+            let t = self.d.legs[i].tau;
+            (t[0], t[1], t[2])
+        })
+    }
+
+    /// Ground reaction per leg, 4 tuples (F_X, F_Y), N.
+    #[getter]
+    fn force(&self) -> [(f64, f64); NUM_LEGS] {
+        core_array(|i| {
+            let f = self.d.legs[i].force;
+            (f[0], f[1])
+        })
+    }
+
+    /// Friction ratio |F_X| / F_Y each leg needs not to slip (0 without vertical force).
+    #[getter]
+    fn friction_ratio(&self) -> (f64, f64, f64, f64) {
+        tuple4(|i| self.d.legs[i].friction_ratio)
+    }
+
+    /// Hip targets theta_d after the step, rad.
+    #[getter]
+    fn hip_target(&self) -> (f64, f64, f64, f64) {
+        tuple4(|i| self.d.legs[i].hip_target)
+    }
+
+    /// The events of the step (`Event` list).
+    #[getter]
+    fn events(&self) -> Vec<PyEvent> {
+        self.events
+            .iter()
+            .map(|e| PyEvent::new(e, &self.names))
+            .collect()
+    }
+
+    /// The gait switch of the step as an `Event`, or None.
+    #[getter]
+    fn switch(&self) -> Option<PyEvent> {
+        self.events
+            .iter()
+            .find(|e| matches!(e.event, Event::Switch(_)))
+            .map(|e| PyEvent::new(e, &self.names))
+    }
+
+    /// Why the run stopped in this step, or None.
+    #[getter]
+    fn halted(&self) -> Option<String> {
+        self.events.iter().find_map(|e| match e.event {
+            Event::Halt(h) => Some(h.to_string()),
+            _ => None,
+        })
+    }
+
+    /// True if the step ended in a fall.
+    #[getter]
+    fn fell(&self) -> bool {
+        self.events
+            .iter()
+            .any(|e| matches!(e.event, Event::Halt(h) if h.is_fall()))
+    }
+
+    /// Every value as a dict (per-leg values as lists of four).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let d = PyDict::new(py);
+        d.set_item("time", self.time())?;
+        d.set_item("speed_command", self.speed_command())?;
+        d.set_item("speed_read", self.speed_read())?;
+        d.set_item("energy", self.energy())?;
+        d.set_item("amplitude", self.amplitude())?;
+        d.set_item("gait", self.gait())?;
+        d.set_item("gait_name", self.gait_name())?;
+        d.set_item("contact", self.contact())?;
+        d.set_item("active", self.active())?;
+        d.set_item("tau", self.tau())?;
+        d.set_item("force", self.force())?;
+        d.set_item("friction_ratio", self.friction_ratio())?;
+        d.set_item("hip_target", self.hip_target())?;
+        let ev = PyList::empty(py);
+        for e in self.events() {
+            ev.append(e.to_dict(py)?)?;
+        }
+        d.set_item("events", ev)?;
+        d.set_item("halted", self.halted())?;
+        Ok(d.into_any())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "StepResult(time={}, gait='{}', speed_read={}, energy={}, events={})",
+            self.d.time,
+            self.gait_name(),
+            self.d.speed_read,
+            self.d.energy,
+            self.events.len()
+        )
+    }
+}
+
+fn core_array<T: Copy + Default>(f: impl Fn(usize) -> T) -> [T; NUM_LEGS] {
+    let mut a = [T::default(); NUM_LEGS];
+    for (i, x) in a.iter_mut().enumerate() {
+        *x = f(i);
+    }
+    a
+}
+
+// ---------------------------------------------------------------------------------------
+// Run summary
+
+/// The scalar results of one `Simulator.run`: the scenario crate's summary keys, without
+/// the scenario's name and text (a simulator run has neither).
+#[derive(Serialize)]
+struct RunSummary {
+    duration: f64,
+    steps: u64,
+    start_time: f64,
+    halted: Option<HaltRecord>,
+    falls: u32,
+    initial_gait: String,
+    final_gait: String,
+    switches: Vec<SwitchRecord>,
+    mean_speed: f64,
+    mean_speed_last_quarter: f64,
+    distance: f64,
+    energy: EnergySummary,
+    gaits: Vec<GaitSummary>,
+    predicted_switch_speeds: Vec<PredictedSwitch>,
+    params: quadgait_core::Params,
+}
+
+/// The ladder and its predicted switch speeds (scenario crate's summary layout).
+fn ladder_summary(model: &Model, names: &[String]) -> (Vec<GaitSummary>, Vec<PredictedSwitch>) {
+    let mut gaits = Vec::new();
+    let mut predicted = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        let g = model.gait(i);
+        gaits.push(GaitSummary {
+            name: name.clone(),
+            beta: g.beta,
+            optimal_speed: model.optimal_speed(i),
+            period: g.period,
+        });
+        let (up, down) = model.predicted_switch_speeds(i);
+        if i + 1 < names.len() {
+            predicted.push(PredictedSwitch {
+                from: i,
+                to: i + 1,
+                from_name: name.clone(),
+                to_name: names[i + 1].clone(),
+                speed: up,
+            });
+        }
+        if i > 0 {
+            predicted.push(PredictedSwitch {
+                from: i,
+                to: i - 1,
+                from_name: name.clone(),
+                to_name: names[i - 1].clone(),
+                speed: down,
+            });
+        }
+    }
+    (gaits, predicted)
+}
+
+/// A serde value as a Python object, through JSON semantics (None for null; non-finite
+/// floats, which JSON cannot hold, become None as in summary.json).
+pub fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value as J;
+    Ok(match v {
+        J::Null => py.None().into_bound(py),
+        J::Bool(b) => pyo3::types::PyBool::new(py, *b).to_owned().into_any(),
+        J::Number(n) => {
+            if let Some(i) = n.as_i64() {
+                i.into_pyobject(py)?.into_any()
+            } else if let Some(u) = n.as_u64() {
+                u.into_pyobject(py)?.into_any()
+            } else {
+                n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any()
+            }
+        }
+        J::String(s) => pyo3::types::PyString::new(py, s).into_any(),
+        J::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(json_to_py(py, x)?)?;
+            }
+            l.into_any()
+        }
+        J::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// A serializable value as a Python object (see [`json_to_py`]).
+pub fn serde_to_py<'py, T: Serialize>(py: Python<'py>, v: &T) -> Result<Bound<'py, PyAny>> {
+    let j = serde_json::to_value(v)
+        .map_err(|e| Error::invalid("", format!("cannot serialize: {e}")))?;
+    Ok(json_to_py(py, &j)?)
+}
+
+/// Trace columns (moved, not copied) into a dict of numpy arrays, in column order.
+pub fn columns_to_dict<'py>(
+    py: Python<'py>,
+    names: &[String],
+    data: Vec<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, col) in names.iter().zip(data) {
+        d.set_item(name, PyArray1::from_vec(py, col))?;
+    }
+    Ok(d)
+}
+
+// ---------------------------------------------------------------------------------------
+// Simulator
+
+/// A speed command evaluated without Python (so the GIL can be released).
+enum RustSpeed {
+    /// A number, m/s.
+    Constant(f64),
+    /// A profile evaluated in Rust.
+    Profile(SpeedProfile),
+}
+
+impl RustSpeed {
+    #[inline]
+    fn at(&self, t: f64) -> f64 {
+        match self {
+            Self::Constant(v) => *v,
+            Self::Profile(p) => p.at(t),
+        }
+    }
+}
+
+/// Where the speed command of a run comes from.
+enum Speed<'py> {
+    /// No Python involved.
+    Rust(RustSpeed),
+    /// A Python callable of time (s) returning m/s.
+    Callable(Bound<'py, PyAny>),
+}
+
+/// The model of Ito, Yuasa & Ito (1996) stepping in Rust: trunk, legs, CPG, trunk control
+/// and the energy-based gait switching rule.
+///
+/// `Simulator(params=None, gait="walk", speed=1.0, *, strict=False)` starts in the steady
+/// state of `gait` (a name or a ladder index) at `speed` (m/s), with `params` (a `Params`;
+/// None for the defaults of SPEC section 10). With `strict=True` a fall raises
+/// `SimulationError`; otherwise the step or run result says that it fell.
+#[pyclass(subclass, name = "Simulator", module = "quadgait._core")]
+pub struct PySimulator {
+    model: Model,
+    data: Data,
+    params: Py<PyParams>,
+    names: std::sync::Arc<[String]>,
+    initial_gait: usize,
+    initial_speed: f64,
+    /// Last commanded speed, m/s (the default of `step()` and `run()`).
+    speed: f64,
+    strict: bool,
+}
+
+/// A ladder index from a gait name or an index.
+pub(crate) fn gait_index(
+    model: &Model,
+    gait: &Bound<'_, PyAny>,
+    names: &[String],
+) -> Result<usize> {
+    let list = names.join(", ");
+    if let Ok(s) = gait.extract::<String>() {
+        return model.params().gaits.index_of(&s).ok_or_else(|| {
+            Error::invalid(
+                "gait",
+                format!("gait must name a gait of the ladder ({list}), got {s:?}"),
+            )
+        });
+    }
+    if gait.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(Error::type_error(
+            "gait",
+            "gait must be a gait name or a ladder index, got bool",
+        ));
+    }
+    if let Ok(i) = gait.extract::<i64>() {
+        if i >= 0 && (i as usize) < names.len() {
+            return Ok(i as usize);
+        }
+        return Err(Error::value(
+            "gait",
+            i as f64,
+            format!(
+                "gait must be an index below {} ({list}), got {i}",
+                names.len()
+            ),
+        ));
+    }
+    Err(Error::type_error(
+        "gait",
+        format!(
+            "gait must be a gait name or a ladder index, got {}",
+            type_name(gait)
+        ),
+    ))
+}
+
+/// A speed in m/s that must be finite and >= 0.
+fn speed_value(obj: &Bound<'_, PyAny>, field: &str) -> Result<f64> {
+    let v = float_arg(obj, field)?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::value(
+            field,
+            v,
+            format!("{field} must be a finite speed >= 0 m/s, got {v}"),
+        ))
+    }
+}
+
+/// The steps of the loop shared by the Rust-only and the callable paths: returns the halt.
+#[allow(clippy::too_many_arguments)]
+fn run_steps(
+    model: &Model,
+    data: &mut Data,
+    rec: &mut Recorder,
+    t0: f64,
+    k0: u64,
+    k1: u64,
+    n: u64,
+    mut speed: impl FnMut(f64) -> Result<f64>,
+    quarter: &mut Option<f64>,
+    k_quarter: u64,
+    last_speed: &mut f64,
+) -> Result<Option<HaltReason>> {
+    let dt = model.params().dt;
+    for k in k0..k1 {
+        // Times as multiples of dt from the run's start, as the scenario runner does.
+        let t = t0 + k as f64 * dt;
+        let v = speed(t)?;
+        let report: StepReport = step(model, data, v)?;
+        *last_speed = v;
+        let done = k + 1;
+        let halt = report.halt();
+        rec.record(
+            model,
+            data,
+            &report,
+            t0 + done as f64 * dt,
+            done == n || halt.is_some(),
+        );
+        if done == k_quarter {
+            *quarter = Some(data.plant.position[0]);
+        }
+        if halt.is_some() {
+            return Ok(halt);
+        }
+    }
+    Ok(None)
+}
+
+impl PySimulator {
+    fn step_report(&mut self, speed: f64) -> Result<StepReport> {
+        let report = step(&self.model, &mut self.data, speed)?;
+        self.speed = speed;
+        Ok(report)
+    }
+}
+
+#[pymethods]
+impl PySimulator {
+    #[new]
+    #[pyo3(signature = (params = None, gait = None, speed = None, *, strict = false))]
+    fn py_new(
+        py: Python<'_>,
+        params: Option<&Bound<'_, PyAny>>,
+        gait: Option<&Bound<'_, PyAny>>,
+        speed: Option<&Bound<'_, PyAny>>,
+        strict: bool,
+    ) -> Result<Self> {
+        let p = match params {
+            None => PyParams::new_checked(quadgait_core::Params::default())?,
+            Some(obj) if obj.is_none() => PyParams::new_checked(quadgait_core::Params::default())?,
+            Some(obj) => match obj.cast::<PyParams>() {
+                Ok(p) => p.get().clone(),
+                Err(_) => {
+                    return Err(Error::type_error(
+                        "params",
+                        format!(
+                            "params must be a quadgait.Params or None, got {}",
+                            type_name(obj)
+                        ),
+                    ))
+                }
+            },
+        };
+        let model = Model::new(p.inner.clone())?;
+        let names: std::sync::Arc<[String]> = gait_names(&model).into();
+        let g = match gait {
+            None => 0,
+            Some(obj) if obj.is_none() => 0,
+            Some(obj) => gait_index(&model, obj, &names)?,
+        };
+        let v = match speed {
+            None => 1.0,
+            Some(obj) if obj.is_none() => 1.0,
+            Some(obj) => speed_value(obj, "speed")?,
+        };
+        let data = Data::new(&model, g, v)?;
+        Ok(Self {
+            model,
+            data,
+            params: Py::new(py, p)?,
+            names,
+            initial_gait: g,
+            initial_speed: v,
+            speed: v,
+            strict,
+        })
+    }
+
+    /// Advances one step of `params.dt` at commanded speed `speed` (m/s; default: the last
+    /// commanded speed) and returns its `StepResult`. A step that falls raises
+    /// `SimulationError` if the simulator is strict; stepping a stopped simulator always
+    /// raises it (call `reset()` or restore a `state`).
+    #[pyo3(signature = (speed = None))]
+    fn step(&mut self, speed: Option<&Bound<'_, PyAny>>) -> Result<PyStepResult> {
+        let v = match speed {
+            None => self.speed,
+            Some(obj) => float_arg(obj, "speed")?,
+        };
+        let report = self.step_report(v)?;
+        if self.strict {
+            if let Some(h) = report.halt() {
+                return Err(Error::Fell {
+                    reason: h,
+                    time: self.data.time,
+                });
+            }
+        }
+        let time = self.data.time;
+        Ok(PyStepResult {
+            d: report.diagnostics,
+            events: report
+                .events
+                .iter()
+                .map(|e| TimedEvent {
+                    time,
+                    speed_command: v,
+                    event: *e,
+                })
+                .collect(),
+            names: self.names.clone(),
+        })
+    }
+
+    /// Runs `duration` seconds (rounded to whole steps) and returns the raw pieces of a
+    /// run result: `(trace, events, summary)`, the trace an `(n, len(TRACE_COLUMNS))`
+    /// float64 array. `quadgait.Simulator.run` wraps them into a
+    /// `RunResult`; see there.
+    #[pyo3(signature = (duration, speed = None, every = None))]
+    fn _run<'py>(
+        &mut self,
+        py: Python<'py>,
+        duration: &Bound<'py, PyAny>,
+        speed: Option<&Bound<'py, PyAny>>,
+        every: Option<&Bound<'py, PyAny>>,
+    ) -> Result<(Bound<'py, PyAny>, Bound<'py, PyList>, Bound<'py, PyAny>)> {
+        let duration = float_arg(duration, "duration")?;
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(Error::value(
+                "duration",
+                duration,
+                format!("duration must be a finite time >= 0 s, got {duration}"),
+            ));
+        }
+        let every: i64 = match every {
+            None => 1,
+            Some(e) if e.is_none() => 1,
+            Some(e) if e.is_instance_of::<pyo3::types::PyBool>() => {
+                return Err(Error::type_error(
+                    "every",
+                    "every must be an int >= 1, got bool",
+                ));
+            }
+            Some(e) => e.extract().map_err(|_| {
+                Error::type_error(
+                    "every",
+                    format!("every must be an int >= 1, got {}", type_name(e)),
+                )
+            })?,
+        };
+        if every < 1 {
+            return Err(Error::value(
+                "every",
+                every as f64,
+                format!("every must be >= 1, got {every}"),
+            ));
+        }
+        let every = every as u64;
+        let speed = match speed {
+            None => Speed::Rust(RustSpeed::Constant(self.speed)),
+            Some(obj) if obj.is_none() => Speed::Rust(RustSpeed::Constant(self.speed)),
+            Some(obj) => {
+                if let Ok(p) = obj.cast::<PySpeedProfile>() {
+                    Speed::Rust(RustSpeed::Profile(p.get().inner.clone()))
+                } else if obj.is_callable() {
+                    Speed::Callable(obj.clone())
+                } else {
+                    Speed::Rust(RustSpeed::Constant(speed_value(obj, "speed")?))
+                }
+            }
+        };
+        if self.data.halted.is_some() {
+            return Err(Error::Step(quadgait_core::StepError::Halted(
+                self.data.halted.unwrap_or(HaltReason::NonFinite),
+            )));
+        }
+        let dt = self.model.params().dt;
+        let steps = (duration / dt).round();
+        let n = steps as u64;
+        let columns = crate::record::NUM_COLUMNS as u64;
+        let rows = n / every + 1;
+        if !(steps < 1e15) || rows.saturating_mul(columns) > MAX_TRACE_VALUES {
+            return Err(Error::value(
+                "duration",
+                duration,
+                format!(
+                    "duration = {duration} s is {n} steps, whose trace ({rows} rows of {columns}) would not fit in memory: raise `every` (now {every}) or run in pieces"
+                ),
+            ));
+        }
+        let mut rec = Recorder::new(every, rows as usize);
+        let start = self.data;
+        let t0 = self.data.time;
+        let k_quarter = n - n / 4;
+        let mut quarter = (k_quarter == 0).then_some(self.data.plant.position[0]);
+        let mut last_speed = self.speed;
+        let mut halt = None;
+        let model = &self.model;
+        let data = &mut self.data;
+        match speed {
+            Speed::Callable(f) => {
+                run_steps(
+                    model,
+                    data,
+                    &mut rec,
+                    t0,
+                    0,
+                    n,
+                    n,
+                    |t| {
+                        let out = f.call1((t,))?;
+                        float_arg(&out, "speed")
+                    },
+                    &mut quarter,
+                    k_quarter,
+                    &mut last_speed,
+                )?;
+            }
+            Speed::Rust(sp) => {
+                // No Python involved: release the GIL, in chunks so that Ctrl-C still works.
+                let mut k = 0;
+                while k < n && halt.is_none() {
+                    let k1 = (k + SIGNAL_CHECK_STEPS).min(n);
+                    let rec_ref = &mut rec;
+                    let q = &mut quarter;
+                    let ls = &mut last_speed;
+                    let sp = &sp;
+                    let d = &mut *data;
+                    halt = py.detach(move || {
+                        run_steps(
+                            model,
+                            d,
+                            rec_ref,
+                            t0,
+                            k,
+                            k1,
+                            n,
+                            |t| Ok(sp.at(t)),
+                            q,
+                            k_quarter,
+                            ls,
+                        )
+                    })?;
+                    k = k1;
+                    if k < n && halt.is_none() {
+                        py.check_signals()?;
+                    }
+                }
+            }
+        }
+        self.speed = last_speed;
+
+        // Summary, over this run only.
+        let names = &self.names;
+        let e = energy_delta(&self.data.energy, &start.energy);
+        let b = &self.model.params().body;
+        let mut switches = Vec::new();
+        let mut halted = None;
+        for te in &rec.events {
+            match te.event {
+                Event::Switch(s) => {
+                    let (from, to) = (s.from as usize, s.to as usize);
+                    let (up, down) = self.model.predicted_switch_speeds(from);
+                    switches.push(SwitchRecord {
+                        time: te.time,
+                        from,
+                        to,
+                        from_name: names[from].clone(),
+                        to_name: names[to].clone(),
+                        speed: s.speed,
+                        speed_command: te.speed_command,
+                        energy: s.energy,
+                        amplitude: s.amplitude,
+                        predicted_speed: if to > from { up } else { down },
+                    });
+                }
+                Event::Halt(h) => {
+                    halted = Some(HaltRecord {
+                        time: te.time,
+                        reason: h.to_string(),
+                        code: h,
+                        fall: h.is_fall(),
+                    })
+                }
+                _ => {}
+            }
+        }
+        let taken = self.data.steps - start.steps;
+        let mean_speed_last_quarter = match quarter {
+            Some(x0) if taken > k_quarter => {
+                (self.data.plant.position[0] - x0) / ((taken - k_quarter) as f64 * dt)
+            }
+            _ => f64::NAN,
+        };
+        let (gaits, predicted) = ladder_summary(&self.model, names);
+        let summary = RunSummary {
+            duration: taken as f64 * dt,
+            steps: taken,
+            start_time: t0,
+            falls: u32::from(halted.as_ref().is_some_and(|h: &HaltRecord| h.fall)),
+            halted,
+            initial_gait: names[start.gait()].clone(),
+            final_gait: names[self.data.gait()].clone(),
+            switches,
+            mean_speed: e.mean_speed(),
+            mean_speed_last_quarter,
+            distance: e.distance,
+            energy: EnergySummary {
+                model_per_m: e.model_per_distance(),
+                muscle_hip_per_m: e.muscle_hip_per_distance(),
+                muscle_theta_per_m: e.muscle_theta_per_distance(),
+                basal_per_m: e.basal_per_distance(),
+                measured_per_m: e.muscle_theta_per_distance() + e.basal_per_distance(),
+                cost_of_transport: e.cost_of_transport(b.mass, b.gravity),
+                min_per_m: self.model.energy.min_energy(),
+                switch_per_m: self.model.switch_energy,
+                k1: self.model.energy.k1,
+                k2: self.model.energy.k2,
+                optimal_amplitude: self.model.optimal_amplitude,
+            },
+            gaits,
+            predicted_switch_speeds: predicted,
+            params: self.model.params().clone(),
+        };
+        let summary = serde_to_py(py, &summary)?;
+        let events = PyList::empty(py);
+        for te in &rec.events {
+            events.append(PyEvent::new(te, names))?;
+        }
+        let n_rows = rec.len();
+        let matrix =
+            numpy::ndarray::Array2::from_shape_vec((n_rows, crate::record::NUM_COLUMNS), rec.rows)
+                .map_err(|e| Error::invalid("", format!("trace shape: {e}")))?;
+        let matrix = numpy::IntoPyArray::into_pyarray(matrix, py).into_any();
+        Ok((matrix, events, summary))
+    }
+
+    /// The current state (a `State` snapshot); assign a saved one to restore it.
+    #[getter]
+    fn get_state(&self) -> PyState {
+        PyState { data: self.data }
+    }
+
+    #[setter]
+    fn set_state(&mut self, state: &Bound<'_, PyAny>) -> Result<()> {
+        let s = state.cast::<PyState>().map_err(|_| {
+            Error::type_error(
+                "state",
+                format!("state must be a quadgait.State, got {}", type_name(state)),
+            )
+        })?;
+        let data = s.get().data;
+        check_state(&self.model, &data)?;
+        self.data = data;
+        Ok(())
+    }
+
+    /// Back to the steady state of `gait` at `speed` (m/s), time 0; by default the gait and
+    /// speed the simulator was created with.
+    #[pyo3(signature = (gait = None, speed = None))]
+    fn reset(
+        &mut self,
+        gait: Option<&Bound<'_, PyAny>>,
+        speed: Option<&Bound<'_, PyAny>>,
+    ) -> Result<()> {
+        let g = match gait {
+            Some(obj) if !obj.is_none() => gait_index(&self.model, obj, &self.names)?,
+            _ => self.initial_gait,
+        };
+        let v = match speed {
+            Some(obj) if !obj.is_none() => speed_value(obj, "speed")?,
+            _ => self.initial_speed,
+        };
+        self.data = Data::new(&self.model, g, v)?;
+        self.speed = v;
+        Ok(())
+    }
+
+    /// Makes `self` an exact copy of `other` (parameters, state, initial gait and speed,
+    /// last command, strictness). `quadgait.Simulator.copy` builds on it.
+    fn _assign(&mut self, py: Python<'_>, other: &Bound<'_, PySimulator>) -> Result<()> {
+        // `other` is `self` exactly when it is already (mutably) borrowed here.
+        let Ok(o) = other.try_borrow() else {
+            return Ok(());
+        };
+        let copy = o.copy(py)?;
+        *self = copy;
+        Ok(())
+    }
+
+    /// A new simulator with the same parameters and the same state.
+    fn copy(&self, py: Python<'_>) -> PyResult<Self> {
+        Ok(Self {
+            model: self.model.clone(),
+            data: self.data,
+            params: self.params.clone_ref(py),
+            names: self.names.clone(),
+            initial_gait: self.initial_gait,
+            initial_speed: self.initial_speed,
+            speed: self.speed,
+            strict: self.strict,
+        })
+    }
+
+    /// The parameters (`Params`).
+    #[getter]
+    fn params(&self, py: Python<'_>) -> Py<PyParams> {
+        self.params.clone_ref(py)
+    }
+
+    /// Derived constants and closed forms (`Model`).
+    #[getter]
+    fn model(&self) -> PyModel {
+        PyModel {
+            model: self.model.clone(),
+        }
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.data.time
+    }
+
+    /// Ladder index of the current gait.
+    #[getter]
+    fn gait(&self) -> usize {
+        self.data.gait()
+    }
+
+    /// Name of the current gait.
+    #[getter]
+    fn gait_name(&self) -> String {
+        self.names[self.data.gait()].clone()
+    }
+
+    /// Names of the ladder's gaits, slowest first.
+    #[getter]
+    fn gait_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, self.names.iter())
+    }
+
+    /// The last commanded speed, m/s (the default of `step()` and `run()`).
+    #[getter]
+    fn get_speed(&self) -> f64 {
+        self.speed
+    }
+
+    #[setter]
+    fn set_speed(&mut self, v: &Bound<'_, PyAny>) -> Result<()> {
+        self.speed = speed_value(v, "speed")?;
+        Ok(())
+    }
+
+    /// Whether a fall raises `SimulationError`.
+    #[getter]
+    fn strict(&self) -> bool {
+        self.strict
+    }
+
+    /// Why the simulation stopped, or None while it runs.
+    #[getter]
+    fn halted(&self) -> Option<String> {
+        self.data.halted.map(|h| h.to_string())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Simulator(time={}, gait='{}', speed={}, halted={:?})",
+            self.data.time,
+            self.names[self.data.gait()],
+            self.speed,
+            self.halted()
+        )
+    }
+}

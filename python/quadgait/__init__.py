@@ -1,0 +1,103 @@
+"""quadgait: the quadruped gait-transition model of Ito, Yuasa & Ito (1996).
+
+Four phase oscillators steered by potential functions pick the gait pattern, a planar
+trunk on four massless legs is driven by a pseudo-inverse trunk controller, and an
+energy-based rule switches walk -> trot -> gallop (and back) when the energy per unit
+distance of eq (1) exceeds a threshold. The model runs in Rust (``quadgait._core``); this
+package gives it a numpy face.
+
+Quick start::
+
+    import quadgait as qg
+
+    sim = qg.Simulator(gait="walk", speed=1.0)
+    result = sim.run(5.0, speed=qg.SpeedProfile.steps(1.0, [(2.0, 3.0)]))
+    result.switches          # [Event(time=..., kind='switch', from='walk', to='trot', ...)]
+    result.theta.shape       # (5000, 4): leg angles, rad, legs LF, RF, LH, RH
+    qg.plot.transition(result).savefig("walk-to-trot.png")
+
+Units are SI throughout (m, s, kg, rad, N, J); every attribute's docstring gives its unit.
+"""
+
+from __future__ import annotations
+
+import importlib as _importlib
+from typing import TYPE_CHECKING
+
+from . import _core
+from ._core import (
+    LEG_NAMES,
+    TRACE_COLUMNS,
+    Body,
+    Command,
+    Control,
+    Controller,
+    Cpg,
+    Energy,
+    Event,
+    Gait,
+    Model,
+    Observation,
+    ParamError,
+    Params,
+    ScenarioError,
+    SimulationError,
+    SpeedProfile,
+    State,
+    StepResult,
+    Switching,
+    default_scenario,
+    load_scenario,
+)
+from ._helpers import paper_speed_steps, speed_step, switch_speed_ratios
+from ._run import RunResult, Simulator, run_scenario
+
+if TYPE_CHECKING:  # pragma: no cover
+    from . import plot as plot
+
+__version__: str = _core.__version__
+
+__all__ = [
+    "__version__",
+    "LEG_NAMES",
+    "TRACE_COLUMNS",
+    "Body",
+    "Command",
+    "Control",
+    "Controller",
+    "Cpg",
+    "Energy",
+    "Event",
+    "Gait",
+    "Model",
+    "Observation",
+    "ParamError",
+    "Params",
+    "RunResult",
+    "ScenarioError",
+    "SimulationError",
+    "Simulator",
+    "SpeedProfile",
+    "State",
+    "StepResult",
+    "Switching",
+    "default_scenario",
+    "load_scenario",
+    "paper_speed_steps",
+    "plot",
+    "run_scenario",
+    "speed_step",
+    "switch_speed_ratios",
+]
+
+
+def __getattr__(name: str):
+    # `quadgait.plot` needs matplotlib (the optional extra `quadgait[plot]`): it is
+    # imported on first use, so `import quadgait` works without matplotlib.
+    if name == "plot":
+        return _importlib.import_module(".plot", __name__)
+    raise AttributeError(f"module 'quadgait' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | {"plot"})
