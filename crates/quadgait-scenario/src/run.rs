@@ -112,20 +112,70 @@ impl Trace {
     }
 
     /// Writes the trace as CSV: a header line, then one line per row; floats in Rust's
-    /// shortest round-trip form (`{}`), so a reader recovers the exact bits.
+    /// shortest round-trip form (`{}`), so a reader recovers the exact bits. Formatting
+    /// dominates the cost of writing, so long traces are formatted in row blocks on
+    /// several threads (the bytes are the same whatever the thread count).
     pub fn write_csv(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
         w.write_all(self.columns.join(",").as_bytes())?;
         w.write_all(b"\n")?;
-        for r in 0..self.len() {
-            for (j, col) in self.data.iter().enumerate() {
-                if j > 0 {
-                    w.write_all(b",")?;
-                }
-                write!(w, "{}", col[r])?;
-            }
-            w.write_all(b"\n")?;
+        let rows = self.len();
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(8)
+            .min(rows / 1000)
+            .max(1);
+        if threads == 1 {
+            let mut buf = Vec::with_capacity(rows * self.columns.len() * 12);
+            self.format_rows(0..rows, &mut buf);
+            return w.write_all(&buf);
+        }
+        let per = rows.div_ceil(threads);
+        let blocks: std::io::Result<Vec<Vec<u8>>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..threads)
+                .map(|k| {
+                    let range = (k * per).min(rows)..((k + 1) * per).min(rows);
+                    scope.spawn(move || {
+                        let mut buf = Vec::with_capacity(range.len() * self.columns.len() * 12);
+                        self.format_rows(range, &mut buf);
+                        buf
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .map_err(|_| std::io::Error::other("a trace formatting thread failed"))
+                })
+                .collect()
+        });
+        for b in &blocks? {
+            w.write_all(b)?;
         }
         Ok(())
+    }
+
+    /// Appends rows `range` as CSV lines to `buf`.
+    fn format_rows(&self, range: std::ops::Range<usize>, buf: &mut Vec<u8>) {
+        use std::io::Write as _;
+        for r in range {
+            for (j, col) in self.data.iter().enumerate() {
+                if j > 0 {
+                    buf.push(b',');
+                }
+                let v = col[r];
+                // 0 and 1 (flags, swing-leg efforts) are a third of the cells.
+                if v == 0.0 && v.is_sign_positive() {
+                    buf.push(b'0');
+                } else if v == 1.0 {
+                    buf.push(b'1');
+                } else {
+                    // Writing into a Vec cannot fail.
+                    let _ = write!(buf, "{v}");
+                }
+            }
+            buf.push(b'\n');
+        }
     }
 }
 
@@ -557,6 +607,41 @@ mod tests {
                 assert_eq!(v.to_bits(), a.trace.data[j][r].to_bits(), "row {r} col {j}");
             }
         }
+    }
+
+    #[test]
+    fn block_formatting_matches_plain_display() {
+        // Enough rows for several formatting threads, with the special cases of the fast
+        // path (0, -0, 1) and values Display writes without an exponent.
+        let mut t = Trace::with_capacity(5003);
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        for r in 0..5003 {
+            let mut row = [0.0; TRACE_COLUMNS];
+            for (j, v) in row.iter_mut().enumerate() {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                *v = match (r + j) % 7 {
+                    0 => 0.0,
+                    1 => -0.0,
+                    2 => 1.0,
+                    3 => f64::from_bits(x),
+                    4 => (x >> 11) as f64 * 1e-20,
+                    5 => -((x >> 40) as f64),
+                    _ => 1.0 + f64::EPSILON,
+                };
+            }
+            t.push(&row);
+        }
+        let mut got = Vec::new();
+        t.write_csv(&mut got).unwrap();
+        let mut want = t.columns.join(",") + "\n";
+        for r in 0..t.len() {
+            let cells: Vec<String> = t.data.iter().map(|c| format!("{}", c[r])).collect();
+            want += &cells.join(",");
+            want.push('\n');
+        }
+        assert!(String::from_utf8(got).unwrap() == want);
     }
 
     #[test]
