@@ -213,8 +213,9 @@ fn the_shipped_default_ramp_file_is_the_embedded_default() {
 #[test]
 fn every_shipped_scenario_runs_and_does_what_its_comment_says() {
     let x = x_up();
-    // name -> (expected switch (from, to, speed), steady command speed)
-    let expect: &[(&str, Option<(&str, &str, f64)>, Option<f64>)] = &[
+    // name, expected switch (from, to, speed), steady command speed
+    type Expect<'a> = (&'a str, Option<(&'a str, &'a str, f64)>, Option<f64>);
+    let expect: &[Expect] = &[
         ("steady-walk", None, Some(1.0)),
         ("steady-trot", None, Some(3.0)),
         ("steady-gallop", None, Some(9.0)),

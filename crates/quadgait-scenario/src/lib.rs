@@ -6,7 +6,7 @@
 //! A [`Scenario`] is the core's parameter sections (the core's own serde types:
 //! [`quadgait_core::Body`], [`quadgait_core::Control`], ...; no second copy of the
 //! parameter list), an initial gait and speed, a [`SpeedProfile`] and what to record.
-//! [`run`] steps the model and returns a [`RunOutput`]: the sampled [`Trace`], every event
+//! [`run()`] steps the model and returns a [`RunOutput`]: the sampled [`Trace`], every event
 //! and a [`Summary`]; [`RunOutput::write_to`] writes `trace.csv`, `events.csv`,
 //! `summary.json` and `scenario.toml` atomically.
 //!
