@@ -881,18 +881,20 @@ impl PySimulator {
         }
         let dt = self.model.params().dt;
         let steps = (duration / dt).round();
-        let n = steps as u64;
-        let columns = crate::record::NUM_COLUMNS as u64;
-        let rows = n / every + 1;
-        if !(steps < 1e15) || rows.saturating_mul(columns) > MAX_TRACE_VALUES {
+        let columns = crate::record::NUM_COLUMNS as f64;
+        // Rows and values as floats first: `steps` may be astronomically large (a tiny dt).
+        let rows_f = (steps / every as f64).floor() + 1.0;
+        if !(rows_f * columns <= MAX_TRACE_VALUES as f64) {
             return Err(Error::value(
                 "duration",
                 duration,
                 format!(
-                    "duration = {duration} s is {n} steps, whose trace ({rows} rows of {columns}) would not fit in memory: raise `every` (now {every}) or run in pieces"
+                    "duration = {duration} s at dt = {dt} s is {steps:e} steps, whose trace ({rows_f:e} rows of {columns}) would not fit in memory: raise `every` (now {every}) or run in pieces"
                 ),
             ));
         }
+        let n = steps as u64;
+        let rows = n / every + 1;
         let mut rec = Recorder::new(every, rows as usize);
         let start = self.data;
         let t0 = self.data.time;

@@ -1,0 +1,497 @@
+# Hand-written stubs of the extension module quadgait._core (crates/quadgait-py).
+# Units are SI: m, s, kg, rad, N, J.
+
+from __future__ import annotations
+
+import os
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, overload
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+TRACE_COLUMNS: List[str]
+LEG_NAMES: List[str]
+
+Leg4 = Tuple[float, float, float, float]
+Bool4 = Tuple[bool, bool, bool, bool]
+ArrayLike = Union[float, Sequence[float], npt.NDArray[np.float64]]
+
+class ParamError(ValueError):
+    """An invalid parameter or input value."""
+
+    field: str
+    """Dotted key path, for example ``body.mass`` or ``gaits[1].beta``."""
+    value: Optional[float]
+    """The offending number, when there is one."""
+
+class ScenarioError(ParamError):
+    """An invalid scenario (file or dict)."""
+
+class SimulationError(RuntimeError):
+    """A fall under ``strict=True``, or a step asked of a stopped simulation."""
+
+    reason: str
+    time: Optional[float]
+    result: Any
+
+class Body:
+    """Trunk and leg attachment points (read-only)."""
+
+    @property
+    def mass(self) -> float:
+        """Trunk mass m, kg. Default 500."""
+    @property
+    def inertia(self) -> float:
+        """Trunk pitch moment of inertia I, kg m^2. Default 130."""
+    @property
+    def hip_offset(self) -> Leg4:
+        """Hip offsets l_i along the trunk axis, m (LF, RF, LH, RH). Default (0.6, 0.6, -0.6, -0.6)."""
+    @property
+    def gravity(self) -> float:
+        """Gravitational acceleration g, m/s^2. Default 9.81."""
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class Control:
+    """Trunk controller of appendix B (read-only)."""
+
+    @property
+    def height(self) -> float:
+        """Target trunk height Y_d, m. Default 1.2."""
+    @property
+    def pitch(self) -> float:
+        """Target attitude psi_d, rad from the downward vertical. Default pi/2."""
+    @property
+    def b_x(self) -> float:
+        """Forward damping B_X, N s/m. Default 500."""
+    @property
+    def k_y(self) -> float:
+        """Vertical stiffness K_Y, N/m. Default 5.0e4."""
+    @property
+    def b_y(self) -> float:
+        """Vertical damping B_Y, N s/m. Default 7.0e3."""
+    @property
+    def k_psi(self) -> float:
+        """Pitch stiffness K_psi, N m/rad. Default 1.3e4."""
+    @property
+    def b_psi(self) -> float:
+        """Pitch damping B_psi, N m s/rad. Default 1820."""
+    @property
+    def ankle_torque(self) -> bool:
+        """Stance legs have an ankle torque. Default True."""
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class Cpg:
+    """Central pattern generator and swing legs (read-only)."""
+
+    @property
+    def swing_time(self) -> float:
+        """Swing time T_sw, s. Default 0.35."""
+    @property
+    def coupling_gain(self) -> float:
+        """Oscillator coupling gain K_c, rad/s. Default 5."""
+    @property
+    def diagonal_coupling(self) -> bool:
+        """Also couple the diagonal pairs. Default False."""
+    @property
+    def k_d(self) -> float:
+        """Time-scale factor k_D of the target dynamics, 1/s. Default 3."""
+    @property
+    def beta0(self) -> float:
+        """Duty factor beta_0 where the D1 potential flips. Default 0.375."""
+    @property
+    def d_kick(self) -> float:
+        """Nudge d_kick at a switch, rad. Default 0.1."""
+    @property
+    def swing_lag(self) -> float:
+        """Swing lag time constant tau_sw, s. Default 0.01."""
+    @property
+    def swing_length_ratio(self) -> float:
+        """Swing leg length / Y_d. Default 0.9."""
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class Energy:
+    """Energy model of section 3 (read-only)."""
+
+    @property
+    def viscosity(self) -> float:
+        """Muscle viscosity b, N m s/rad. Default 60."""
+    @property
+    def basal(self) -> float:
+        """Basal coefficient K2, J/s. Default 1500."""
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class Switching:
+    """Energy-based switching rule (read-only)."""
+
+    @property
+    def enabled(self) -> bool:
+        """Whether the rule runs. Default True."""
+    @property
+    def ratio(self) -> float:
+        """E_sw / (2 sqrt(K1 K2)). Default 1.2."""
+    @property
+    def dwell_cycles(self) -> float:
+        """Cycles of the new gait without a further switch. Default 1."""
+    @property
+    def speed_source(self) -> str:
+        """"measured" or "commanded". Default "measured"."""
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class Gait:
+    """One rung of the gait ladder."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def beta(self) -> float:
+        """Duty factor, in (0, 1)."""
+    def to_dict(self) -> Dict[str, Any]: ...
+
+GaitsArg = Union[Sequence[Union[Gait, Tuple[str, float], Dict[str, Any]]], Dict[str, float]]
+
+class Params:
+    """Every parameter of a run (SPEC section 10 defaults), validated and immutable.
+
+    Keywords: field names (unique across sections, e.g. ``mass=400, ratio=1.3``), whole
+    sections as dicts (``body={"mass": 400}``), ``dt`` or ``gaits``.
+    """
+
+    def __init__(self, **changes: Any) -> None: ...
+    def replace(self, **changes: Any) -> Params: ...
+    @classmethod
+    def from_dict(cls, d: Dict[str, Any]) -> Params: ...
+    @classmethod
+    def from_toml(cls, path: Union[str, os.PathLike[str]]) -> Params: ...
+    @classmethod
+    def from_toml_str(cls, text: str) -> Params: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def to_toml(self) -> str: ...
+    @property
+    def dt(self) -> float:
+        """Fixed time step, s. Default 0.001."""
+    @property
+    def body(self) -> Body: ...
+    @property
+    def control(self) -> Control: ...
+    @property
+    def cpg(self) -> Cpg: ...
+    @property
+    def energy(self) -> Energy: ...
+    @property
+    def switching(self) -> Switching: ...
+    @property
+    def gaits(self) -> Tuple[Gait, ...]: ...
+    @property
+    def gait_names(self) -> List[str]: ...
+    @property
+    def model(self) -> Model: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class Model:
+    """Derived constants and the closed forms of section 3 (eqs 1, 2, 15, 16)."""
+
+    def __init__(self, params: Optional[Params] = None) -> None: ...
+    @property
+    def k1(self) -> float:
+        """K1 = 4 b / Y_d^2, J s/m^2."""
+    @property
+    def k2(self) -> float:
+        """K2, J/s."""
+    @property
+    def min_energy(self) -> float:
+        """2 sqrt(K1 K2), J/m."""
+    @property
+    def switch_energy(self) -> float:
+        """E_sw, J/m."""
+    @property
+    def optimal_amplitude(self) -> float:
+        """Theta0, rad."""
+    @property
+    def gait_names(self) -> List[str]: ...
+    @property
+    def betas(self) -> List[float]: ...
+    @property
+    def periods(self) -> List[float]:
+        """T = T_sw / (1 - beta), s."""
+    @property
+    def optimal_speeds(self) -> List[float]:
+        """v0 of each gait, m/s (eq 2)."""
+    @property
+    def switch_speed_ratios(self) -> Tuple[float, float]:
+        """(x_up, 1 / x_up)."""
+    @property
+    def predicted_switch_speeds(self) -> List[Tuple[Optional[float], Optional[float]]]:
+        """Per gait (up, down) switch speeds, m/s."""
+    @property
+    def params(self) -> Params: ...
+    @overload
+    def energy(self, v: float, beta: float) -> float: ...
+    @overload
+    def energy(self, v: Union[Sequence[float], npt.NDArray[np.float64]], beta: float) -> npt.NDArray[np.float64]: ...
+    @overload
+    def amplitude(self, v: float, beta: float) -> float: ...
+    @overload
+    def amplitude(self, v: Union[Sequence[float], npt.NDArray[np.float64]], beta: float) -> npt.NDArray[np.float64]: ...
+    def speed_from_amplitude(self, theta: ArrayLike, beta: float) -> Any: ...
+    def energy_from_amplitude(self, theta: ArrayLike) -> Any: ...
+
+class SpeedProfile:
+    """Forward speed command over time (a scenario's ``[speed]`` table)."""
+
+    @classmethod
+    def constant(cls, value: float) -> SpeedProfile: ...
+    @classmethod
+    def steps(cls, initial: float, steps: Sequence[Union[Tuple[float, float], Dict[str, float]]]) -> SpeedProfile: ...
+    @classmethod
+    def ramps(cls, initial: float, ramps: Sequence[Union[Tuple[float, float, float], Dict[str, float]]]) -> SpeedProfile: ...
+    @classmethod
+    def points(cls, points: Sequence[Union[Tuple[float, float], Dict[str, float]]]) -> SpeedProfile: ...
+    @classmethod
+    def from_dict(cls, d: Dict[str, Any]) -> SpeedProfile: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def max_speed(self) -> float: ...
+    @overload
+    def at(self, t: float) -> float: ...
+    @overload
+    def at(self, t: Union[Sequence[float], npt.NDArray[np.float64]]) -> npt.NDArray[np.float64]: ...
+    def __call__(self, t: Any) -> Any: ...
+
+class Event:
+    """A touch-down, lift-off, switch or halt with its time (s)."""
+
+    @property
+    def time(self) -> float: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def leg(self) -> Optional[int]: ...
+    @property
+    def leg_name(self) -> Optional[str]: ...
+    @property
+    def foot_x(self) -> Optional[float]: ...
+    @property
+    def from_gait(self) -> Optional[int]: ...
+    @property
+    def to_gait(self) -> Optional[int]: ...
+    @property
+    def from_name(self) -> Optional[str]: ...
+    @property
+    def to_name(self) -> Optional[str]: ...
+    @property
+    def speed(self) -> Optional[float]: ...
+    @property
+    def energy(self) -> Optional[float]: ...
+    @property
+    def amplitude(self) -> Optional[float]: ...
+    @property
+    def reason(self) -> Optional[str]: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class Observation:
+    """What the controller observes: trunk pose and rates, legs."""
+
+    def __init__(
+        self,
+        position: Sequence[float],
+        velocity: Sequence[float],
+        theta: Sequence[float],
+        length: Sequence[float],
+        contact: Sequence[bool],
+    ) -> None: ...
+    @property
+    def position(self) -> Tuple[float, float, float]: ...
+    @property
+    def velocity(self) -> Tuple[float, float, float]: ...
+    @property
+    def theta(self) -> Leg4: ...
+    @property
+    def length(self) -> Leg4: ...
+    @property
+    def contact(self) -> Bool4: ...
+
+class Command:
+    """What the controller commands for one step."""
+
+    @property
+    def hip_target(self) -> Leg4: ...
+    @property
+    def stance(self) -> Bool4: ...
+    @property
+    def tau(self) -> List[Tuple[float, float, float]]: ...
+    @property
+    def force(self) -> List[Tuple[float, float]]: ...
+    @property
+    def active(self) -> Bool4: ...
+    @property
+    def joint_rate(self) -> List[Tuple[float, float, float]]: ...
+    @property
+    def wrench(self) -> Tuple[float, float, float]: ...
+    @property
+    def gait(self) -> int: ...
+    @property
+    def gait_name(self) -> str: ...
+    @property
+    def switch(self) -> Optional[Dict[str, Any]]: ...
+    @property
+    def speed_read(self) -> float: ...
+    @property
+    def energy(self) -> float: ...
+    @property
+    def amplitude(self) -> float: ...
+
+class Controller:
+    """The controller alone: observation in, command out."""
+
+    def __init__(self, params: Optional[Params] = None, gait: Union[str, int, None] = None) -> None: ...
+    def update(self, observation: Observation, speed: float) -> Command: ...
+    def reset(self) -> None: ...
+    def copy(self) -> Controller: ...
+    @property
+    def gait(self) -> int: ...
+    @property
+    def gait_name(self) -> str: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def phase(self) -> Leg4: ...
+    @property
+    def targets(self) -> Tuple[float, float]: ...
+    @property
+    def params(self) -> Params: ...
+
+class State:
+    """Immutable snapshot of everything that changes during a run."""
+
+    @property
+    def time(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def position(self) -> Tuple[float, float, float]: ...
+    @property
+    def velocity(self) -> Tuple[float, float, float]: ...
+    @property
+    def gait(self) -> int: ...
+    @property
+    def phase(self) -> Leg4: ...
+    @property
+    def d1(self) -> float: ...
+    @property
+    def d2(self) -> float: ...
+    @property
+    def dwell_until(self) -> float: ...
+    @property
+    def theta(self) -> Leg4: ...
+    @property
+    def length(self) -> Leg4: ...
+    @property
+    def foot_x(self) -> Leg4: ...
+    @property
+    def contact(self) -> Bool4: ...
+    @property
+    def energy(self) -> Dict[str, float]: ...
+    @property
+    def halted(self) -> Optional[str]: ...
+    def observation(self) -> Observation: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    @classmethod
+    def from_dict(cls, d: Dict[str, Any]) -> State: ...
+    def copy(self) -> State: ...
+
+class StepResult:
+    """Diagnostics and events of one step."""
+
+    @property
+    def time(self) -> float: ...
+    @property
+    def speed_command(self) -> float: ...
+    @property
+    def speed_read(self) -> float: ...
+    @property
+    def energy(self) -> float: ...
+    @property
+    def amplitude(self) -> float: ...
+    @property
+    def gait(self) -> int: ...
+    @property
+    def gait_name(self) -> str: ...
+    @property
+    def contact(self) -> Bool4: ...
+    @property
+    def active(self) -> Bool4: ...
+    @property
+    def tau(self) -> List[Tuple[float, float, float]]: ...
+    @property
+    def force(self) -> List[Tuple[float, float]]: ...
+    @property
+    def friction_ratio(self) -> Leg4: ...
+    @property
+    def hip_target(self) -> Leg4: ...
+    @property
+    def events(self) -> List[Event]: ...
+    @property
+    def switch(self) -> Optional[Event]: ...
+    @property
+    def halted(self) -> Optional[str]: ...
+    @property
+    def fell(self) -> bool: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class Simulator:
+    """The model stepping in Rust (see quadgait.Simulator)."""
+
+    def __init__(
+        self,
+        params: Optional[Params] = None,
+        gait: Union[str, int, None] = None,
+        speed: Optional[float] = None,
+        *,
+        strict: bool = False,
+    ) -> None: ...
+    def step(self, speed: Optional[float] = None) -> StepResult: ...
+    def _run(
+        self,
+        duration: float,
+        speed: Union[float, SpeedProfile, Callable[[float], float], None] = None,
+        every: Optional[int] = None,
+    ) -> Tuple[npt.NDArray[np.float64], List[Event], Dict[str, Any]]: ...
+    def _assign(self, other: Simulator) -> None: ...
+    @property
+    def state(self) -> State: ...
+    @state.setter
+    def state(self, value: State) -> None: ...
+    def reset(self, gait: Union[str, int, None] = None, speed: Optional[float] = None) -> None: ...
+    def copy(self) -> Simulator: ...
+    @property
+    def params(self) -> Params: ...
+    @property
+    def model(self) -> Model: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def gait(self) -> int: ...
+    @property
+    def gait_name(self) -> str: ...
+    @property
+    def gait_names(self) -> Tuple[str, ...]: ...
+    @property
+    def speed(self) -> float: ...
+    @speed.setter
+    def speed(self, value: float) -> None: ...
+    @property
+    def strict(self) -> bool: ...
+    @property
+    def halted(self) -> Optional[str]: ...
+
+def _run_scenario(
+    source: Union[str, os.PathLike[str], Dict[str, Any]],
+    output_dir: Union[str, os.PathLike[str], None] = None,
+) -> Tuple[Dict[str, npt.NDArray[np.float64]], List[Event], Dict[str, Any]]: ...
+def load_scenario(source: Union[str, os.PathLike[str], Dict[str, Any]]) -> Dict[str, Any]: ...
+def default_scenario() -> Dict[str, Any]: ...
+def _native_run_seconds(duration: float, gait: str = "walk", speed: float = 1.0) -> float: ...
+def _native_scenario_seconds(duration: float, gait: str = "walk", speed: float = 1.0) -> float: ...

@@ -1,0 +1,93 @@
+"""The controller on its own reproduces what the simulator's controller does."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import quadgait as qg
+
+
+def test_controller_alone_matches_the_simulator_bit_for_bit() -> None:
+    # Both start from Controller::new(model, gait): the controller fed the simulator's
+    # observations must command what the simulator did, step after step, through a
+    # gait switch.
+    p = qg.Params()
+    sim = qg.Simulator(p, gait="walk", speed=1.0)
+    ctrl = qg.Controller(p, gait="walk")
+    switched = False
+    for k in range(3000):
+        v = 1.0 if k < 500 else 3.0
+        obs = sim.state.observation()
+        cmd = ctrl.update(obs, v)
+        r = sim.step(v)
+        assert cmd.tau == r.tau, k
+        assert cmd.force == r.force, k
+        assert cmd.hip_target == r.hip_target, k
+        assert cmd.active == r.active, k
+        assert cmd.gait == r.gait and cmd.energy == r.energy and cmd.amplitude == r.amplitude
+        assert (cmd.switch is not None) == (r.switch is not None)
+        if cmd.switch is not None:
+            switched = True
+            assert cmd.switch["from_name"] == "walk" and cmd.switch["to_name"] == "trot"
+            assert cmd.switch["speed"] == r.switch.speed
+        assert tuple(ctrl.phase) == tuple(sim.state.phase)
+    assert switched and ctrl.gait_name == "trot"
+    assert ctrl.time == pytest.approx(3.0)
+
+
+def test_observation_fields_and_command_shapes() -> None:
+    obs = qg.Observation(
+        position=(0.0, 1.2, math.pi / 2),
+        velocity=np.array([1.0, 0.0, 0.0]),
+        theta=[0.1, -0.1, 0.2, -0.2],
+        length=[1.2, 1.1, 1.2, 1.1],
+        contact=[True, False, np.bool_(True), 1],
+    )
+    assert obs.contact == (True, False, True, True)
+    ctrl = qg.Controller()
+    cmd = ctrl.update(obs, 1.0)
+    assert len(cmd.tau) == 4 and len(cmd.stance) == 4 and len(cmd.joint_rate) == 4
+    assert cmd.tau[1] == (0.0, 0.0, 0.0), "swing leg: no effort"
+    # The legs in contact carry the PD wrench plus the weight: the wrench's vertical
+    # part is close to m g for a trunk at the target height at rest vertically.
+    assert cmd.wrench[1] == pytest.approx(500 * 9.81, rel=1e-9)
+    ctrl.reset()
+    assert ctrl.time == 0.0
+    twin = ctrl.copy()
+    assert twin.update(obs, 1.0).tau == ctrl.update(obs, 1.0).tau
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"position": (0.0, float("nan"), 1.5)}, "position[1]"),
+        ({"velocity": (1e9, 0.0, 0.0)}, "velocity[0]"),
+        ({"theta": [0.1, 0.1, 2.0, 0.1]}, "theta[2]"),
+        ({"length": [1.2, 0.0, 1.2, 1.2]}, "length[1]"),
+        ({"contact": [True, False, 2, True]}, "contact[2]"),
+    ],
+)
+def test_bad_observations_raise_param_error_naming_the_field(kwargs, field) -> None:
+    base = dict(position=(0.0, 1.2, 1.57), velocity=(1.0, 0.0, 0.0), theta=[0.0] * 4,
+                length=[1.2] * 4, contact=[True] * 4)
+    base.update(kwargs)
+    with pytest.raises(qg.ParamError) as e:
+        qg.Observation(**base)
+    assert e.value.field == field and field in str(e.value)
+
+
+def test_observation_type_errors() -> None:
+    with pytest.raises(TypeError, match="position"):
+        qg.Observation("abc", (0, 0, 0), [0] * 4, [1] * 4, [True] * 4)
+    with pytest.raises(TypeError, match="theta"):
+        qg.Observation((0, 1, 1.5), (0, 0, 0), [0] * 3, [1] * 4, [True] * 4)
+    with pytest.raises(TypeError, match="observation"):
+        qg.Controller().update({"position": (0, 1, 1.5)}, 1.0)
+    obs = qg.Simulator().state.observation()
+    with pytest.raises(qg.ParamError, match="speed"):
+        qg.Controller().update(obs, -1.0)
+    with pytest.raises(TypeError, match="speed"):
+        qg.Controller().update(obs, "fast")
