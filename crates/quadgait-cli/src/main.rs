@@ -6,13 +6,17 @@
 //! quadgait batch FILES...|DIR [-j N] [-o DIR]  many scenarios on all cores
 //! quadgait check SCENARIO.toml                 validate without running
 //! quadgait figures [-o DIR]                    the paper's figures as SVG
+//! quadgait sweep SWEEP.toml [-j N] [-o DIR]    gait maps and cost tables over a grid
+//! quadgait merge DIRS... -o DIR                join the outputs of --shard runs
 //! ```
 //!
 //! Errors are one line on stderr, `error: ...`, with a non-zero exit code; a closed pipe on
 //! stdout (`quadgait run | head`) is not an error.
 
 mod batch;
+mod merge;
 mod report;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use quadgait_scenario::{run, write::create_dir, Scenario, ScenarioError};
@@ -68,6 +72,33 @@ enum Command {
     Figures {
         /// Output folder.
         #[arg(short, long, value_name = "DIR", default_value = "out/figures")]
+        output: PathBuf,
+    },
+    /// Map the gait transitions up and down and the cost of each gait over a parameter
+    /// grid (transition_map.csv, cost_table.csv, sweep.json, gait_map.svg,
+    /// energy_speed.svg).
+    Sweep {
+        /// Sweep file (TOML, or JSON if it ends in .json); see sweeps/ for examples.
+        sweep: PathBuf,
+        /// Parallel jobs [default: the number of CPUs].
+        #[arg(short, long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
+        jobs: Option<u32>,
+        /// Output folder [default: out/<sweep name>].
+        #[arg(short, long, value_name = "DIR")]
+        output: Option<PathBuf>,
+        /// Run only every N-th run of the sweep, starting at K (0-based), and write its
+        /// results as DIR/sweep-shard-K-of-N.json for `quadgait merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<batch::Shard>,
+    },
+    /// Join the outputs of sharded runs: sweep shards into the sweep's tables, batch
+    /// shard folders into one folder with an index.csv.
+    Merge {
+        /// Shard folders (or sweep-shard-*.json files).
+        #[arg(required = true, value_name = "DIRS...")]
+        inputs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(short, long, value_name = "DIR")]
         output: PathBuf,
     },
 }
@@ -178,6 +209,13 @@ fn dispatch(cli: Cli) -> Result<ExitCode, CliError> {
         } => batch::cmd_batch(&inputs, jobs, &output, shard, &mut out),
         Command::Check { scenario } => cmd_check(&scenario, &mut out),
         Command::Figures { output } => cmd_figures(&output, &mut out),
+        Command::Sweep {
+            sweep,
+            jobs,
+            output,
+            shard,
+        } => sweep::cmd_sweep(&sweep, jobs, output, shard, &mut out),
+        Command::Merge { inputs, output } => merge::cmd_merge(&inputs, &output, &mut out),
     }
 }
 

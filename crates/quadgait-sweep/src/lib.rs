@@ -23,4 +23,6 @@ pub mod results;
 pub use definition::{CostTable, GridPoint, Sweep, Task, TransitionMap, MAX_POINTS};
 pub use error::SweepError;
 pub use experiments::{CostResult, RungTransition, TransitionResult};
-pub use results::{run, run_task, SweepResult, TaskResult, COST_FILE, SWEEP_FILE, TRANSITION_FILE};
+pub use results::{
+    run, run_task, ShardResults, SweepResult, TaskResult, COST_FILE, SWEEP_FILE, TRANSITION_FILE,
+};

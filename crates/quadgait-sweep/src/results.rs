@@ -159,11 +159,38 @@ impl SweepResult {
                 .partial_cmp(&order(b))
                 .unwrap_or(std::cmp::Ordering::Equal)
         });
-        let expected = sweep.tasks().len();
-        if results.len() != expected {
+        // Exactly one result per task, whoever ran them.
+        let key = |r: &TaskResult| {
+            let (p, k, g, v) = order(r);
+            (p, k, g, v.to_bits())
+        };
+        let got: Vec<_> = results.iter().map(key).collect();
+        let speeds = sweep
+            .cost_table
+            .as_ref()
+            .map(|c| c.speeds.clone())
+            .unwrap_or_default();
+        let mut want: Vec<_> = sweep
+            .tasks()
+            .into_iter()
+            .map(|t| match t {
+                Task::Transition { point } => (point, 0usize, 0usize, 0.0f64),
+                Task::Cost { point, gait, speed } => (point, 1, gait, speeds[speed]),
+            })
+            .collect();
+        want.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+        let want: Vec<_> = want
+            .into_iter()
+            .map(|(p, k, g, v)| (p, k, g, v.to_bits()))
+            .collect();
+        if got != want {
             return Err(SweepError::invalid(
                 "results",
-                format!("{} task results for {expected} tasks", results.len()),
+                format!(
+                    "the {} task results do not match the sweep's {} tasks one for one",
+                    got.len(),
+                    want.len()
+                ),
             ));
         }
         let points = (0..sweep.num_points())
@@ -288,5 +315,114 @@ impl SweepResult {
         written.push(p);
         written.extend(crate::plot::write_plots(self, dir)?);
         Ok(written)
+    }
+}
+
+/// The results of one shard of a sweep (every `count`-th task from `index`), as written by
+/// `quadgait sweep --shard K/N` and joined by `quadgait merge`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShardResults {
+    /// The sweep definition (every shard must carry the same one).
+    pub sweep: Sweep,
+    /// This shard, 0-based.
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+    /// The results of this shard's tasks.
+    pub results: Vec<TaskResult>,
+}
+
+impl ShardResults {
+    /// Runs shard `index` of `count` of `sweep` on a rayon pool of `jobs` threads.
+    pub fn run(
+        sweep: &Sweep,
+        index: usize,
+        count: usize,
+        jobs: usize,
+        progress: impl Fn() + Sync,
+    ) -> Result<Self, SweepError> {
+        use rayon::prelude::*;
+        if count == 0 || index >= count {
+            return Err(SweepError::invalid(
+                "shard",
+                format!("shard must be K/N with 0 <= K < N, got {index}/{count}"),
+            ));
+        }
+        let tasks: Vec<Task> = sweep
+            .tasks()
+            .into_iter()
+            .skip(index)
+            .step_by(count)
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .build()
+            .map_err(|e| SweepError::invalid("jobs", e.to_string()))?;
+        let results: Result<Vec<_>, _> = pool.install(|| {
+            tasks
+                .par_iter()
+                .map(|&t| {
+                    let r = run_task(sweep, t);
+                    progress();
+                    r
+                })
+                .collect()
+        });
+        Ok(Self {
+            sweep: sweep.clone(),
+            index,
+            count,
+            results: results?,
+        })
+    }
+
+    /// As JSON (exact floats; NaN as null).
+    pub fn to_json_string(&self) -> String {
+        serde_json::to_string(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+
+    /// From [`ShardResults::to_json_string`].
+    pub fn from_json_str(text: &str) -> Result<Self, SweepError> {
+        let mut v: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| SweepError::invalid("shard", e.to_string()))?;
+        if let Some(r) = v.get_mut("results") {
+            *r = nulls_to_nan(r.take());
+        }
+        serde_json::from_value(v).map_err(|e| SweepError::invalid("shard", e.to_string()))
+    }
+
+    /// Joins shards into the sweep's tables; every shard of one sweep must be present once.
+    pub fn merge(shards: Vec<ShardResults>) -> Result<SweepResult, SweepError> {
+        let Some(first) = shards.first() else {
+            return Err(SweepError::invalid("shard", "no shard to merge".into()));
+        };
+        let (sweep, count) = (first.sweep.clone(), first.count);
+        let mut seen = vec![false; count];
+        let mut all = Vec::new();
+        for s in shards {
+            if s.sweep != sweep || s.count != count {
+                return Err(SweepError::invalid(
+                    "shard",
+                    format!(
+                        "shard {}/{} belongs to another sweep or split",
+                        s.index, s.count
+                    ),
+                ));
+            }
+            if s.index >= count || std::mem::replace(&mut seen[s.index], true) {
+                return Err(SweepError::invalid(
+                    "shard",
+                    format!("shard {}/{count} given twice or out of range", s.index),
+                ));
+            }
+            all.extend(s.results);
+        }
+        if let Some(missing) = seen.iter().position(|&s| !s) {
+            return Err(SweepError::invalid(
+                "shard",
+                format!("shard {missing}/{count} is missing"),
+            ));
+        }
+        SweepResult::assemble(&sweep, all)
     }
 }
