@@ -91,3 +91,12 @@ def test_observation_type_errors() -> None:
         qg.Controller().update(obs, -1.0)
     with pytest.raises(TypeError, match="speed"):
         qg.Controller().update(obs, "fast")
+
+
+def test_observations_from_unchecked_states_are_checked_before_use() -> None:
+    d = qg.Simulator().state.to_dict()
+    d["plant"]["velocity"][0] = float("nan")
+    obs = qg.State.from_dict(d).observation()
+    with pytest.raises(qg.ParamError) as e:
+        qg.Controller().update(obs, 1.0)
+    assert e.value.field == "velocity[0]"

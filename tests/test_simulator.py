@@ -253,3 +253,14 @@ def test_the_gil_is_released_during_a_run_without_callables() -> None:
     # interval (5 ms) at most; released, it keeps counting.
     assert elapsed > 0.005
     assert during > 100, (during, elapsed)
+
+
+def test_to_pandas_has_the_cli_columns_and_the_same_values() -> None:
+    pd = pytest.importorskip("pandas")
+    res = qg.Simulator(gait="trot", speed=3.0).run(1.0, every=10)
+    df = res.to_pandas()
+    assert isinstance(df, pd.DataFrame) and list(df.columns) == qg.TRACE_COLUMNS
+    assert len(df) == len(res) == 100
+    np.testing.assert_array_equal(df["theta_RF"].to_numpy(), res.theta[:, 1])
+    ev = res.events_to_pandas()
+    assert set(ev["kind"]) == {"touch_down", "lift_off"} and len(ev) == len(res.events)

@@ -22,7 +22,7 @@ Units are SI throughout (m, s, kg, rad, N, J); every attribute's docstring gives
 from __future__ import annotations
 
 import importlib as _importlib
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from . import _core
 from ._core import (
@@ -91,7 +91,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> Any:
     # `quadgait.plot` needs matplotlib (the optional extra `quadgait[plot]`): it is
     # imported on first use, so `import quadgait` works without matplotlib.
     if name == "plot":

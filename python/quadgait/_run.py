@@ -319,20 +319,20 @@ class RunResult:
         """The trace columns as a dict of arrays (CLI names)."""
         return dict(self._columns)
 
-    def to_pandas(self):
+    def to_pandas(self) -> Any:
         """The trace as a ``pandas.DataFrame`` with the CLI's column names (needs pandas:
         ``pip install quadgait[pandas]``)."""
         try:
-            import pandas as pd
+            import pandas as pd  # type: ignore[import-untyped]
         except ImportError as e:  # pragma: no cover - exercised without pandas only
             raise ImportError(
                 "RunResult.to_pandas needs pandas: pip install 'quadgait[pandas]'"
             ) from e
         return pd.DataFrame({k: np.asarray(v) for k, v in self._columns.items()})
 
-    def events_to_pandas(self):
+    def events_to_pandas(self) -> Any:
         """The events as a ``pandas.DataFrame`` (one row per event)."""
-        import pandas as pd
+        import pandas as pd  # type: ignore[import-untyped]
 
         return pd.DataFrame([e.to_dict() for e in self.events])
 

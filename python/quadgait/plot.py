@@ -15,7 +15,7 @@ so ``import quadgait`` and ``import quadgait.plot`` work without it.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -37,7 +37,7 @@ _LEG_STYLES = ("-", "--", "-", "--")
 _LEG_COLORS = ("#1f77b4", "#1f77b4", "#d62728", "#d62728")
 
 
-def _matplotlib():
+def _matplotlib() -> Any:
     try:
         import matplotlib  # noqa: F401
         from matplotlib.figure import Figure
@@ -53,10 +53,11 @@ def _axes(ax: Optional["Axes"], figsize: Tuple[float, float] = (8.0, 3.5)) -> "A
         return ax
     Figure = _matplotlib()
     fig = Figure(figsize=figsize, layout="constrained")
-    return fig.add_subplot()
+    axes: "Axes" = fig.add_subplot()
+    return axes
 
 
-def _gait_runs(gait: np.ndarray):
+def _gait_runs(gait: np.ndarray) -> list[tuple[int, int, int]]:
     """(start index, end index exclusive, gait) of each run of equal gait values."""
     if len(gait) == 0:
         return []

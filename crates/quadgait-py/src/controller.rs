@@ -102,6 +102,51 @@ fn check_range(field: String, v: f64, lo: f64, hi: f64, what: &str) -> Result<()
     }
 }
 
+/// Checks an observation before the controller sees it: every value finite, |trunk
+/// values| <= [`MAX_OBSERVED`], |theta| < pi/2, leg lengths in [[`MIN_LEG_LENGTH`],
+/// [`MAX_LEG_LENGTH`]] m. Within these bounds the torque solve stays finite (its
+/// eigen-decomposition fallback is never handed a NaN).
+pub fn validate_observation(o: &Observation) -> Result<()> {
+    for i in 0..3 {
+        let what = "finite with |value| <= 1e6";
+        check_range(
+            format!("position[{i}]"),
+            o.position[i],
+            -MAX_OBSERVED,
+            MAX_OBSERVED,
+            what,
+        )?;
+        check_range(
+            format!("velocity[{i}]"),
+            o.velocity[i],
+            -MAX_OBSERVED,
+            MAX_OBSERVED,
+            what,
+        )?;
+    }
+    let half = std::f64::consts::FRAC_PI_2;
+    for (i, leg) in o.legs.iter().enumerate() {
+        if !(leg.theta.is_finite() && leg.theta.abs() < half) {
+            return Err(Error::value(
+                format!("theta[{i}]"),
+                leg.theta,
+                format!(
+                    "theta[{i}] must be finite with |theta| < pi/2 rad, got {}",
+                    leg.theta
+                ),
+            ));
+        }
+        check_range(
+            format!("length[{i}]"),
+            leg.length,
+            MIN_LEG_LENGTH,
+            MAX_LEG_LENGTH,
+            "in [0.001, 1000] m",
+        )?;
+    }
+    Ok(())
+}
+
 /// What the controller is told each step: trunk pose and rates, leg angles, lengths and
 /// contacts.
 ///
@@ -131,58 +176,22 @@ impl PyObservation {
         let theta: [f64; NUM_LEGS] = floats(theta, "theta")?;
         let length: [f64; NUM_LEGS] = floats(length, "length")?;
         let contact = bools(contact, "contact")?;
-        for i in 0..3 {
-            let what = "finite with |value| <= 1e6";
-            check_range(
-                format!("position[{i}]"),
-                position[i],
-                -MAX_OBSERVED,
-                MAX_OBSERVED,
-                what,
-            )?;
-            check_range(
-                format!("velocity[{i}]"),
-                velocity[i],
-                -MAX_OBSERVED,
-                MAX_OBSERVED,
-                what,
-            )?;
-        }
-        let half = std::f64::consts::FRAC_PI_2;
         let mut legs = [LegObservation::default(); NUM_LEGS];
         for i in 0..NUM_LEGS {
-            if !(theta[i].is_finite() && theta[i].abs() < half) {
-                return Err(Error::value(
-                    format!("theta[{i}]"),
-                    theta[i],
-                    format!(
-                        "theta[{i}] must be finite with |theta| < pi/2 rad, got {}",
-                        theta[i]
-                    ),
-                ));
-            }
-            check_range(
-                format!("length[{i}]"),
-                length[i],
-                MIN_LEG_LENGTH,
-                MAX_LEG_LENGTH,
-                "in [0.001, 1000] m",
-            )?;
             legs[i] = LegObservation {
                 theta: theta[i],
                 length: length[i],
                 contact: contact[i],
             };
         }
-        Ok(Self {
-            inner: Observation {
-                position,
-                velocity,
-                legs,
-            },
-        })
+        let inner = Observation {
+            position,
+            velocity,
+            legs,
+        };
+        validate_observation(&inner)?;
+        Ok(Self { inner })
     }
-
     /// Trunk pose (X, Y, psi): m, m, rad.
     #[getter]
     fn position(&self) -> (f64, f64, f64) {
@@ -424,6 +433,9 @@ impl PyController {
                 format!("speed must be a finite speed >= 0 m/s, got {v}"),
             ));
         }
+        // Observations built by `Observation(...)` are checked already; those taken from a
+        // `State` (perhaps from `State.from_dict`) are checked here.
+        validate_observation(&obs.get().inner)?;
         let cmd = self.ctrl.update(&self.model, &obs.get().inner, v);
         Ok(PyCommand {
             inner: cmd,
