@@ -444,7 +444,7 @@ impl PyStepResult {
 
     fn __repr__(&self) -> String {
         format!(
-            "StepResult(time={}, gait='{}', speed_read={}, energy={}, events={})",
+            "StepResult(time={:?}, gait='{}', speed_read={:?}, energy={:?}, events={})",
             self.d.time,
             self.gait_name(),
             self.d.speed_read,
