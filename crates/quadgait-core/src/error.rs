@@ -53,6 +53,11 @@ pub enum Rule {
     },
     /// A gait name that is not on the ladder (the value is meaningless).
     UnknownGait,
+    /// The value must be at least `bound`.
+    AtLeast {
+        /// The bound (included).
+        bound: f64,
+    },
 }
 
 /// An invalid parameter: which field, the value it had, and the rule it broke.
@@ -114,6 +119,7 @@ impl fmt::Display for ParamError {
             Rule::NonZero => write!(f, " must be non-zero, got {v}"),
             Rule::AtMost { bound } => write!(f, " must be <= {bound}, got {v}"),
             Rule::UnknownGait => f.write_str(" must name a gait of the ladder"),
+            Rule::AtLeast { bound } => write!(f, " must be >= {bound}, got {v}"),
         }
     }
 }

@@ -223,6 +223,10 @@ impl Default for Params {
 /// are no longer resolved.
 pub const MAX_DT: f64 = 0.01;
 
+/// Smallest accepted time step, s: below it a second of model time takes more than a
+/// million steps and rounding in the phase and energy sums starts to matter.
+pub const MIN_DT: f64 = 1e-6;
+
 fn finite(field: &'static str, v: f64) -> Result<f64, ParamError> {
     if v.is_finite() {
         Ok(v)
@@ -259,6 +263,9 @@ impl Params {
     /// Checks every field; the first violation is returned with its field and value.
     pub fn validate(&self) -> Result<(), ParamError> {
         positive("dt", self.dt)?;
+        if self.dt < MIN_DT {
+            return Err(ParamError::new("dt", self.dt, Rule::AtLeast { bound: MIN_DT }));
+        }
         if self.dt > MAX_DT {
             return Err(ParamError::new(
                 "dt",

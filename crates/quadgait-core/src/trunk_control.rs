@@ -123,13 +123,24 @@ fn solve_normal(n: &Matrix3<f64>, rhs: &Vector3<f64>) -> Vector3<f64> {
     pseudo_solve(n, rhs)
 }
 
+/// Bound on the symmetric eigen iterations (a 3x3 matrix converges in a handful).
+const MAX_EIGEN_ITERATIONS: usize = 200;
+
 /// Below this `det N / (N00 N11 N22)` the solve switches to the pseudo-inverse.
 const WELL_CONDITIONED: f64 = 1e-8;
 
 /// `N^+ rhs` by the symmetric eigen decomposition, dropping eigenvalues below
 /// `RANK_TOLERANCE` times the largest.
+///
+/// Non-finite input gives zero (no force) rather than an endless eigen iteration; the
+/// iteration itself is bounded.
 pub fn pseudo_solve(normal: &Matrix3<f64>, rhs: &Vector3<f64>) -> Vector3<f64> {
-    let eig = SymmetricEigen::new(*normal);
+    if !(normal.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+        return Vector3::zeros();
+    }
+    let Some(eig) = SymmetricEigen::try_new(*normal, f64::EPSILON, MAX_EIGEN_ITERATIONS) else {
+        return Vector3::zeros();
+    };
     let largest = eig.eigenvalues.amax();
     let mut y = Vector3::zeros();
     if largest <= 0.0 {

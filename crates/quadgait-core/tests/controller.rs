@@ -84,3 +84,21 @@ fn commands_produce_the_pd_wrench_through_the_observed_stance_legs() {
         assert_eq!(cmd.stance[i], g.in_stance(ctrl.cpg.phase[i]));
     }
 }
+
+#[test]
+fn a_garbage_observation_never_hangs_or_panics() {
+    let model = Model::new(Params::default()).unwrap();
+    let mut ctrl = Controller::new(&model, 0);
+    let nasty = [f64::NAN, f64::INFINITY, -f64::INFINITY, 1e308, -1e308, 5e-324, 0.0];
+    for &x in &nasty {
+        for &y in &nasty {
+            let leg = LegObservation { theta: x, length: y, contact: true };
+            let obs = Observation { position: [x, y, x], velocity: [y, x, y], legs: [leg; 4] };
+            let cmd = ctrl.update(&model, &obs, 1.0);
+            // Whatever came out, no leg pulls on the ground.
+            for i in 0..4 {
+                assert!(!(cmd.force[i][1] < 0.0), "{x} {y}: {:?}", cmd.force[i]);
+            }
+        }
+    }
+}

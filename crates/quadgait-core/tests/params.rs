@@ -83,6 +83,7 @@ fn a_table_of_invalid_values_is_rejected_by_field() {
     );
     expect_error(|p| p.dt = 0.0, "dt", "dt must be > 0, got 0");
     expect_error(|p| p.dt = 0.1, "dt", "dt must be <= 0.01");
+    expect_error(|p| p.dt = 1e-9, "dt", "dt must be >= 0.000001");
     expect_error(
         |p| {
             p.gaits =
