@@ -108,23 +108,7 @@ pub fn run(
     jobs: usize,
     progress: impl Fn() + Sync,
 ) -> Result<SweepResult, SweepError> {
-    use rayon::prelude::*;
-    let tasks = sweep.tasks();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| SweepError::invalid("jobs", e.to_string()))?;
-    let results: Result<Vec<TaskResult>, SweepError> = pool.install(|| {
-        tasks
-            .par_iter()
-            .map(|&t| {
-                let r = run_task(sweep, t);
-                progress();
-                r
-            })
-            .collect()
-    });
-    SweepResult::assemble(sweep, results?)
+    ShardResults::merge(vec![ShardResults::run(sweep, 0, 1, jobs, progress)?])
 }
 
 /// The sweep's tables.
