@@ -244,6 +244,31 @@ impl Sweep {
         Ok(s)
     }
 
+    /// Builds and validates a sweep from an already parsed TOML value (the Python binding's
+    /// dicts arrive this way: TOML floats carry NaN and infinities to the validation, which
+    /// reports them as out of range). Errors name the key path; there is no line.
+    pub fn from_toml_value(value: toml::Value) -> Result<Self, SweepError> {
+        // Grid values are kept as JSON values, which cannot hold NaN or infinities.
+        if let Some(grid) = value.get("grid").and_then(toml::Value::as_table) {
+            for (key, vals) in grid {
+                for (i, v) in vals.as_array().into_iter().flatten().enumerate() {
+                    if let Some(x) = v.as_float().filter(|x| !x.is_finite()) {
+                        return Err(SweepError::invalid(
+                            &format!("grid.{key}"),
+                            format!("grid.\"{key}\"[{i}] must be finite, got {x}"),
+                        ));
+                    }
+                }
+            }
+        }
+        let s: Self = serde_path_to_error::deserialize(value).map_err(|e| {
+            let key = e.path().to_string();
+            SweepError::syntax(&key, e.inner().message(), None)
+        })?;
+        s.validate()?;
+        Ok(s)
+    }
+
     /// Parses and validates a JSON sweep (same schema).
     pub fn from_json_str(text: &str) -> Result<Self, SweepError> {
         let mut de = serde_json::Deserializer::from_str(text);

@@ -208,3 +208,43 @@ fn bad_sweeps_are_rejected_with_the_key_named() {
         "{err}"
     );
 }
+
+#[test]
+fn a_parsed_toml_value_reads_as_the_text_does() {
+    let text_sweep = Sweep::from_toml_str(SMALL).unwrap();
+    let value: toml::Value = toml::from_str(SMALL).unwrap();
+    assert_eq!(Sweep::from_toml_value(value).unwrap(), text_sweep);
+    // Errors name the key, without a line (there is no text).
+    let bad: toml::Value = toml::from_str("name = \"x\"\n[transition_map]\nv_mx = 3.0\n").unwrap();
+    let err = Sweep::from_toml_value(bad).unwrap_err();
+    assert_eq!(err.key(), Some("transition_map.v_mx"), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("transition_map.v_mx: unknown field"),
+        "{err}"
+    );
+    // NaN reaches the validation, which names the key.
+    let mut nan: toml::Value = toml::from_str("name = \"x\"\n[transition_map]\n").unwrap();
+    nan["transition_map"]
+        .as_table_mut()
+        .unwrap()
+        .insert("ramp_time".into(), toml::Value::Float(f64::NAN));
+    let err = Sweep::from_toml_value(nan).unwrap_err();
+    assert_eq!(err.key(), Some("transition_map.ramp_time"), "{err}");
+    let mut nan_grid: toml::Value = toml::from_str("name = \"x\"\n[transition_map]\n").unwrap();
+    let mut grid = toml::Table::new();
+    grid.insert(
+        "body.mass".into(),
+        toml::Value::Array(vec![500.0.into(), f64::INFINITY.into()]),
+    );
+    nan_grid
+        .as_table_mut()
+        .unwrap()
+        .insert("grid".into(), grid.into());
+    let err = Sweep::from_toml_value(nan_grid).unwrap_err();
+    assert_eq!(err.key(), Some("grid.body.mass"), "{err}");
+    assert!(
+        err.to_string().contains("[1] must be finite, got inf"),
+        "{err}"
+    );
+}
