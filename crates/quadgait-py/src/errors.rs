@@ -7,6 +7,9 @@
 //! - `quadgait.SimulationError(RuntimeError)`: a run fell or diverged under `strict=True`,
 //!   or a stopped simulation was stepped; carries `reason` (`str`) and `time` (s).
 //! - `quadgait.ScenarioError(ParamError)`: a scenario file or dict is invalid.
+//! - `quadgait.SweepError(ParamError)`: a sweep definition (file, text or dict) is invalid,
+//!   or task results do not belong to their sweep; `field` is the key path
+//!   (`transition_map.v_max`, `grid.body.mass`, `cost_table.speeds[1]`).
 //! - `TypeError`: a value of the wrong type (the message names the field).
 //! - `OSError` (`FileNotFoundError`, ...): a file could not be read.
 
@@ -38,6 +41,14 @@ pub mod exc {
         ScenarioError,
         ParamError,
         "An invalid scenario (file or dict): `field` names the key path."
+    );
+    pyo3::create_exception!(
+        quadgait,
+        SweepError,
+        ParamError,
+        "An invalid sweep definition (file, TOML text or dict), or task results that do not \
+         belong to their sweep: `field` names the key path (for example \
+         `transition_map.v_max`, `grid.body.mass`, `cost_table.speeds[1]`)."
     );
 }
 
@@ -73,6 +84,13 @@ pub enum Error {
     },
     /// A scenario error from `quadgait-scenario` (already one line naming the key).
     Scenario {
+        /// Key path when known.
+        field: String,
+        /// One line.
+        message: String,
+    },
+    /// A sweep error from `quadgait-sweep` (already one line naming the key).
+    Sweep {
         /// Key path when known.
         field: String,
         /// One line.
@@ -130,6 +148,38 @@ impl From<StepError> for Error {
     fn from(e: StepError) -> Self {
         Self::Step(e)
     }
+}
+
+impl From<quadgait_sweep::SweepError> for Error {
+    fn from(e: quadgait_sweep::SweepError) -> Self {
+        use quadgait_sweep::SweepError as S;
+        match e {
+            S::Read { path, source } => Error::Io {
+                path: path.display().to_string(),
+                source,
+            },
+            S::Output(o) => o.into(),
+            S::Step { source, .. } => Error::Step(source),
+            other => Error::Sweep {
+                field: sweep_field(&other),
+                message: other.to_string(),
+            },
+        }
+    }
+}
+
+/// The key a sweep error is about; for an unknown or missing key at the top level (where
+/// the path is empty) that key itself, read from serde's message.
+fn sweep_field(e: &quadgait_sweep::SweepError) -> String {
+    if let Some(k) = e.key().filter(|k| *k != ".") {
+        return k.to_string();
+    }
+    let msg = e.to_string();
+    ["unknown field `", "missing field `"]
+        .iter()
+        .find_map(|pat| msg.split_once(pat))
+        .and_then(|(_, rest)| rest.split_once('`'))
+        .map_or_else(String::new, |(k, _)| k.to_string())
 }
 
 impl From<PyErr> for Error {
@@ -220,6 +270,10 @@ impl From<Error> for PyErr {
                 &[("field", Attr::Str(field)), ("value", opt(value))],
             ),
             Error::Scenario { field, message } => with_attrs::<exc::ScenarioError>(
+                message,
+                &[("field", Attr::Str(field)), ("value", Attr::None)],
+            ),
+            Error::Sweep { field, message } => with_attrs::<exc::SweepError>(
                 message,
                 &[("field", Attr::Str(field)), ("value", Attr::None)],
             ),

@@ -2,7 +2,8 @@
 //!
 //! The extension module `quadgait._core` of the Python package `quadgait` (built by
 //! maturin from the repository's `pyproject.toml`; the pure-Python part lives in
-//! `python/quadgait`). A thin face over `quadgait-core` and `quadgait-scenario`: no model
+//! `python/quadgait`). A thin face over `quadgait-core`, `quadgait-scenario` and
+//! `quadgait-sweep` ([`sweep`]: sweep definitions, tasks, assembled tables): no model
 //! code here, only conversions, the run loop's recording and the error mapping
 //! ([`errors`], the one place where Rust errors become Python exceptions).
 //!
@@ -23,6 +24,7 @@ pub mod profile;
 pub mod record;
 pub mod scenario;
 pub mod sim;
+pub mod sweep;
 
 use pyo3::prelude::*;
 
@@ -84,6 +86,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         py.get_type::<errors::exc::SimulationError>(),
     )?;
     m.add("ScenarioError", py.get_type::<errors::exc::ScenarioError>())?;
+    m.add("SweepError", py.get_type::<errors::exc::SweepError>())?;
     m.add_class::<params::PyParams>()?;
     m.add_class::<params::Body>()?;
     m.add_class::<params::Control>()?;
@@ -100,6 +103,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyObservation>()?;
     m.add_class::<controller::PyCommand>()?;
     m.add_class::<controller::PyController>()?;
+    m.add_class::<sweep::PySweep>()?;
+    m.add_class::<sweep::PySweepResult>()?;
     m.add_function(wrap_pyfunction!(scenario::_run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::default_scenario, m)?)?;
