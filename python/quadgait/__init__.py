@@ -16,6 +16,11 @@ Quick start::
     result.theta.shape       # (5000, 4): leg angles, rad, legs LF, RF, LH, RH
     qg.plot.transition(result).savefig("walk-to-trot.png")
 
+    # Gait maps at scale: every core by default, any concurrent.futures.Executor, or Dask.
+    res = qg.sweep("sweeps/default-map.toml")       # or client=dask.distributed.Client()
+    res.transition_map["up_speed"]                  # switch speeds up, per point and rung
+    qg.plot.gait_map(res)
+
 Units are SI throughout (m, s, kg, rad, N, J); every attribute's docstring gives its unit.
 """
 
@@ -45,12 +50,15 @@ from ._core import (
     SpeedProfile,
     State,
     StepResult,
+    Sweep,
+    SweepError,
     Switching,
     default_scenario,
     load_scenario,
 )
 from ._helpers import paper_speed_steps, speed_step, switch_speed_ratios
 from ._run import RunResult, Simulator, run_scenario
+from ._sweep import SweepFrames, SweepResult, run_sweep_task, run_sweep_tasks, sweep
 
 if TYPE_CHECKING:  # pragma: no cover
     from . import plot as plot
@@ -80,13 +88,20 @@ __all__ = [
     "SpeedProfile",
     "State",
     "StepResult",
+    "Sweep",
+    "SweepError",
+    "SweepFrames",
+    "SweepResult",
     "Switching",
     "default_scenario",
     "load_scenario",
     "paper_speed_steps",
     "plot",
     "run_scenario",
+    "run_sweep_task",
+    "run_sweep_tasks",
     "speed_step",
+    "sweep",
     "switch_speed_ratios",
 ]
 

@@ -28,6 +28,11 @@ class ParamError(ValueError):
 class ScenarioError(ParamError):
     """An invalid scenario (file or dict)."""
 
+class SweepError(ParamError):
+    """An invalid sweep definition (file, TOML text or dict), or task results that do not
+    belong to their sweep; ``field`` is the key path (``transition_map.v_max``,
+    ``grid.body.mass``, ``cost_table.speeds[1]``)."""
+
 class SimulationError(RuntimeError):
     """A fall under ``strict=True``, or a step asked of a stopped simulation."""
 
@@ -486,6 +491,77 @@ class Simulator:
     def strict(self) -> bool: ...
     @property
     def halted(self) -> Optional[str]: ...
+
+Task = Dict[str, Any]
+"""One unit of a sweep's work: ``{"kind": "transition", "point": p}`` or
+``{"kind": "cost", "point": p, "gait": g, "speed": s}`` (ladder and speed indices)."""
+
+class Sweep:
+    """A validated sweep definition (the CLI's sweep file schema, see ``sweeps/``).
+
+    ``Sweep(source)``: a path (TOML, or JSON ending in ``.json``), TOML text (a str with a
+    newline or ``=``), a dict of the schema, or a Sweep. Raises ``SweepError``."""
+
+    def __init__(self, source: Union[str, os.PathLike[str], Dict[str, Any], Sweep]) -> None: ...
+    @classmethod
+    def from_toml(cls, text: str) -> Sweep: ...
+    @classmethod
+    def from_json(cls, text: str) -> Sweep: ...
+    @classmethod
+    def from_path(cls, path: Union[str, os.PathLike[str]]) -> Sweep: ...
+    @classmethod
+    def from_dict(cls, d: Dict[str, Any]) -> Sweep: ...
+    @property
+    def name(self) -> str:
+        """Name (the CLI's default output folder is ``out/NAME``)."""
+    @property
+    def num_points(self) -> int:
+        """Number of grid points (1 without a grid)."""
+    @property
+    def grid_keys(self) -> List[str]:
+        """Grid keys in the grid's order (sorted; the last varies fastest)."""
+    @property
+    def gait_names(self) -> List[str]:
+        """The ladder's gait names, slowest first."""
+    def tasks(self) -> List[Task]:
+        """Every task, in the sweep's fixed order."""
+    def run_task(self, task: Task) -> str:
+        """Runs one task (GIL released); its result as exact JSON text."""
+    def run_tasks(self, tasks: Sequence[Task]) -> List[str]:
+        """Runs tasks one after the other (GIL released); results as JSON texts, in order."""
+    def point(self, index: int) -> Dict[str, Any]:
+        """Grid values ``{key: value}`` of point ``index``."""
+    def point_params(self, index: int) -> Params:
+        """The validated parameters at point ``index``."""
+    def to_json(self) -> str:
+        """The definition as pretty JSON (``Sweep.from_json`` reads it back equal)."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The definition as a dict, every default filled in."""
+    def __eq__(self, other: object) -> bool: ...
+
+class SweepResult:
+    """A finished sweep's tables, assembled in Rust (see quadgait.SweepResult, which wraps
+    this class)."""
+
+    @staticmethod
+    def assemble(sweep: Sweep, results: Sequence[str]) -> SweepResult: ...
+    @property
+    def sweep(self) -> Sweep: ...
+    @property
+    def definition(self) -> Dict[str, Any]: ...
+    @property
+    def points(self) -> List[Dict[str, Any]]: ...
+    @property
+    def gait_names(self) -> List[str]: ...
+    @property
+    def transition_map(self) -> Optional[Dict[str, Any]]:
+        """Columns of transition_map.csv: numpy arrays for numbers, lists for names."""
+    @property
+    def cost_table(self) -> Optional[Dict[str, Any]]:
+        """Columns of cost_table.csv: numpy arrays for numbers, lists for names."""
+    def transition_csv(self) -> Optional[str]: ...
+    def cost_csv(self) -> Optional[str]: ...
+    def write(self, dir: Union[str, os.PathLike[str]]) -> List[str]: ...
 
 def _run_scenario(
     source: Union[str, os.PathLike[str], Dict[str, Any]],

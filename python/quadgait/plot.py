@@ -11,6 +11,10 @@ so ``import quadgait`` and ``import quadgait.plot`` work without it.
 - ``energy_curves(params)``: eq (1) against speed for every gait, with E_sw, the v0 of
   each gait and the predicted switch speeds (Fig. 3).
 - ``transition(result)``: speed above hip angles, the layout of Figs. 10-13.
+- ``gait_map(sweep_result)``: gait against speed, the ramp up and the ramp down of every
+  grid point (a ``quadgait.sweep`` transition map).
+- ``energy_speed(sweep_result)``: energy per distance against speed per gait, measured
+  (markers) beside eq (1) (lines), for one grid point of a cost table.
 """
 
 from __future__ import annotations
@@ -26,8 +30,10 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
     from ._run import RunResult
+    from ._sweep import SweepResult
 
-__all__ = ["hip_angles", "speed", "footfall", "energy_curves", "transition", "gait_bands", "GAIT_COLORS"]
+__all__ = ["hip_angles", "speed", "footfall", "energy_curves", "transition", "gait_bands",
+           "gait_map", "energy_speed", "GAIT_COLORS"]
 
 GAIT_COLORS: Tuple[str, ...] = ("#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3",
                                 "#937860", "#da8bc3", "#8c8c8c")
@@ -204,3 +210,138 @@ def transition(result: "RunResult", fig: Optional["Figure"] = None,
     if title:
         fig.suptitle(title, fontsize="medium")
     return fig
+
+
+_POINT_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
+                 "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22")
+
+
+def _point_label(result: "SweepResult", point: int) -> str:
+    vals = result.points[point]
+    return ", ".join(f"{k} = {v}" for k, v in vals.items()) if vals else "base"
+
+
+def _branches(up: Sequence[float], down: Sequence[float], lower: Sequence[int],
+              v_min: float, v_max: float) -> Tuple[Tuple[list, list], Tuple[list, list]]:
+    """Step lines (speeds, gait indices) of the ramp up (from v_min in the slowest gait) and
+    the ramp down (from v_max in the gait the ramp up reached), from the switch speeds of
+    each rung; a rung without a switch ends the branch."""
+    order = sorted(range(len(lower)), key=lambda k: lower[k])
+    ux, uy = [v_min], [0]
+    for k in order:
+        if not np.isfinite(up[k]):
+            break
+        ux += [up[k], up[k]]
+        uy += [lower[k], lower[k] + 1]
+    ux.append(v_max)
+    uy.append(uy[-1])
+    top = uy[-1]
+    dx, dy = [v_max], [top]
+    for k in reversed(order):
+        if lower[k] + 1 > top:
+            continue
+        if not np.isfinite(down[k]):
+            break
+        dx += [down[k], down[k]]
+        dy += [lower[k] + 1, lower[k]]
+    dx.append(v_min)
+    dy.append(dy[-1])
+    return (ux, uy), (dx, dy)
+
+
+def gait_map(result: "SweepResult", ax: Optional["Axes"] = None, predicted: bool = True,
+             points: Optional[Sequence[int]] = None) -> "Axes":
+    """The gait map of a sweep's transition map: gait (y, by ladder index) against
+    measured speed, the ramp up (solid) and the ramp down (dashed) of every grid point (or
+    of ``points``), one colour per point, up drawn slightly above down. With
+    ``predicted``, SPEC section 8's switch speeds are marked (``x`` up, ``+`` down)."""
+    tm = result.transition_map
+    if tm is None:
+        raise ValueError("gait_map needs a sweep with a [transition_map]")
+    ax = _axes(ax, (8.0, 4.0))
+    names = result.gait_names
+    index = {n: i for i, n in enumerate(names)}
+    defn = result.definition["transition_map"]
+    v_min, v_max = float(defn["v_min"]), float(defn["v_max"])
+    pts = np.asarray(tm["point"])
+    chosen = range(len(result.points)) if points is None else points
+    for j, p in enumerate(chosen):
+        rows = np.flatnonzero(pts == p)
+        if len(rows) == 0:
+            continue
+        lower = [index[tm["lower"][k]] for k in rows]
+        (ux, uy), (dx, dy) = _branches(tm["up_speed"][rows], tm["down_speed"][rows], lower,
+                                       v_min, v_max)
+        color = _POINT_COLORS[j % len(_POINT_COLORS)]
+        ax.plot(ux, np.asarray(uy) + 0.04, "-", color=color, lw=1.6,
+                label=f"{_point_label(result, p)}")
+        ax.plot(dx, np.asarray(dy) - 0.04, "--", color=color, lw=1.6)
+        if predicted:
+            ax.plot(tm["predicted_up"][rows], np.asarray(lower) + 0.5, "x", color=color, ms=6)
+            ax.plot(tm["predicted_down"][rows], np.asarray(lower) + 0.5, "+", color=color,
+                    ms=7)
+    ax.set_yticks(range(len(names)), names)
+    ax.set_ylim(-0.5, len(names) - 0.5)
+    ax.set_xlim(v_min, v_max)
+    ax.set_xlabel("measured speed [m/s]")
+    ax.set_ylabel("gait")
+    ax.set_title("gait map: ramp up (solid), ramp down (dashed)"
+                 + (", SPEC 8 prediction (x up, + down)" if predicted else ""),
+                 fontsize="small")
+    ax.legend(loc="lower right", fontsize="small")
+    return ax
+
+
+def energy_speed(result: "SweepResult", ax: Optional["Axes"] = None, point: int = 0,
+                 model_curves: bool = True) -> "Axes":
+    """Energy per distance against speed for each gait of a sweep's cost table at grid
+    point ``point``: measured muscle plus basal energy (``measured_per_m``, markers, at
+    the measured mean speed) beside eq (1) of the point's parameters (lines; with
+    ``model_curves=False``, eq (1) only at the runs' mean speeds), the threshold E_sw
+    dotted. Runs that fell are marked with ``x`` on the speed axis."""
+    ct = result.cost_table
+    if ct is None:
+        raise ValueError("energy_speed needs a sweep with a [cost_table]")
+    pts = np.asarray(ct["point"])
+    rows = np.flatnonzero(pts == point)
+    if len(rows) == 0:
+        raise ValueError(f"the cost table has no grid point {point}")
+    ax = _axes(ax, (7.0, 4.0))
+    model = Model(result.sweep.point_params(point))
+    gait = [ct["gait"][k] for k in rows]
+    beta = np.asarray(ct["beta"])[rows]
+    vm = np.asarray(ct["mean_speed"])[rows]
+    vc = np.asarray(ct["speed_command"])[rows]
+    measured = np.asarray(ct["measured_per_m"])[rows]
+    eq1 = np.asarray(ct["model_energy"])[rows]
+    fell = np.asarray(ct["fell"])[rows]
+    top = float(np.nanmax(vc)) * 1.05
+    e_cap = 4.0 * model.min_energy
+    names = result.gait_names
+    for name in [n for n in names if n in gait]:
+        i = names.index(name)
+        color = GAIT_COLORS[i % len(GAIT_COLORS)]
+        sel = np.array([g == name for g in gait])
+        b = float(beta[sel][0])
+        if model_curves:
+            v = np.linspace(top / 300.0, top, 300)
+            e = np.asarray(model.energy(v, b))
+            e = np.where(e <= e_cap * 1.1, e, np.nan)
+            ax.plot(v, e, "-", color=color, lw=1.4, label=f"{name} eq (1) (β = {b:g})")
+        else:
+            ok = sel & ~fell
+            ax.plot(vm[ok], eq1[ok], "-", color=color, lw=1.4, label=f"{name} eq (1)")
+        ok = sel & ~fell
+        ax.plot(vm[ok], measured[ok], "o", color=color, ms=5, label=f"{name} measured")
+        if np.any(sel & fell):
+            ax.plot(vc[sel & fell], np.zeros(int(np.sum(sel & fell))), "x", color=color,
+                    ms=7, clip_on=False)
+    ax.axhline(model.switch_energy, color="k", lw=0.8, ls=":", label="E_sw")
+    ax.set_xlim(0.0, top)
+    ax.set_ylim(0.0, e_cap * 1.1)
+    ax.set_xlabel("speed [m/s]")
+    ax.set_ylabel("energy per distance [J/m]")
+    ax.set_title(f"measured (markers) and eq (1) (lines): {_point_label(result, point)}",
+                 fontsize="small")
+    ax.legend(loc="upper right", fontsize="x-small", ncol=2)
+    return ax
