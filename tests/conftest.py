@@ -3,6 +3,7 @@ scripts/test-python.sh): nothing here puts the source tree on sys.path."""
 
 from __future__ import annotations
 
+import logging
 import os
 import shutil
 from pathlib import Path
@@ -46,3 +47,27 @@ def cli(repo: Path) -> Path:
         "the quadgait CLI binary is not built (cargo build --release -p quadgait-cli, "
         "or set QUADGAIT_CLI); scripts/test-python.sh builds it"
     )
+
+
+@pytest.fixture(scope="session")
+def dask_client():
+    """A real dask.distributed.LocalCluster with two worker processes (one thread each)
+    and a Client on it, closed at the end of the session; every wait is bounded, so a
+    cluster that cannot start fails the tests instead of hanging them."""
+    import dask
+    from dask import distributed
+
+    with dask.config.set({"distributed.comm.timeouts.connect": "30s"}):
+        cluster = distributed.LocalCluster(
+            n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+        try:
+            client = distributed.Client(cluster, timeout="60s")
+            try:
+                client.wait_for_workers(2, timeout=60)
+                yield client
+            finally:
+                client.close(timeout=30)
+        finally:
+            cluster.close(timeout=30)

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import io
-import logging
 import math
 import pickle
 import subprocess
@@ -149,32 +148,6 @@ def test_definitions_from_a_dict_text_or_file_are_one_sweep(small_file: Path,
     same_tables(qg.sweep(d, jobs=1, progress=False), serial)
 
 
-@pytest.fixture(scope="module")
-def dask_client():
-    """A real 2-process LocalCluster, closed at the end; every wait bounded."""
-    import cloudpickle
-    import dask
-    from dask import distributed
-
-    # The test module is not importable on the workers: ship its functions by value.
-    cloudpickle.register_pickle_by_value(sys.modules[__name__])
-
-    with dask.config.set({"distributed.comm.timeouts.connect": "30s"}):
-        cluster = distributed.LocalCluster(
-            n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
-        try:
-            client = distributed.Client(cluster, timeout="60s")
-            try:
-                client.wait_for_workers(2, timeout=60)
-                yield client
-            finally:
-                client.close(timeout=30)
-        finally:
-            cluster.close(timeout=30)
-
-
 def _worker_calls() -> int:
     # Runs on the Dask workers: how many batches this worker process ran.
     from quadgait import _sweep
@@ -185,6 +158,10 @@ def _worker_calls() -> int:
 
 def test_a_dask_local_cluster_gives_the_serial_tables(dask_client,
                                                       serial: qg.SweepResult) -> None:
+    import cloudpickle
+
+    # This test module is not importable on the workers: ship its functions by value.
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])
     before = sum(dask_client.run(_worker_calls).values())
     same_tables(qg.sweep(SMALL, client=dask_client, progress=False, timeout=TIMEOUT), serial)
     ran = sum(dask_client.run(_worker_calls).values()) - before

@@ -33,7 +33,7 @@ _STEP_SECONDS = 3.5e-7
 # Least estimated compute per submission (s), so that the per-submission overhead (about
 # 0.5 ms for a process pool, a few ms for Dask) stays a few per cent at most.
 _MIN_BATCH_SECONDS = {"executor": 0.02, "dask": 0.1}
-# Submissions per worker: enough to even out the load when tasks differ in length.
+# Least submissions per worker: enough to even out the load when tasks differ in length.
 _BATCHES_PER_WORKER = 4
 
 
@@ -260,14 +260,13 @@ def _task_seconds(definition: Dict[str, Any], tasks: List[Dict[str, Any]]) -> Li
 def _batches(tasks: List[Dict[str, Any]], seconds: List[float], workers: int,
              min_seconds: float) -> List[List[Dict[str, Any]]]:
     """Splits the tasks into submissions of about equal estimated work (longest task
-    first onto the lightest batch), at least one per worker, about four per worker, none
-    much shorter than ``min_seconds``; heaviest batch first."""
+    first onto the lightest batch): as many as there are tasks, but none much shorter than
+    ``min_seconds`` unless that leaves fewer than four per worker; heaviest batch first."""
     if not tasks:
         return []
     total = sum(seconds)
-    n = min(len(tasks), workers * _BATCHES_PER_WORKER,
-            max(workers, math.ceil(total / min_seconds) if min_seconds > 0 else len(tasks)))
-    n = max(1, n)
+    by_size = math.ceil(total / min_seconds) if min_seconds > 0 else len(tasks)
+    n = max(1, min(len(tasks), max(workers * _BATCHES_PER_WORKER, by_size)))
     heap = [(0.0, i) for i in range(n)]
     bins: List[List[int]] = [[] for _ in range(n)]
     for k in sorted(range(len(tasks)), key=lambda k: -seconds[k]):
@@ -337,8 +336,9 @@ def sweep(
     - ``client=``: a ``dask.distributed.Client``; the tasks are spread over the cluster's
       workers (which need ``quadgait`` installed), visible on its dashboard.
 
-    Tasks are shipped in batches of about equal work (about four per worker) to
-    :func:`run_sweep_tasks`. ``progress`` shows a tqdm bar if tqdm is installed, else a
+    Tasks are shipped to :func:`run_sweep_tasks` in batches of about equal work: at least
+    four per worker, each worth about 20 ms of compute or more (100 ms on Dask), so the
+    per-submission overhead stays small. ``progress`` shows a tqdm bar if tqdm is installed, else a
     counter on stderr. ``timeout`` (s) bounds the wait for the results
     (``TimeoutError``). With ``output_dir``, the CLI's files are written there too
     (``SweepResult.write``). Returns a :class:`SweepResult`.
