@@ -12,8 +12,6 @@ identical, bit for bit, whoever ran the tasks, and equal to the CLI's ``quadgait
 from __future__ import annotations
 
 import concurrent.futures as cf
-import heapq
-import math
 import os
 import sys
 import time
@@ -30,11 +28,9 @@ SweepSource = Union[str, "os.PathLike[str]", Mapping[str, Any], Sweep]
 # Rough cost of one model step in a sweep task (s): the core steps in about 0.3 us. Only
 # used to size batches; nothing depends on it being right.
 _STEP_SECONDS = 3.5e-7
-# Least estimated compute per submission (s), so that the per-submission overhead (about
-# 0.5 ms for a process pool, a few ms for Dask) stays a few per cent at most.
-_MIN_BATCH_SECONDS = {"executor": 0.02, "dask": 0.1}
-# Least submissions per worker: enough to even out the load when tasks differ in length.
-_BATCHES_PER_WORKER = 4
+# Least estimated compute per submission (s): the last, smallest batches still outweigh
+# the per-submission overhead (about 0.2 ms on a process pool, about 2 ms on Dask).
+_MIN_BATCH_SECONDS = {"executor": 0.005, "dask": 0.02}
 
 
 # -- the worker side ---------------------------------------------------------------------
@@ -259,24 +255,26 @@ def _task_seconds(definition: Dict[str, Any], tasks: List[Dict[str, Any]]) -> Li
 
 def _batches(tasks: List[Dict[str, Any]], seconds: List[float], workers: int,
              min_seconds: float) -> List[List[Dict[str, Any]]]:
-    """Splits the tasks into submissions of about equal estimated work (longest task
-    first onto the lightest batch): as many as there are tasks, but none much shorter than
-    ``min_seconds`` unless that leaves fewer than four per worker; heaviest batch first."""
-    if not tasks:
-        return []
-    total = sum(seconds)
-    by_size = math.ceil(total / min_seconds) if min_seconds > 0 else len(tasks)
-    n = max(1, min(len(tasks), max(workers * _BATCHES_PER_WORKER, by_size)))
-    heap = [(0.0, i) for i in range(n)]
-    bins: List[List[int]] = [[] for _ in range(n)]
-    for k in sorted(range(len(tasks)), key=lambda k: -seconds[k]):
-        load, i = heapq.heappop(heap)
-        bins[i].append(k)
-        heapq.heappush(heap, (load + seconds[k], i))
-    loads = {i: load for load, i in heap}
-    order = sorted((i for i in range(n) if bins[i]), key=lambda i: -loads[i])
-    # Within a batch, the sweep's own order (nothing depends on it; it reads better).
-    return [[tasks[k] for k in sorted(bins[i])] for i in order]
+    """Splits the tasks into submissions by guided self-scheduling: longest tasks first,
+    each batch worth about 1 / (2 workers) of the work still left, so that the first
+    batches are large (few round trips) and the last ones small (the workers finish
+    together), but none worth less than ``min_seconds`` of estimated compute."""
+    order = sorted(range(len(tasks)), key=lambda k: -seconds[k])
+    remaining = sum(seconds)
+    out: List[List[Dict[str, Any]]] = []
+    i = 0
+    while i < len(order):
+        target = max(min_seconds, remaining / (2 * max(1, workers)))
+        batch: List[int] = []
+        work = 0.0
+        while i < len(order) and (not batch or work + seconds[order[i]] <= target):
+            batch.append(order[i])
+            work += seconds[order[i]]
+            i += 1
+        remaining -= work
+        # Within a batch, the sweep's own order (nothing depends on it; it reads better).
+        out.append([tasks[k] for k in sorted(batch)])
+    return out
 
 
 def _workers_of(executor: cf.Executor) -> int:
@@ -336,9 +334,9 @@ def sweep(
     - ``client=``: a ``dask.distributed.Client``; the tasks are spread over the cluster's
       workers (which need ``quadgait`` installed), visible on its dashboard.
 
-    Tasks are shipped to :func:`run_sweep_tasks` in batches of about equal work: at least
-    four per worker, each worth about 20 ms of compute or more (100 ms on Dask), so the
-    per-submission overhead stays small. ``progress`` shows a tqdm bar if tqdm is installed, else a
+    Tasks are shipped to :func:`run_sweep_tasks` in batches, longest tasks first: each
+    batch holds about 1 / (2 workers) of the work still left (guided self-scheduling), so
+    there are few round trips and the workers finish together. ``progress`` shows a tqdm bar if tqdm is installed, else a
     counter on stderr. ``timeout`` (s) bounds the wait for the results
     (``TimeoutError``). With ``output_dir``, the CLI's files are written there too
     (``SweepResult.write``). Returns a :class:`SweepResult`.
