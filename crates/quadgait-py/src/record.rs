@@ -1,71 +1,24 @@
-//! Recording a run in Rust: one `Vec<f64>` per trace column, filled step by step without
-//! touching Python, handed to numpy once at the end.
+//! Recording a run in Rust: the rows of the trace in one row-major buffer, filled step by
+//! step without touching Python, handed to numpy once at the end.
 //!
 //! The columns, their order and their meaning are those of `quadgait_scenario`'s trace
-//! (the CLI's trace.csv; see `quadgait_scenario::trace_columns`): state columns are the
-//! values at `time` (after the step), efforts and forces belong to the step that ends at
-//! `time`, the per-metre energy columns integrate since the simulator's start (or its
-//! last reset). A row is kept every `every` steps, after the last step and after a halt.
-//! The scenario crate keeps its row builder private, so it is mirrored here; a test
-//! checks `Simulator.run` against `run_scenario` bit for bit.
+//! (the CLI's trace.csv; see `quadgait_scenario::trace_columns`), and each row is built by
+//! the scenario crate's own [`quadgait_scenario::trace_row`], so `Simulator.run` and
+//! `run_scenario` (and the CLI) agree bit for bit: state columns are the values at `time`
+//! (after the step), efforts and forces belong to the step that ends at `time`, the
+//! per-metre energy columns integrate since the simulator's start (or its last reset). A
+//! row is kept every `every` steps, after the last step and after a halt.
 
 use quadgait_core::events::Event;
-use quadgait_core::{Data, EnergyTotals, Model, StepReport, LEG_NAMES, NUM_LEGS};
+use quadgait_core::{Data, EnergyTotals, Model, StepReport};
+use quadgait_scenario::trace_row;
 
-/// Scalar columns before the per-leg groups.
-const HEAD: [&str; 12] = [
-    "time",
-    "X",
-    "Y",
-    "psi",
-    "Xdot",
-    "Ydot",
-    "psidot",
-    "speed_command",
-    "gait",
-    "beta",
-    "D1",
-    "D2",
-];
-/// Per-leg groups, each with four columns.
-const LEG_GROUPS: [&str; 12] = [
-    "phase",
-    "theta",
-    "r",
-    "contact",
-    "active",
-    "tau_h",
-    "tau_k",
-    "tau_a",
-    "FX",
-    "FY",
-    "friction",
-    "hip_target",
-];
-/// Scalar columns after the per-leg groups.
-const TAIL: [&str; 6] = [
-    "E_model",
-    "amplitude",
-    "muscle_hip_per_m",
-    "muscle_theta_per_m",
-    "basal_per_m",
-    "cot",
-];
-
-const NUM_GROUPS: usize = LEG_GROUPS.len();
 /// Number of trace columns.
-pub const NUM_COLUMNS: usize = HEAD.len() + NUM_GROUPS * NUM_LEGS + TAIL.len();
+pub const NUM_COLUMNS: usize = quadgait_scenario::TRACE_COLUMNS;
 
 /// The trace column names, in order.
 pub fn column_names() -> Vec<String> {
-    let mut v: Vec<String> = HEAD.iter().map(|s| s.to_string()).collect();
-    for g in &LEG_GROUPS {
-        for leg in LEG_NAMES {
-            v.push(format!("{g}_{leg}"));
-        }
-    }
-    v.extend(TAIL.iter().map(|s| s.to_string()));
-    v
+    quadgait_scenario::trace_columns()
 }
 
 /// One event with the time of the step that reported it (s, end of the step).
@@ -138,7 +91,8 @@ impl Recorder {
         if self.count % self.every != 0 && !last {
             return;
         }
-        self.rows.extend_from_slice(&row(model, data, report, time));
+        self.rows
+            .extend_from_slice(&trace_row(model, data, report, time));
     }
 
     /// Number of rows recorded.
@@ -162,71 +116,9 @@ impl Recorder {
     }
 }
 
-/// One trace row after a step that ended at `time` (s).
-#[inline]
-pub fn row(model: &Model, data: &Data, report: &StepReport, time: f64) -> [f64; NUM_COLUMNS] {
-    let mut r = [0.0; NUM_COLUMNS];
-    let d = &report.diagnostics;
-    let p = &data.plant;
-    let c = &data.controller;
-    let g = d.gait as usize;
-    let flag = |b: bool| if b { 1.0 } else { 0.0 };
-    r[..HEAD.len()].copy_from_slice(&[
-        time,
-        p.position[0],
-        p.position[1],
-        p.position[2],
-        p.velocity[0],
-        p.velocity[1],
-        p.velocity[2],
-        d.speed_command,
-        f64::from(d.gait),
-        model.gait(g).beta,
-        c.cpg.d1,
-        c.cpg.d2,
-    ]);
-    let mut k = HEAD.len();
-    for group in 0..NUM_GROUPS {
-        for i in 0..NUM_LEGS {
-            let leg = &d.legs[i];
-            r[k] = match group {
-                0 => c.cpg.phase[i],
-                1 => p.legs[i].theta,
-                2 => p.legs[i].length,
-                3 => flag(p.legs[i].contact),
-                4 => flag(leg.active),
-                5 => leg.tau[0],
-                6 => leg.tau[1],
-                7 => leg.tau[2],
-                8 => leg.force[0],
-                9 => leg.force[1],
-                10 => leg.friction_ratio,
-                _ => leg.hip_target,
-            };
-            k += 1;
-        }
-    }
-    let e = &data.energy;
-    let b = &model.params().body;
-    r[k..].copy_from_slice(&[
-        d.energy,
-        d.amplitude,
-        e.muscle_hip_per_distance(),
-        e.muscle_theta_per_distance(),
-        e.basal_per_distance(),
-        e.cost_of_transport(b.mass, b.gravity),
-    ]);
-    r
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn names_are_the_scenario_crate_s() {
-        assert_eq!(column_names(), quadgait_scenario::trace_columns());
-    }
 
     #[test]
     fn names_match_the_contract_order_and_count() {

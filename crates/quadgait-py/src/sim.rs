@@ -486,41 +486,6 @@ struct RunSummary {
     params: quadgait_core::Params,
 }
 
-/// The ladder and its predicted switch speeds (scenario crate's summary layout).
-fn ladder_summary(model: &Model, names: &[String]) -> (Vec<GaitSummary>, Vec<PredictedSwitch>) {
-    let mut gaits = Vec::new();
-    let mut predicted = Vec::new();
-    for (i, name) in names.iter().enumerate() {
-        let g = model.gait(i);
-        gaits.push(GaitSummary {
-            name: name.clone(),
-            beta: g.beta,
-            optimal_speed: model.optimal_speed(i),
-            period: g.period,
-        });
-        let (up, down) = model.predicted_switch_speeds(i);
-        if i + 1 < names.len() {
-            predicted.push(PredictedSwitch {
-                from: i,
-                to: i + 1,
-                from_name: name.clone(),
-                to_name: names[i + 1].clone(),
-                speed: up,
-            });
-        }
-        if i > 0 {
-            predicted.push(PredictedSwitch {
-                from: i,
-                to: i - 1,
-                from_name: name.clone(),
-                to_name: names[i - 1].clone(),
-                speed: down,
-            });
-        }
-    }
-    (gaits, predicted)
-}
-
 /// A serde value as a Python object, through JSON semantics (None for null; non-finite
 /// floats, which JSON cannot hold, become None as in summary.json).
 pub fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
@@ -960,7 +925,6 @@ impl PySimulator {
         // Summary, over this run only.
         let names = &self.names;
         let e = energy_delta(&self.data.energy, &start.energy);
-        let b = &self.model.params().body;
         let mut switches = Vec::new();
         let mut halted = None;
         for te in &rec.events {
@@ -999,7 +963,7 @@ impl PySimulator {
             }
             _ => f64::NAN,
         };
-        let (gaits, predicted) = ladder_summary(&self.model, names);
+        let (gaits, predicted) = quadgait_scenario::ladder_summary(&self.model, names);
         let summary = RunSummary {
             duration: taken as f64 * dt,
             steps: taken,
@@ -1012,19 +976,7 @@ impl PySimulator {
             mean_speed: e.mean_speed(),
             mean_speed_last_quarter,
             distance: e.distance,
-            energy: EnergySummary {
-                model_per_m: e.model_per_distance(),
-                muscle_hip_per_m: e.muscle_hip_per_distance(),
-                muscle_theta_per_m: e.muscle_theta_per_distance(),
-                basal_per_m: e.basal_per_distance(),
-                measured_per_m: e.muscle_theta_per_distance() + e.basal_per_distance(),
-                cost_of_transport: e.cost_of_transport(b.mass, b.gravity),
-                min_per_m: self.model.energy.min_energy(),
-                switch_per_m: self.model.switch_energy,
-                k1: self.model.energy.k1,
-                k2: self.model.energy.k2,
-                optimal_amplitude: self.model.optimal_amplitude,
-            },
+            energy: EnergySummary::new(&self.model, &e),
             gaits,
             predicted_switch_speeds: predicted,
             params: self.model.params().clone(),

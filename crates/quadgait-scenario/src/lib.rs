@@ -40,8 +40,8 @@ pub mod write;
 pub use error::{Located, ScenarioError};
 pub use profile::{ProfileError, Ramp, SpeedPoint, SpeedProfile};
 pub use run::{
-    run, trace_columns, EnergySummary, EventRecord, GaitSummary, HaltRecord, PredictedSwitch,
-    RunOutput, Summary, SwitchRecord, Trace, TRACE_COLUMNS,
+    ladder_summary, run, trace_columns, trace_row, EnergySummary, EventRecord, GaitSummary,
+    HaltRecord, PredictedSwitch, RunOutput, Summary, SwitchRecord, Trace, TRACE_COLUMNS,
 };
 pub use scenario::{Initial, Output, Scenario, MAX_STEPS, MAX_TRACE_ROWS};
 pub use write::{

@@ -2,7 +2,9 @@
 
 use crate::error::ScenarioError;
 use crate::scenario::{param_error, Scenario};
-use quadgait_core::{step, Data, Event, HaltReason, Model, Params, StepReport, LEG_NAMES};
+use quadgait_core::{
+    step, Data, EnergyTotals, Event, HaltReason, Model, Params, StepReport, LEG_NAMES,
+};
 use serde::Serialize;
 
 /// Columns of the trace before the per-leg groups.
@@ -284,6 +286,27 @@ pub struct EnergySummary {
     pub optimal_amplitude: f64,
 }
 
+impl EnergySummary {
+    /// The energies per metre of the integrals `e` (J/m, measured over `e.distance`) beside
+    /// the closed forms of `model`. Shared by [`run`]'s summary and the Python binding's.
+    pub fn new(model: &Model, e: &EnergyTotals) -> Self {
+        let b = &model.params().body;
+        Self {
+            model_per_m: e.model_per_distance(),
+            muscle_hip_per_m: e.muscle_hip_per_distance(),
+            muscle_theta_per_m: e.muscle_theta_per_distance(),
+            basal_per_m: e.basal_per_distance(),
+            measured_per_m: e.muscle_theta_per_distance() + e.basal_per_distance(),
+            cost_of_transport: e.cost_of_transport(b.mass, b.gravity),
+            min_per_m: model.energy.min_energy(),
+            switch_per_m: model.switch_energy,
+            k1: model.energy.k1,
+            k2: model.energy.k2,
+            optimal_amplitude: model.optimal_amplitude,
+        }
+    }
+}
+
 /// Every scalar result of a run, the full parameter set and the scenario itself, so that
 /// the run can be repeated from `summary.json` alone.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -403,7 +426,7 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput, ScenarioError> {
         }
         let stop = halted.is_some();
         if done % every == 0 || done == n || stop {
-            trace.push(&row(&model, &data, &report, t_end));
+            trace.push(&trace_row(&model, &data, &report, t_end));
         }
         if done == k_quarter {
             x_quarter = Some(data.plant.position[0]);
@@ -416,15 +439,44 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput, ScenarioError> {
     let steps = data.steps;
     let duration = steps as f64 * dt;
     let e = &data.energy;
-    let b = &model.params().body;
     let mean_speed_last_quarter = match x_quarter {
         Some(x0) if steps > k_quarter => {
             (data.plant.position[0] - x0) / ((steps - k_quarter) as f64 * dt)
         }
         _ => f64::NAN,
     };
-    let mut gaits = Vec::new();
-    let mut predicted = Vec::new();
+    let (gaits, predicted) = ladder_summary(&model, &names);
+    let summary = Summary {
+        name: scenario.name.clone(),
+        duration,
+        steps,
+        falls: u32::from(halted.as_ref().is_some_and(|h| h.fall)),
+        halted,
+        final_gait: names[data.gait()].clone(),
+        switches,
+        mean_speed: e.mean_speed(),
+        mean_speed_last_quarter,
+        distance: e.distance,
+        energy: EnergySummary::new(&model, e),
+        gaits,
+        predicted_switch_speeds: predicted,
+        params: model.params().clone(),
+        scenario: scenario.clone(),
+    };
+    Ok(RunOutput {
+        trace,
+        events,
+        summary,
+    })
+}
+
+/// The gait ladder of `model` as the summary lists it: each gait (name, duty factor,
+/// optimal speed v0 in m/s, period in s) and the switch speeds SPEC section 8 predicts
+/// (m/s) from each gait to its neighbours (per gait: up, then down). `names` are the
+/// ladder's gait names, slowest first. Shared by [`run`]'s summary and the Python binding's run summaries.
+pub fn ladder_summary(model: &Model, names: &[String]) -> (Vec<GaitSummary>, Vec<PredictedSwitch>) {
+    let mut gaits = Vec::with_capacity(names.len());
+    let mut predicted = Vec::with_capacity(2 * names.len().saturating_sub(1));
     for (i, name) in names.iter().enumerate() {
         let g = model.gait(i);
         gaits.push(GaitSummary {
@@ -453,44 +505,20 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput, ScenarioError> {
             });
         }
     }
-    let summary = Summary {
-        name: scenario.name.clone(),
-        duration,
-        steps,
-        falls: u32::from(halted.as_ref().is_some_and(|h| h.fall)),
-        halted,
-        final_gait: names[data.gait()].clone(),
-        switches,
-        mean_speed: e.mean_speed(),
-        mean_speed_last_quarter,
-        distance: e.distance,
-        energy: EnergySummary {
-            model_per_m: e.model_per_distance(),
-            muscle_hip_per_m: e.muscle_hip_per_distance(),
-            muscle_theta_per_m: e.muscle_theta_per_distance(),
-            basal_per_m: e.basal_per_distance(),
-            measured_per_m: e.muscle_theta_per_distance() + e.basal_per_distance(),
-            cost_of_transport: e.cost_of_transport(b.mass, b.gravity),
-            min_per_m: model.energy.min_energy(),
-            switch_per_m: model.switch_energy,
-            k1: model.energy.k1,
-            k2: model.energy.k2,
-            optimal_amplitude: model.optimal_amplitude,
-        },
-        gaits,
-        predicted_switch_speeds: predicted,
-        params: model.params().clone(),
-        scenario: scenario.clone(),
-    };
-    Ok(RunOutput {
-        trace,
-        events,
-        summary,
-    })
+    (gaits, predicted)
 }
 
-/// One trace row after a step.
-fn row(model: &Model, data: &Data, report: &StepReport, time: f64) -> [f64; TRACE_COLUMNS] {
+/// One trace row, in the order of [`trace_columns`], after the step that ended at `time`
+/// (s): `data` as it is after the step, `report` what the step returned. The one row
+/// builder of the project: [`run`] and the Python binding's `Simulator.run` both record
+/// with it, so their traces agree bit for bit.
+#[inline]
+pub fn trace_row(
+    model: &Model,
+    data: &Data,
+    report: &StepReport,
+    time: f64,
+) -> [f64; TRACE_COLUMNS] {
     let mut r = [0.0; TRACE_COLUMNS];
     let d = &report.diagnostics;
     let p = &data.plant;
