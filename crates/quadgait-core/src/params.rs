@@ -348,8 +348,9 @@ impl Params {
 
         let s = &self.switching;
         let bound = energy::chatter_bound(&self.gaits);
+        // Finite first, so the comparison below is between numbers.
         finite("switching.ratio", s.ratio)?;
-        if !(s.ratio > bound) {
+        if s.ratio <= bound {
             return Err(ParamError::new(
                 "switching.ratio",
                 s.ratio,

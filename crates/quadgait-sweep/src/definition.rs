@@ -233,6 +233,9 @@ pub const MAX_POINTS: usize = 100_000;
 impl Sweep {
     /// Parses and validates a TOML sweep; errors name the key path and the line.
     pub fn from_toml_str(text: &str) -> Result<Self, SweepError> {
+        if let Ok(table) = toml::from_str::<toml::Table>(text) {
+            check_grid_finite(&toml::Value::Table(table))?;
+        }
         let de = toml::de::Deserializer::parse(text)
             .map_err(|e| SweepError::syntax("", e.message(), line_of(text, e.span())))?;
         let s: Self = serde_path_to_error::deserialize(de).map_err(|e| {
@@ -248,19 +251,7 @@ impl Sweep {
     /// dicts arrive this way: TOML floats carry NaN and infinities to the validation, which
     /// reports them as out of range). Errors name the key path; there is no line.
     pub fn from_toml_value(value: toml::Value) -> Result<Self, SweepError> {
-        // Grid values are kept as JSON values, which cannot hold NaN or infinities.
-        if let Some(grid) = value.get("grid").and_then(toml::Value::as_table) {
-            for (key, vals) in grid {
-                for (i, v) in vals.as_array().into_iter().flatten().enumerate() {
-                    if let Some(x) = v.as_float().filter(|x| !x.is_finite()) {
-                        return Err(SweepError::invalid(
-                            &format!("grid.{key}"),
-                            format!("grid.\"{key}\"[{i}] must be finite, got {x}"),
-                        ));
-                    }
-                }
-            }
-        }
+        check_grid_finite(&value)?;
         let s: Self = serde_path_to_error::deserialize(value).map_err(|e| {
             let key = e.path().to_string();
             SweepError::syntax(&key, e.inner().message(), None)
@@ -443,6 +434,24 @@ impl Sweep {
             None => (0..self.base.gaits.len()).collect(),
         }
     }
+}
+
+/// Grid values are kept as JSON values, which cannot hold NaN or infinities (they would
+/// turn into null): name them while the TOML still has them.
+fn check_grid_finite(value: &toml::Value) -> Result<(), SweepError> {
+    if let Some(grid) = value.get("grid").and_then(toml::Value::as_table) {
+        for (key, vals) in grid {
+            for (i, v) in vals.as_array().into_iter().flatten().enumerate() {
+                if let Some(x) = v.as_float().filter(|x| !x.is_finite()) {
+                    return Err(SweepError::invalid(
+                        &format!("grid.{key}"),
+                        format!("grid.\"{key}\"[{i}] must be finite, got {x}"),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Sets `tree[a][b]...` for the dotted `path` (`"switching.ratio"`); only keys that exist

@@ -118,7 +118,7 @@ fn gait_map(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                 });
-            chart.draw_series(DashedLineSeries::new(down, 6, 4, c.stroke_width(2).into()))?;
+            chart.draw_series(DashedLineSeries::new(down, 6, 4, c.stroke_width(2)))?;
         }
         chart
             .configure_series_labels()
@@ -206,7 +206,7 @@ fn energy_speed(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
                 vec![(0.0, esw), (vmax, esw)],
                 6,
                 4,
-                BLACK.stroke_width(1).into(),
+                BLACK.stroke_width(1),
             ))?
             .label("E_sw")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));

@@ -248,3 +248,12 @@ fn a_parsed_toml_value_reads_as_the_text_does() {
         "{err}"
     );
 }
+
+#[test]
+fn non_finite_grid_values_in_toml_text_are_named() {
+    rejected(
+        "name = \"x\"\n[transition_map]\n[grid]\n\"body.mass\" = [500.0, nan]\n",
+        "grid.body.mass",
+        "[1] must be finite, got NaN",
+    );
+}
