@@ -264,7 +264,11 @@ impl Params {
     pub fn validate(&self) -> Result<(), ParamError> {
         positive("dt", self.dt)?;
         if self.dt < MIN_DT {
-            return Err(ParamError::new("dt", self.dt, Rule::AtLeast { bound: MIN_DT }));
+            return Err(ParamError::new(
+                "dt",
+                self.dt,
+                Rule::AtLeast { bound: MIN_DT },
+            ));
         }
         if self.dt > MAX_DT {
             return Err(ParamError::new(

@@ -173,8 +173,10 @@ pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, St
     data.time += dt;
     data.steps += 1;
 
-    // Energy integrals, with the rates and efforts of this step.
-    let beta = model.gait(obs_gait(&cmd, data)).beta;
+    // Energy integrals, with the rates and efforts of this step, in the gait in force at
+    // its start (the one left if the step switched).
+    let gait = cmd.switch.map_or(data.gait(), |s| s.from as usize);
+    let beta = model.gait(gait).beta;
     let b = p.energy.viscosity;
     let psi_rate = obs.velocity[2];
     let e = &mut data.energy;
@@ -230,16 +232,6 @@ pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, St
         let _ = report.events.push(Event::Halt(h));
     }
     Ok(report)
-}
-
-/// The gait whose duty factor governed this step's basal rate: the one in force at its
-/// start (before a switch this step).
-#[inline]
-fn obs_gait(cmd: &Command, data: &Data) -> usize {
-    match cmd.switch {
-        Some(sw) => sw.from as usize,
-        None => data.gait(),
-    }
 }
 
 /// A model and its data in one value, for scripts and examples.

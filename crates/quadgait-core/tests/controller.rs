@@ -89,11 +89,27 @@ fn commands_produce_the_pd_wrench_through_the_observed_stance_legs() {
 fn a_garbage_observation_never_hangs_or_panics() {
     let model = Model::new(Params::default()).unwrap();
     let mut ctrl = Controller::new(&model, 0);
-    let nasty = [f64::NAN, f64::INFINITY, -f64::INFINITY, 1e308, -1e308, 5e-324, 0.0];
+    let nasty = [
+        f64::NAN,
+        f64::INFINITY,
+        -f64::INFINITY,
+        1e308,
+        -1e308,
+        5e-324,
+        0.0,
+    ];
     for &x in &nasty {
         for &y in &nasty {
-            let leg = LegObservation { theta: x, length: y, contact: true };
-            let obs = Observation { position: [x, y, x], velocity: [y, x, y], legs: [leg; 4] };
+            let leg = LegObservation {
+                theta: x,
+                length: y,
+                contact: true,
+            };
+            let obs = Observation {
+                position: [x, y, x],
+                velocity: [y, x, y],
+                legs: [leg; 4],
+            };
             let cmd = ctrl.update(&model, &obs, 1.0);
             // Whatever came out, no leg pulls on the ground.
             for i in 0..4 {
