@@ -200,7 +200,7 @@ section_class! {
         /// Time-scale factor k_D of the target dynamics (18), (19), 1/s. Default 3.
         k_d: f64 = |c| c.k_d;
         /// Duty factor beta_0 at which the D1 potential (17) flips, dimensionless, strictly
-        /// between two rungs of the ladder. Default 0.375.
+        /// between the ladder's last two rungs (only the fastest gait is in phase). Default 0.375.
         beta0: f64 = |c| c.beta0;
         /// Nudge d_kick, rad, given at a switch to a target on a just-unstable fixed point.
         /// Default 0.1.
