@@ -92,14 +92,31 @@ impl ParamError {
     }
 }
 
+impl ParamError {
+    /// The field as a key path with its element, for display: `body.mass`,
+    /// `body.hip_offset[2]`, `gaits[1].beta`.
+    pub fn path(&self) -> FieldPath<'_> {
+        FieldPath(self)
+    }
+}
+
+/// Display of a [`ParamError`]'s field with its element (see [`ParamError::path`]).
+pub struct FieldPath<'a>(&'a ParamError);
+
+impl fmt::Display for FieldPath<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let e = self.0;
+        match (e.index, e.field.split_once('.')) {
+            (Some(i), Some(("gaits", rest))) => write!(f, "gaits[{i}].{rest}"),
+            (Some(i), _) => write!(f, "{}[{i}]", e.field),
+            (None, _) => f.write_str(e.field),
+        }
+    }
+}
+
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        // Array fields render as `gaits[1].beta` or `body.hip_offset[2]`.
-        match (self.index, self.field.split_once('.')) {
-            (Some(i), Some(("gaits", rest))) => write!(f, "gaits[{i}].{rest}")?,
-            (Some(i), _) => write!(f, "{}[{i}]", self.field)?,
-            (None, _) => f.write_str(self.field)?,
-        }
+        write!(f, "{}", self.path())?;
         let v = self.value;
         match self.rule {
             Rule::Finite => write!(f, " must be finite, got {v}"),

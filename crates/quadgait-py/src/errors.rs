@@ -191,11 +191,7 @@ impl From<PyErr> for Error {
 /// The dotted path of a core parameter error, with its index (`body.hip_offset[2]`,
 /// `gaits[1].beta`), as its `Display` writes it.
 fn param_field(e: &ParamError) -> String {
-    match (e.index, e.field.split_once('.')) {
-        (Some(i), Some(("gaits", rest))) => format!("gaits[{i}].{rest}"),
-        (Some(i), _) => format!("{}[{i}]", e.field),
-        (None, _) => e.field.to_string(),
-    }
+    e.path().to_string()
 }
 
 /// Builds an exception of class `T` with attributes set on the instance.

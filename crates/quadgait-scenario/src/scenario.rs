@@ -415,12 +415,7 @@ fn validate_name(name: &str) -> Result<(), ScenarioError> {
 /// A core parameter error, whose field names are the scenario file's keys already
 /// (`body.mass`, `gaits[1].beta`, `initial.speed`).
 pub(crate) fn param_error(e: ParamError) -> ScenarioError {
-    let key = match (e.index, e.field.split_once('.')) {
-        (Some(i), Some(("gaits", rest))) => format!("gaits[{i}].{rest}"),
-        (Some(i), _) => format!("{}[{i}]", e.field),
-        (None, _) => e.field.to_string(),
-    };
-    ScenarioError::invalid(key, e.to_string())
+    ScenarioError::invalid(e.path().to_string(), e.to_string())
 }
 
 /// `serde_path_to_error`'s path as a key string: `body.mass`, `gaits[1].beta`; empty at

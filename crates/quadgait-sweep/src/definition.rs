@@ -184,8 +184,8 @@ pub struct Sweep {
     /// defaults of SPEC section 10).
     #[serde(default)]
     pub base: Params,
-    /// Key paths in `base` (`"switching.ratio"`, `"body.mass"`, `"dt"`) and the values to
-    /// take. Empty: a single point, the base itself.
+    /// Key paths in `base` (`"switching.ratio"`, `"body.mass"`, `"dt"`, array elements as
+    /// `"body.hip_offset[2]"`) and the values to take. Empty: a single point, the base itself.
     #[serde(default)]
     pub grid: BTreeMap<String, Vec<Value>>,
     /// Ramps up and down at every point.
@@ -388,10 +388,12 @@ impl Sweep {
             )
         })?;
         Model::new(params.clone()).map_err(|e| {
+            // The field as a key path, element included (`body.hip_offset[2]`, `gaits[1].beta`).
+            let field = e.path().to_string();
             let key = values
                 .iter()
-                .find(|(k, _)| k == e.field)
-                .map_or_else(|| format!("base.{}", e.field), |(k, _)| format!("grid.{k}"));
+                .find(|(k, _)| *k == field || k == e.field)
+                .map_or_else(|| format!("base.{field}"), |(k, _)| format!("grid.{k}"));
             SweepError::invalid(&key, format!("grid point {index} ({}): {e}", shown()))
         })?;
         Ok(GridPoint {
@@ -470,12 +472,37 @@ fn set_path(tree: &mut Value, path: &str, value: Value) -> Result<(), SweepError
                 ),
             )
         })?;
-        let Some(child) = obj.get_mut(*part) else {
+        // `name[k]` addresses element k of an array parameter (`body.hip_offset[2]`).
+        let (name, index) = match part.strip_suffix(']').and_then(|p| p.split_once('[')) {
+            Some((n, k)) => match k.parse::<usize>() {
+                Ok(k) => (n, Some(k)),
+                Err(_) => {
+                    return Err(SweepError::invalid(
+                        &key,
+                        format!("grid key \"{path}\": `{part}` needs a whole-number index"),
+                    ))
+                }
+            },
+            None => (*part, None),
+        };
+        let Some(mut child) = obj.get_mut(name) else {
             return Err(SweepError::invalid(
                 &key,
-                format!("grid key \"{path}\" is not a parameter (unknown `{part}`)"),
+                format!("grid key \"{path}\" is not a parameter (unknown `{name}`)"),
             ));
         };
+        if let Some(k) = index {
+            let len = child.as_array().map_or(0, Vec::len);
+            child = match child.as_array_mut().and_then(|a| a.get_mut(k)) {
+                Some(c) => c,
+                None => {
+                    return Err(SweepError::invalid(
+                        &key,
+                        format!("grid key \"{path}\": `{name}` has no element {k} (it has {len})"),
+                    ))
+                }
+            };
+        }
         if i + 1 == parts.len() {
             if child.is_object() || child.is_array() {
                 return Err(SweepError::invalid(

@@ -257,3 +257,28 @@ fn non_finite_grid_values_in_toml_text_are_named() {
         "[1] must be finite, got NaN",
     );
 }
+
+#[test]
+fn grid_keys_can_address_array_elements() {
+    let text = "name = \"x\"\n[transition_map]\n[grid]\n\"body.hip_offset[2]\" = [-0.5, -0.7]\n";
+    let sweep = Sweep::from_toml_str(text).unwrap();
+    assert_eq!(
+        sweep.point(1).unwrap().params.body.hip_offset,
+        [0.6, 0.6, -0.7, -0.6]
+    );
+    rejected(
+        "name = \"x\"\n[transition_map]\n[grid]\n\"body.hip_offset[4]\" = [1.0]\n",
+        "grid.body.hip_offset[4]",
+        "has no element 4",
+    );
+    rejected(
+        "name = \"x\"\n[transition_map]\n[grid]\n\"body.mass[0]\" = [1.0]\n",
+        "grid.body.mass[0]",
+        "has no element 0",
+    );
+    rejected(
+        "name = \"x\"\n[transition_map]\n[grid]\n\"body.hip_offset[2]\" = [0.0]\n",
+        "grid.body.hip_offset[2]",
+        "body.hip_offset[2] must be non-zero",
+    );
+}
