@@ -20,7 +20,7 @@ use crate::NUM_LEGS;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Data {
-    /// Simulated time, s.
+    /// Simulated time, s: `steps * dt`.
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
@@ -170,8 +170,11 @@ pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, St
     }
     let x_before = data.plant.position[0];
     let outcome = data.plant.advance(model, &cmd, &mut report.events);
-    data.time += dt;
     data.steps += 1;
+    // A multiple of dt, not a running sum: the k-th step ends at exactly k dt, as the
+    // scenario runner and the Python front end count time, so a speed profile read at
+    // `data.time` switches on the same step from every front end.
+    data.time = data.steps as f64 * dt;
 
     // Energy integrals, with the rates and efforts of this step, in the gait in force at
     // its start (the one left if the step switched).
