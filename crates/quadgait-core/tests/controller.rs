@@ -118,3 +118,94 @@ fn a_garbage_observation_never_hangs_or_panics() {
         }
     }
 }
+
+/// Leg Jacobian of SPEC section 1, rows (hip, knee, ankle), written out from the spec.
+fn spec_jacobian(theta: f64, r: f64, psi: f64, l: f64) -> nalgebra::Matrix3<f64> {
+    let (s, c) = theta.sin_cos();
+    let (ss, cs) = (psi + theta).sin_cos();
+    nalgebra::Matrix3::new(
+        c / r,
+        -s / r,
+        l * cs / r + 1.0,
+        s,
+        c,
+        l * ss,
+        c / r,
+        -s / r,
+        l * cs / r,
+    )
+}
+
+#[test]
+fn four_stance_legs_with_distinct_hips_share_the_pd_wrench_by_minimum_norm() {
+    // Every leg on the ground, each hip at its own offset (so a swapped offset or a leg
+    // read with another's geometry shows), a pitched, moving trunk.
+    let mut p = Params::default();
+    p.body.hip_offset = [0.7, 0.55, -0.45, -0.8];
+    let model = Model::new(p.clone()).unwrap();
+    let mut ctrl = Controller::new(&model, 1);
+    let (y, psi) = (1.17, p.control.pitch + 0.03);
+    let vel = [2.6, -0.1, 0.05];
+    let thetas = [-0.25, 0.1, -0.05, 0.3];
+    let mut legs = [LegObservation::default(); 4];
+    for i in 0..4 {
+        let hip_y = y - p.body.hip_offset[i] * psi.cos();
+        legs[i] = LegObservation {
+            theta: thetas[i],
+            length: hip_y / thetas[i].cos(),
+            contact: true,
+        };
+    }
+    let obs = Observation {
+        position: [0.0, y, psi],
+        velocity: vel,
+        legs,
+    };
+    let cmd = ctrl.update(&model, &obs, 3.0);
+    let c = &p.control;
+    let want = [
+        c.b_x * (3.0 - vel[0]),
+        c.k_y * (c.height - y) - c.b_y * vel[1] + p.body.mass * p.body.gravity,
+        c.k_psi * (c.pitch - psi) - c.b_psi * vel[2],
+    ];
+    // Free-body balance of each massless leg (SPEC section 2): the force at the hip, and
+    // the moment about the centre of mass of that force plus the hip torque.
+    let mut total = [0.0; 3];
+    let j0 = spec_jacobian(thetas[0], legs[0].length, psi, p.body.hip_offset[0]);
+    let y_common = j0.try_inverse().unwrap() * Vector3::from(cmd.tau[0]);
+    for i in 0..4 {
+        assert!(cmd.active[i], "leg {i} dropped: {:?}", cmd.force);
+        let (th, r, l) = (thetas[i], legs[i].length, p.body.hip_offset[i]);
+        let [th_h, t_k, t_a] = cmd.tau[i];
+        let fx = t_k * th.sin() + (th_h + t_a) * th.cos() / r;
+        let fy = t_k * th.cos() - (th_h + t_a) * th.sin() / r;
+        let m = l * (psi.sin() * fy + psi.cos() * fx) + th_h;
+        assert!(fy >= 0.0, "leg {i} pulls: {fy}");
+        for (got, want) in cmd.force[i].iter().zip([fx, fy]) {
+            assert!((got - want).abs() <= 1e-9 * want.abs().max(1.0), "leg {i}: {got} vs {want}");
+        }
+        total[0] += fx;
+        total[1] += fy;
+        total[2] += m;
+        // Minimum norm: the stacked efforts lie in the range of J_s, tau_i = J_i y with one
+        // y for all legs.
+        let j = spec_jacobian(th, r, psi, l);
+        let ti = j * y_common;
+        for k in 0..3 {
+            assert!(
+                (ti[k] - cmd.tau[i][k]).abs() <= 1e-7 * ti.norm(),
+                "leg {i}: tau {:?} is not J_i y ({ti})",
+                cmd.tau[i]
+            );
+        }
+        // Joint rates J_i qdot, reported for the energy integrals.
+        let rate = j * Vector3::from(vel);
+        for k in 0..3 {
+            assert!((rate[k] - cmd.joint_rate[i][k]).abs() < 1e-12, "leg {i} rate {k}");
+        }
+    }
+    for k in 0..3 {
+        assert!((total[k] - want[k]).abs() <= 1e-9 * want[1], "component {k}: {total:?} vs {want:?}");
+        assert!((cmd.wrench[k] - want[k]).abs() <= 1e-9 * want[1], "wrench {k}: {:?}", cmd.wrench);
+    }
+}

@@ -1,5 +1,10 @@
 //! Whole-model runs with the default parameters: steady gaits, the paper's speed steps,
 //! a slow ramp through every gait, and the time-step convergence of the switch times.
+//!
+//! Tolerances are about 3x the accuracy measured at dt = 1 ms (TESTING.md): switch speeds
+//! within 1.5e-4 (steps) and 2.3e-4 (ramp) of SPEC section 8's closed form; steady mean
+//! speeds within 1.2e-13 of the command; stance amplitudes within 0.07 deg of eq (15);
+//! switch times within 0.5 ms when dt is halved.
 
 mod common;
 use common::{run, v0, x_up};
@@ -22,7 +27,7 @@ fn steady_gaits_hold_speed_and_the_amplitude_of_eq15() {
         );
         let mean = log.mean_speed_last(4.0);
         assert!(
-            (mean / v - 1.0).abs() < 0.01,
+            (mean / v - 1.0).abs() < 1e-9,
             "{gait}: mean speed {mean} for {v}"
         );
         if gait != "gallop" {
@@ -32,7 +37,7 @@ fn steady_gaits_hold_speed_and_the_amplitude_of_eq15() {
             for (i, (lo, hi)) in log.stance_theta.iter().enumerate() {
                 let amp = (hi - lo) / 2.0;
                 assert!(
-                    (amp - theta).abs().to_degrees() < 0.5,
+                    (amp - theta).abs().to_degrees() < 0.21,
                     "{gait} leg {i}: amplitude {} deg, eq (15) {} deg",
                     amp.to_degrees(),
                     theta.to_degrees()
@@ -80,12 +85,25 @@ fn paper_speed_steps_switch_once_at_the_predicted_speed() {
         assert!(s.time > t_step);
         let want = predicted(&p, from, to);
         assert!(
-            (s.switch.speed / want - 1.0).abs() < 0.01,
+            (s.switch.speed / want - 1.0).abs() < 5e-4,
             "{gait} {a}->{b}: switched at {} m/s, predicted {want}",
             s.switch.speed
         );
-        // The run settles at the new command in the new gait.
-        assert!((log.sim.data.plant.velocity[0] / b - 1.0).abs() < 0.05);
+        // The run settles at the new command in the new gait. With a foot on the ground
+        // the legs deliver B_X (v_d - X') exactly, so by semi-implicit Euler the speed
+        // error shrinks by (1 - B_X dt / m) a step; the bound's flight (half its cycle)
+        // at most halves that rate.
+        let n = ((8.0 - t_step) / p.dt).round() as i32;
+        let k = p.control.b_x * p.dt / p.body.mass;
+        let residual = log.sim.data.plant.velocity[0] - b;
+        let stance = (a - b) * (1.0 - k).powi(n);
+        if from != 2 && to != 2 {
+            assert!((residual / stance - 1.0).abs() < 1e-9, "{gait} {a}->{b}: {residual} vs {stance}");
+        } else {
+            let half = (a - b) * (1.0 - k / 2.0).powi(n);
+            let (lo, hi) = (stance.min(half), stance.max(half));
+            assert!(residual >= lo && residual <= hi, "{gait} {a}->{b}: {residual} not in [{lo}, {hi}]");
+        }
     }
 }
 
@@ -123,7 +141,7 @@ fn slow_ramp_shows_all_four_switches_with_hysteresis() {
     for s in &log.switches {
         let want = predicted(&p, s.switch.from, s.switch.to);
         assert!(
-            (s.switch.speed / want - 1.0).abs() < 0.01,
+            (s.switch.speed / want - 1.0).abs() < 7e-4,
             "{:?}: predicted {want}",
             s
         );
@@ -131,7 +149,7 @@ fn slow_ramp_shows_all_four_switches_with_hysteresis() {
 }
 
 #[test]
-fn halving_dt_moves_every_switch_by_at_most_2_ms() {
+fn halving_dt_moves_every_switch_by_at_most_1_ms() {
     let p = Params::default();
     for (gait, a, b, t_step, _, _) in STEPS {
         let times = |dt: f64| {
@@ -144,7 +162,7 @@ fn halving_dt_moves_every_switch_by_at_most_2_ms() {
         let (t1, t2) = (times(1e-3), times(5e-4));
         assert_eq!(t1.len(), t2.len(), "{gait} {a}->{b}: {t1:?} vs {t2:?}");
         for (x, y) in t1.iter().zip(&t2) {
-            assert!((x - y).abs() <= 2e-3, "{gait} {a}->{b}: {x} vs {y}");
+            assert!((x - y).abs() <= 1e-3 + 1e-9, "{gait} {a}->{b}: {x} vs {y}");
         }
     }
 }
@@ -174,6 +192,6 @@ fn without_ankle_torque_the_model_walks_and_trots() {
     for (gait, v) in [("walk", 1.0), ("trot", 3.0)] {
         let log = run(p.clone(), gait, v, 10.0, 6.0, |_| v);
         assert_eq!(log.halt, None, "{gait} fell without ankle torque");
-        assert!((log.mean_speed_last(4.0) / v - 1.0).abs() < 0.02);
+        assert!((log.mean_speed_last(4.0) / v - 1.0).abs() < 1e-9);
     }
 }

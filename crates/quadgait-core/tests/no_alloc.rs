@@ -1,16 +1,27 @@
 //! Stepping never touches the heap: a counting global allocator over thousands of steps,
 //! through every switch of a ramp and the bound's flight phases.
+//!
+//! Only allocations of the stepping thread count: the test harness's own threads may
+//! allocate at any time (they do under cargo-mutants).
 
 use quadgait_core::{step, Data, Event, Model, Params};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    /// Allocations made by this thread (const-initialised: reading it never allocates).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -27,7 +38,7 @@ fn stepping_does_not_allocate() {
     let mut d = Data::new(&model, 0, 0.5).unwrap();
     let mut switches = [0usize; 1];
     let mut flight_steps = 0usize;
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     for k in 0..60_000 {
         let t = k as f64 * 1e-3;
         let v = if t < 30.0 {
@@ -45,7 +56,11 @@ fn stepping_does_not_allocate() {
             flight_steps += 1;
         }
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
+    // The counter sees this thread's allocations (else the test could not fail).
+    let probe = allocations();
+    std::hint::black_box(Vec::<u8>::with_capacity(16));
+    let seen = allocations() - probe;
     // Counted before asserting: the assertion messages may allocate.
     assert_eq!(
         after - before,
@@ -53,6 +68,7 @@ fn stepping_does_not_allocate() {
         "{} heap allocations while stepping",
         after - before
     );
+    assert!(seen >= 1, "the counting allocator missed an allocation");
     assert_eq!(switches[0], 4);
     assert!(
         flight_steps > 1000,

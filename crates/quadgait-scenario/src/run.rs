@@ -580,6 +580,12 @@ mod tests {
     use super::*;
     use crate::profile::{SpeedPoint, SpeedProfile};
 
+    /// `x` wrapped to [-pi, pi).
+    fn wrap_pi(x: f64) -> f64 {
+        let tau = 2.0 * std::f64::consts::PI;
+        x - tau * ((x + std::f64::consts::PI) / tau).floor()
+    }
+
     fn short(profile: SpeedProfile, gait: &str, duration: f64) -> Scenario {
         let mut s = Scenario::new("t", duration, profile);
         s.initial.gait = Some(gait.into());
@@ -701,19 +707,43 @@ mod tests {
 
     #[test]
     fn a_fall_ends_the_run_and_is_reported() {
-        // The bound without ankle torque cannot hold pitch (SPEC section 6): it falls.
+        // No vertical feedback (K_Y, B_Y ~ 0): the controller still carries the weight in
+        // stance, but nothing makes up for the bound's flight, half of each cycle (beta =
+        // 1/4, fore pair in stance for LF phases [-pi/4, pi/4], hind pair a quarter cycle
+        // later). So the trunk falls freely in flight and coasts in stance; integrated
+        // here from that schedule alone, it reaches the ground at 0.777 s.
         let mut s = short(SpeedProfile::Constant { value: 9.0 }, "gallop", 30.0);
-        s.control.ankle_torque = false;
-        s.output.every = 1000;
+        s.control.k_y = 1e-9;
+        s.control.b_y = 1e-9;
+        s.switching.enabled = false;
+        s.output.every = 7;
         let out = run(&s).unwrap();
         let h = out.summary.halted.as_ref().expect("the run should fall");
-        assert!(h.fall);
+        let omega = 2.0 * std::f64::consts::PI * 0.75 / s.cpg.swing_time;
+        let quarter = std::f64::consts::FRAC_PI_4;
+        let in_stance = |phi: f64| wrap_pi(phi).abs() <= quarter;
+        let (mut y, mut v, mut t) = (s.control.height, 0.0, 0.0);
+        while y > 0.0 {
+            let phi = omega * t;
+            if !(in_stance(phi) || in_stance(phi - 2.0 * quarter)) {
+                v -= s.body.gravity * s.dt;
+            }
+            y += v * s.dt;
+            t += s.dt;
+        }
+        assert!(h.fall && h.code == HaltReason::TrunkOnGround, "{h:?}");
+        assert!((h.time - t).abs() <= 2.5e-3, "fell at {} s, the schedule says {t} s", h.time);
         assert_eq!(out.summary.falls, 1);
-        assert!(out.summary.duration < 30.0);
-        // The last trace row is the halting step.
+        assert_eq!(out.summary.steps, (h.time / s.dt).round() as u64);
+        assert!((out.summary.duration - h.time).abs() < 1e-12);
+        // The last trace row is the halting step, even off the every-7 grid.
         let t = out.trace.column("time").unwrap();
         assert!((t[t.len() - 1] - h.time).abs() < 1e-12);
-        assert!(matches!(out.events.last().unwrap().event, Event::Halt(_)));
+        // Rows at steps 7, 14, ... and the halting step.
+        assert_eq!(t.len() as u64, out.summary.steps.div_ceil(7));
+        let last = out.events.last().unwrap();
+        assert!(matches!(last.event, Event::Halt(_)));
+        assert_eq!(last.step, out.summary.steps);
         assert!(out.summary.mean_speed_last_quarter.is_nan());
     }
 
