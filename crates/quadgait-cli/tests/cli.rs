@@ -68,9 +68,9 @@ fn listing(dir: &Path) -> Vec<String> {
     v
 }
 
-/// A trace file is complete: a header of 66 names, every row 66 numbers, a final newline,
-/// and the last row at `end` s (the last step is always recorded).
-fn assert_complete_trace(path: &Path, end: f64) {
+/// A trace file is complete: a header of 66 names, exactly `rows` rows of 66 numbers, a
+/// final newline, and the last row at `end` s (the last step is always recorded).
+fn assert_complete_trace(path: &Path, end: f64, rows: usize) {
     let t = fs::read_to_string(path).unwrap();
     assert!(
         t.ends_with('\n'),
@@ -82,7 +82,9 @@ fn assert_complete_trace(path: &Path, end: f64) {
     assert_eq!(header.len(), TRACE_COLUMNS);
     assert_eq!(header[0], "time");
     let mut last = f64::NAN;
+    let mut count = 0;
     for l in lines {
+        count += 1;
         let cells: Vec<&str> = l.split(',').collect();
         assert_eq!(
             cells.len(),
@@ -99,6 +101,71 @@ fn assert_complete_trace(path: &Path, end: f64) {
         (last - end).abs() < 1e-9,
         "last row at {last} s, expected {end} s"
     );
+    assert_eq!(count, rows, "rows of {}", path.display());
+}
+
+/// One row of events.csv: time, kind, and the other cells as text.
+struct EventRow {
+    time: f64,
+    kind: String,
+    cells: Vec<String>,
+}
+
+/// events.csv parsed: the header must be the documented one.
+fn read_events(dir: &Path) -> Vec<EventRow> {
+    let t = fs::read_to_string(dir.join("events.csv")).unwrap();
+    let mut lines = t.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "time,event,leg,foot_x,from,to,speed,energy,amplitude,reason"
+    );
+    lines
+        .map(|l| {
+            let cells: Vec<String> = l.split(',').map(str::to_owned).collect();
+            assert_eq!(cells.len(), 10, "{l}");
+            EventRow {
+                time: cells[0].parse().unwrap(),
+                kind: cells[1].clone(),
+                cells,
+            }
+        })
+        .collect()
+}
+
+/// Contact events alternate per leg (a leg lifts off only after it touched down and vice
+/// versa), carry a foot position only at touch-down, and come in time order.
+fn assert_contacts_alternate(events: &[EventRow]) {
+    let mut last_kind: [Option<&str>; 4] = [None; 4];
+    let mut t = 0.0;
+    for e in events {
+        assert!(e.time >= t, "events out of order at {}", e.time);
+        t = e.time;
+        if e.kind != "touch_down" && e.kind != "lift_off" {
+            continue;
+        }
+        let leg = ["LF", "RF", "LH", "RH"]
+            .iter()
+            .position(|n| *n == e.cells[2])
+            .expect("a leg name");
+        assert_ne!(
+            last_kind[leg],
+            Some(e.kind.as_str()),
+            "{} twice at {}",
+            e.kind,
+            e.time
+        );
+        last_kind[leg] = Some(if e.kind == "touch_down" {
+            "touch_down"
+        } else {
+            "lift_off"
+        });
+        assert_eq!(
+            e.cells[3].is_empty(),
+            e.kind == "lift_off",
+            "foot_x at {}",
+            e.time
+        );
+    }
 }
 
 fn assert_no_temp_files(dir: &Path) {
@@ -165,8 +232,9 @@ fn default_run_works_from_an_empty_folder_and_switches_at_the_predicted_speeds()
         assert_eq!(sw["from_name"], from);
         assert_eq!(sw["to_name"], to);
         let speed = sw["speed"].as_f64().unwrap();
+        // Measured worst 1.9e-4 (trot -> walk); the bound is about 3x.
         assert!(
-            (speed - v).abs() / v < 0.01,
+            (speed - v).abs() / v < 7e-4,
             "{from} -> {to} at {speed} m/s, SPEC 8 predicts {v} m/s"
         );
         let t = sw["time"].as_f64().unwrap();
@@ -174,8 +242,10 @@ fn default_run_works_from_an_empty_folder_and_switches_at_the_predicted_speeds()
             .iter()
             .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
             .unwrap();
+        // The row nearest the switch is at most 5 ms away: the speed moves by at most
+        // 5 ms x 0.4 m/s^2 (the ramp) there.
         assert!(
-            (near.1 - v).abs() / v < 0.01,
+            (near.1 - v).abs() / v < 2e-3,
             "{from} -> {to}: trace speed {} m/s at {} s, predicted {v}",
             near.1,
             near.0
@@ -183,7 +253,22 @@ fn default_run_works_from_an_empty_folder_and_switches_at_the_predicted_speeds()
         // The switch happens while the command moves the right way.
         assert!(t > 2.0);
     }
-    assert_complete_trace(&dir.join("trace.csv"), 74.0);
+    // 74 000 steps, a row every 10 steps.
+    assert_complete_trace(&dir.join("trace.csv"), 74.0, 7400);
+    // events.csv holds the same switches, in order, with the summary's bits.
+    let events = read_events(&dir);
+    assert_contacts_alternate(&events);
+    let sw_rows: Vec<&EventRow> = events.iter().filter(|e| e.kind == "switch").collect();
+    assert_eq!(sw_rows.len(), 4);
+    for (row, (sw, (from, to, _))) in sw_rows.iter().zip(switches.iter().zip(expected)) {
+        assert_eq!((row.cells[4].as_str(), row.cells[5].as_str()), (from, to));
+        assert_eq!(row.time, sw["time"].as_f64().unwrap());
+        assert_eq!(
+            row.cells[6].parse::<f64>().unwrap(),
+            sw["speed"].as_f64().unwrap()
+        );
+    }
+    assert!(events.iter().all(|e| e.kind != "halt"));
     assert_no_temp_files(&dir);
     fs::remove_dir_all(&cwd).unwrap();
 }
@@ -226,6 +311,7 @@ fn every_shipped_scenario_runs_and_does_what_its_comment_says() {
     ];
     let cwd = temp("all");
     let mut seen = 0;
+    let mut steady_seen = 0;
     for entry in fs::read_dir(scenarios_dir()).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|e| e != "toml") {
@@ -260,18 +346,48 @@ fn every_shipped_scenario_runs_and_does_what_its_comment_says() {
                 assert_eq!(switches[0]["from_name"], *from);
                 assert_eq!(switches[0]["to_name"], *to);
                 let speed = switches[0]["speed"].as_f64().unwrap();
-                assert!((speed - v).abs() / v < 0.01, "{stem}: {speed} vs {v}");
+                // Measured worst 1.5e-4 (core locomotion tests); 3x.
+                assert!((speed - v).abs() / v < 5e-4, "{stem}: {speed} vs {v}");
+                let events = read_events(&dir);
+                let sw: Vec<&EventRow> = events.iter().filter(|e| e.kind == "switch").collect();
+                assert_eq!(sw.len(), 1, "{stem}");
+                assert_eq!(
+                    (sw[0].cells[4].as_str(), sw[0].cells[5].as_str()),
+                    (*from, *to)
+                );
             }
         }
+        let events = read_events(&dir);
+        assert_contacts_alternate(&events);
         if let Some(v) = steady {
             let m = s["mean_speed"].as_f64().unwrap();
+            // Steady gaits hold the command to 1e-13 (core locomotion tests).
             assert!(
-                (m - v).abs() / v < 0.02,
+                (m - v).abs() / v < 1e-9,
                 "{stem}: mean speed {m}, commanded {v}"
             );
+            // One touch-down per leg and period T = T_sw / (1 - beta) over the 10 s run.
+            let beta = [("walk", 0.75), ("trot", 0.5), ("gallop", 0.25)]
+                .iter()
+                .find(|(g, _)| stem.ends_with(g))
+                .unwrap()
+                .1;
+            let strides = 10.0 * (1.0 - beta) / 0.35;
+            for leg in ["LF", "RF", "LH", "RH"] {
+                let n = events
+                    .iter()
+                    .filter(|e| e.kind == "touch_down" && e.cells[2] == leg)
+                    .count() as f64;
+                assert!(
+                    (n - strides).abs() <= 1.0,
+                    "{stem} {leg}: {n} touch-downs, {strides} strides"
+                );
+            }
+            steady_seen += 1;
         }
     }
     assert_eq!(seen, 8, "scenarios/ should hold the 8 paper scenarios");
+    assert_eq!(steady_seen, 3, "the three steady scenarios were checked");
     fs::remove_dir_all(&cwd).unwrap();
 }
 
@@ -506,7 +622,7 @@ fn bad_inputs_give_one_clear_line_and_a_non_zero_exit() {
             expect: &["cannot write", "plain-file/sub"],
         },
     ];
-    assert!(cases.len() >= 11);
+    assert_eq!(cases.len(), 17);
     for c in &cases {
         let file = match &c.toml {
             Some(t) => {
@@ -603,7 +719,7 @@ fn outputs_are_replaced_atomically() {
     let ok = quadgait(&cwd, &["run", "big.toml", "-o", "o"]);
     assert!(ok.status.success(), "{}", text(&ok.stderr));
     let dir = cwd.join("o");
-    assert_complete_trace(&dir.join("trace.csv"), 60.0);
+    assert_complete_trace(&dir.join("trace.csv"), 60.0, 60_000);
     assert_no_temp_files(&dir);
     let first = fs::read(dir.join("trace.csv")).unwrap();
 
@@ -620,7 +736,7 @@ fn outputs_are_replaced_atomically() {
         std::thread::sleep(std::time::Duration::from_millis(delay_ms));
         let _ = child.kill();
         let _ = child.wait();
-        assert_complete_trace(&dir.join("trace.csv"), 60.0);
+        assert_complete_trace(&dir.join("trace.csv"), 60.0, 60_000);
         serde_json::from_str::<serde_json::Value>(
             &fs::read_to_string(dir.join("summary.json")).unwrap(),
         )
@@ -635,5 +751,28 @@ fn outputs_are_replaced_atomically() {
         listing(&dir),
         ["events.csv", "scenario.toml", "summary.json", "trace.csv"]
     );
+    fs::remove_dir_all(&cwd).unwrap();
+}
+
+#[test]
+fn a_short_run_off_the_row_grid_keeps_every_row_and_the_last_step() {
+    // 37 steps recorded every 10: rows after steps 10, 20, 30 and the last, 37; and one
+    // step, one row. Short traces take the single-threaded formatting path.
+    let cwd = temp("short");
+    for (duration, rows) in [("0.037", 4), ("0.001", 1), ("0.03", 3)] {
+        fs::write(
+            cwd.join("s.toml"),
+            GOOD.replace("duration = 1.0", &format!("duration = {duration}")),
+        )
+        .unwrap();
+        let out = quadgait(&cwd, &["run", "s.toml", "-o", "o"]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let end: f64 = duration.parse().unwrap();
+        assert_complete_trace(&cwd.join("o/trace.csv"), end, rows);
+        assert_eq!(
+            summary(&cwd.join("o"))["steps"],
+            (end * 1000.0).round() as u64
+        );
+    }
     fs::remove_dir_all(&cwd).unwrap();
 }

@@ -182,7 +182,10 @@ fn four_stance_legs_with_distinct_hips_share_the_pd_wrench_by_minimum_norm() {
         let m = l * (psi.sin() * fy + psi.cos() * fx) + th_h;
         assert!(fy >= 0.0, "leg {i} pulls: {fy}");
         for (got, want) in cmd.force[i].iter().zip([fx, fy]) {
-            assert!((got - want).abs() <= 1e-9 * want.abs().max(1.0), "leg {i}: {got} vs {want}");
+            assert!(
+                (got - want).abs() <= 1e-9 * want.abs().max(1.0),
+                "leg {i}: {got} vs {want}"
+            );
         }
         total[0] += fx;
         total[1] += fy;
@@ -201,11 +204,21 @@ fn four_stance_legs_with_distinct_hips_share_the_pd_wrench_by_minimum_norm() {
         // Joint rates J_i qdot, reported for the energy integrals.
         let rate = j * Vector3::from(vel);
         for k in 0..3 {
-            assert!((rate[k] - cmd.joint_rate[i][k]).abs() < 1e-12, "leg {i} rate {k}");
+            assert!(
+                (rate[k] - cmd.joint_rate[i][k]).abs() < 1e-12,
+                "leg {i} rate {k}"
+            );
         }
     }
     for k in 0..3 {
-        assert!((total[k] - want[k]).abs() <= 1e-9 * want[1], "component {k}: {total:?} vs {want:?}");
-        assert!((cmd.wrench[k] - want[k]).abs() <= 1e-9 * want[1], "wrench {k}: {:?}", cmd.wrench);
+        assert!(
+            (total[k] - want[k]).abs() <= 1e-9 * want[1],
+            "component {k}: {total:?} vs {want:?}"
+        );
+        assert!(
+            (cmd.wrench[k] - want[k]).abs() <= 1e-9 * want[1],
+            "wrench {k}: {:?}",
+            cmd.wrench
+        );
     }
 }

@@ -81,11 +81,19 @@ fn a_trunk_thrown_down_faster_than_the_legs_can_stop_it_falls() {
         sim.data.plant.velocity[1] = -factor * v_crit;
         let mut lowest = f64::INFINITY;
         let halt = sim
-            .run_for(2.0, |_| 1.0, |d, r| {
-                lowest = lowest.min(d.plant.position[1]);
-                // Every step before the halt reports finite values.
-                assert!(r.diagnostics.legs.iter().all(|l| l.tau.iter().all(|t| t.is_finite())));
-            })
+            .run_for(
+                2.0,
+                |_| 1.0,
+                |d, r| {
+                    lowest = lowest.min(d.plant.position[1]);
+                    // Every step before the halt reports finite values.
+                    assert!(r
+                        .diagnostics
+                        .legs
+                        .iter()
+                        .all(|l| l.tau.iter().all(|t| t.is_finite())));
+                },
+            )
             .unwrap();
         if falls {
             let h = halt.expect("the thrown trunk should fall");
@@ -104,7 +112,11 @@ fn a_trunk_thrown_down_faster_than_the_legs_can_stop_it_falls() {
                 n += 1;
             }
             let t_land = 1.0 + n as f64 * p.dt;
-            assert!((sim.data.time - t_land).abs() < 1e-9, "{h:?} at {} s, recurrence {t_land} s", sim.data.time);
+            assert!(
+                (sim.data.time - t_land).abs() < 1e-9,
+                "{h:?} at {} s, recurrence {t_land} s",
+                sim.data.time
+            );
             assert_eq!(sim.step(1.0).unwrap_err(), StepError::Halted(h));
         } else {
             assert_eq!(halt, None, "factor {factor}");
@@ -117,11 +129,17 @@ fn a_trunk_thrown_down_faster_than_the_legs_can_stop_it_falls() {
                 x += p.dt * v;
                 low = low.min(c.height + x);
             }
-            assert!((lowest - low).abs() < 1e-12, "factor {factor}: lowest {lowest}, recurrence {low}");
+            assert!(
+                (lowest - low).abs() < 1e-12,
+                "factor {factor}: lowest {lowest}, recurrence {low}"
+            );
             // And within the discretisation error (1.25 % at omega dt = 0.01) of the
             // continuous closed form.
             let sag = (y0 - lowest) / largest_sag(&p, factor * v_crit);
-            assert!((sag - 1.0).abs() < 0.015, "factor {factor}: sag ratio {sag}");
+            assert!(
+                (sag - 1.0).abs() < 0.015,
+                "factor {factor}: sag ratio {sag}"
+            );
         }
     }
 }

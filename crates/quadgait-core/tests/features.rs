@@ -5,7 +5,7 @@
 
 mod common;
 use common::run;
-use quadgait_core::{cpg, Data, Event, Params, SpeedSource, Simulator};
+use quadgait_core::{cpg, Data, Event, Params, Simulator, SpeedSource};
 use std::f64::consts::PI;
 
 /// Times (end of step, s) and (from, to) of the switches of a run.
@@ -58,13 +58,25 @@ fn with_the_measured_speed_the_dwell_delays_trot_to_gallop() {
     // would be left 0.46 s after the walk (1.863 -> 5.590 m/s), sooner than one trot
     // period (0.7 s): the dwell decides when.
     let p = Params::default();
-    let log = run(p.clone(), "walk", 1.0, 4.0, 0.0, |t| if t < 1.0 { 1.0 } else { 12.0 });
+    let log = run(p.clone(), "walk", 1.0, 4.0, 0.0, |t| {
+        if t < 1.0 {
+            1.0
+        } else {
+            12.0
+        }
+    });
     let sw = switch_times(&log);
     assert_eq!(sw.len(), 2, "{sw:?}");
     let gap = sw[1].0 - sw[0].0;
     let t_trot = period(&p, 0.5);
-    assert!(gap >= t_trot - 1e-9 && gap <= t_trot + p.dt + 1e-9, "gap {gap}");
-    assert!(log.switches[1].switch.speed > 5.59 * 1.01, "the dwell held the trot past 5.59 m/s");
+    assert!(
+        gap >= t_trot - 1e-9 && gap <= t_trot + p.dt + 1e-9,
+        "gap {gap}"
+    );
+    assert!(
+        log.switches[1].switch.speed > 5.59 * 1.01,
+        "the dwell held the trot past 5.59 m/s"
+    );
 }
 
 #[test]
@@ -79,18 +91,22 @@ fn the_kick_moves_d1_off_the_unstable_fixed_point_and_the_potential_takes_it_hom
         let mut sim = Simulator::new(p.clone(), "trot", 3.0).unwrap();
         let mut switch_at = None;
         let mut samples = Vec::new();
-        sim.run_for(8.0, |t| if t < 1.0 { 3.0 } else { 9.0 }, |d, r| {
-            if r.events.iter().any(|e| matches!(e, Event::Switch(_))) {
-                switch_at = Some(d.time);
-                // At the switching step: exactly one kick (and one Euler step at the
-                // trot's gain, which is zero at the fixed point).
-                let w = d.controller.cpg.d1 - PI;
-                assert!((w - d_kick).abs() < 1e-12, "D1 = pi + {w} after the switch");
-            }
-            if let Some(t0) = switch_at {
-                samples.push((d.time - t0, d.controller.cpg.d1, d.controller.cpg.d2));
-            }
-        })
+        sim.run_for(
+            8.0,
+            |t| if t < 1.0 { 3.0 } else { 9.0 },
+            |d, r| {
+                if r.events.iter().any(|e| matches!(e, Event::Switch(_))) {
+                    switch_at = Some(d.time);
+                    // At the switching step: exactly one kick (and one Euler step at the
+                    // trot's gain, which is zero at the fixed point).
+                    let w = d.controller.cpg.d1 - PI;
+                    assert!((w - d_kick).abs() < 1e-12, "D1 = pi + {w} after the switch");
+                }
+                if let Some(t0) = switch_at {
+                    samples.push((d.time - t0, d.controller.cpg.d1, d.controller.cpg.d2));
+                }
+            },
+        )
         .unwrap();
         assert!(switch_at.is_some(), "no trot -> gallop switch");
         let a = p.cpg.k_d * ((0.25 - p.cpg.beta0) * PI).sin().abs();
@@ -104,7 +120,10 @@ fn the_kick_moves_d1_off_the_unstable_fixed_point_and_the_potential_takes_it_hom
         }
         // Explicit Euler at dt = 1 ms: measured worst 1.3e-3 rad (D1) and 5.5e-4 rad (D2);
         // the bounds are 3x that.
-        assert!(worst.0 < 4e-3 && worst.1 < 1.7e-3, "kick {d_kick}: {worst:?}");
+        assert!(
+            worst.0 < 4e-3 && worst.1 < 1.7e-3,
+            "kick {d_kick}: {worst:?}"
+        );
         // Most of the way home (7 s after the switch the closed form is 0.025 rad short).
         let end = samples.last().unwrap().1;
         assert!(cpg::wrap_signed(end).abs() < 0.05, "D1 ends at {end}");
@@ -148,7 +167,12 @@ fn phase_perturbations_decay_at_the_rates_of_the_coupling_graph() {
             let want = if diagonal {
                 [-0.25 * x4, 0.75 * x4, -0.25 * x4, -0.25 * x4]
             } else {
-                [-0.25 * x4, 0.5 * x2 + 0.25 * x4, -0.5 * x2 + 0.25 * x4, -0.25 * x4]
+                [
+                    -0.25 * x4,
+                    0.5 * x2 + 0.25 * x4,
+                    -0.5 * x2 + 0.25 * x4,
+                    -0.25 * x4,
+                ]
             }
             .map(|w| w * eps);
             let got = phase_deviation(&sim.data);
@@ -189,7 +213,10 @@ fn the_rule_stops_at_the_ends_of_the_ladder() {
         for _ in 0..50 {
             let r = sim.step(cmd).unwrap();
             assert!(r.diagnostics.energy > sim.model.switch_energy);
-            assert!(!r.events.iter().any(|e| matches!(e, Event::Switch(_))), "{gait}");
+            assert!(
+                !r.events.iter().any(|e| matches!(e, Event::Switch(_))),
+                "{gait}"
+            );
             assert_eq!(r.diagnostics.gait, index);
         }
     }
@@ -258,9 +285,19 @@ fn measured_energies_agree_with_finite_differences_and_the_closed_forms() {
         let em = &sim.model.energy;
         let vm = e.distance / e.time;
         let rel = |a: f64, b: f64| (a / b - 1.0).abs();
-        assert!((e.time - 6.0).abs() < 1e-9 && rel(vm, v) < 1e-9, "{gait}: {vm}");
-        let fd = [rel(e.muscle_theta, theta), rel(e.muscle_hip, hip), rel(e.mechanical, mech)];
-        let basal = rel(e.basal_per_distance(), p.energy.basal * (1.0 - beta) / (beta * vm));
+        assert!(
+            (e.time - 6.0).abs() < 1e-9 && rel(vm, v) < 1e-9,
+            "{gait}: {vm}"
+        );
+        let fd = [
+            rel(e.muscle_theta, theta),
+            rel(e.muscle_hip, hip),
+            rel(e.mechanical, mech),
+        ];
+        let basal = rel(
+            e.basal_per_distance(),
+            p.energy.basal * (1.0 - beta) / (beta * vm),
+        );
         let model = rel(e.model_per_distance(), em.energy(vm, beta));
         let viscous = rel(e.muscle_theta_per_distance(), em.viscous_term(vm, beta));
         // K1 = 4 b / Y_d^2 (eq 11) from the parameters, not from the model's constants.

@@ -98,11 +98,17 @@ fn paper_speed_steps_switch_once_at_the_predicted_speed() {
         let residual = log.sim.data.plant.velocity[0] - b;
         let stance = (a - b) * (1.0 - k).powi(n);
         if from != 2 && to != 2 {
-            assert!((residual / stance - 1.0).abs() < 1e-9, "{gait} {a}->{b}: {residual} vs {stance}");
+            assert!(
+                (residual / stance - 1.0).abs() < 1e-9,
+                "{gait} {a}->{b}: {residual} vs {stance}"
+            );
         } else {
             let half = (a - b) * (1.0 - k / 2.0).powi(n);
             let (lo, hi) = (stance.min(half), stance.max(half));
-            assert!(residual >= lo && residual <= hi, "{gait} {a}->{b}: {residual} not in [{lo}, {hi}]");
+            assert!(
+                residual >= lo && residual <= hi,
+                "{gait} {a}->{b}: {residual} not in [{lo}, {hi}]"
+            );
         }
     }
 }

@@ -385,7 +385,8 @@ fn speed_steps_switch_once_at_the_predicted_speed() {
         let v = v0(BETAS[s.from]);
         let want = if s.to > s.from { x * v } else { v / x };
         assert!(
-            (s.speed - want).abs() < 0.01 * want,
+            // Measured worst 1.5e-4 (core locomotion tests); 3x.
+            (s.speed - want).abs() < 5e-4 * want,
             "Fig. {}: switch at {} m/s, predicted {want}",
             spec.figure,
             s.speed

@@ -679,6 +679,37 @@ mod tests {
     }
 
     #[test]
+    fn every_row_is_written_once_on_both_formatting_paths() {
+        // Below 2000 rows one thread formats; above, blocks of rows on several. Around
+        // the boundaries no row may be lost or doubled: count the lines and check each.
+        for rows in [0usize, 1, 2, 999, 1000, 1999, 2000, 2001, 3001, 8003] {
+            let mut t = Trace::with_capacity(rows);
+            for r in 0..rows {
+                let mut row = [0.0; TRACE_COLUMNS];
+                for (j, v) in row.iter_mut().enumerate() {
+                    *v = (r * TRACE_COLUMNS + j) as f64 + 0.5;
+                }
+                t.push(&row);
+            }
+            let mut csv = Vec::new();
+            t.write_csv(&mut csv).unwrap();
+            let text = String::from_utf8(csv).unwrap();
+            assert!(text.ends_with('\n'));
+            let lines: Vec<&str> = text.lines().collect();
+            assert_eq!(lines.len(), rows + 1, "{rows} rows");
+            for (r, line) in lines[1..].iter().enumerate() {
+                let first: f64 = line.split(',').next().unwrap().parse().unwrap();
+                assert_eq!(
+                    first,
+                    (r * TRACE_COLUMNS) as f64 + 0.5,
+                    "{rows} rows: line {r}"
+                );
+                assert_eq!(line.split(',').count(), TRACE_COLUMNS);
+            }
+        }
+    }
+
+    #[test]
     fn the_step_lands_on_its_time_and_rows_are_every_n_steps() {
         let mut s = short(
             SpeedProfile::Steps {
@@ -732,7 +763,11 @@ mod tests {
             t += s.dt;
         }
         assert!(h.fall && h.code == HaltReason::TrunkOnGround, "{h:?}");
-        assert!((h.time - t).abs() <= 2.5e-3, "fell at {} s, the schedule says {t} s", h.time);
+        assert!(
+            (h.time - t).abs() <= 2.5e-3,
+            "fell at {} s, the schedule says {t} s",
+            h.time
+        );
         assert_eq!(out.summary.falls, 1);
         assert_eq!(out.summary.steps, (h.time / s.dt).round() as u64);
         assert!((out.summary.duration - h.time).abs() < 1e-12);

@@ -64,13 +64,14 @@ fn transition_map_matches_spec_section_8() {
         for rung in &t.rungs {
             let i = rung.lower;
             let (up, down) = (x * v0[i], v0[i + 1] / x);
+            // Measured worst 1.9e-4 (ratio 1.3, gallop -> trot); the bound is about 3x.
             assert!(
-                (rung.up_speed / up - 1.0).abs() < 0.01,
+                (rung.up_speed / up - 1.0).abs() < 6e-4,
                 "point {point} rung {i}: up {} vs {up}",
                 rung.up_speed
             );
             assert!(
-                (rung.down_speed / down - 1.0).abs() < 0.01,
+                (rung.down_speed / down - 1.0).abs() < 6e-4,
                 "point {point} rung {i}: down {} vs {down}",
                 rung.down_speed
             );
@@ -92,12 +93,13 @@ fn cost_table_is_least_near_each_gaits_optimal_speed() {
         if (c.speed_command - v0).abs() < 1e-9 {
             assert!(!c.fell, "{} at its v0 fell", c.gait_name);
             assert!(
-                (c.model_energy - 1000.0).abs() < 5.0,
+                // Measured within 2e-13 relative: a steady gait holds v0 exactly.
+                (c.model_energy - 1000.0).abs() < 1e-9 * 1000.0,
                 "{}: {}",
                 c.gait_name,
                 c.model_energy
             );
-            assert!((c.mean_speed / v0 - 1.0).abs() < 0.01);
+            assert!((c.mean_speed / v0 - 1.0).abs() < 1e-9);
             assert!(c.peak_force > 0.0 && c.friction_needed > 0.0);
         }
     }
@@ -203,8 +205,10 @@ fn bad_sweeps_are_rejected_with_the_key_named() {
         .contains("needs [transition_map] or [cost_table]"));
     let err =
         Sweep::from_toml_str("name = \"x\"\n[transition_map]\nhold = \"long\"\n").unwrap_err();
+    // The bad value is on line 3 of the text.
     assert!(
-        err.to_string().starts_with("4: ") || err.to_string().contains("hold"),
+        err.to_string()
+            .starts_with("3: transition_map.hold: invalid type: string \"long\""),
         "{err}"
     );
 }
