@@ -222,3 +222,53 @@ fn four_stance_legs_with_distinct_hips_share_the_pd_wrench_by_minimum_norm() {
         );
     }
 }
+
+#[test]
+fn hip_targets_follow_eqs_20_and_21_with_each_legs_own_hip_height() {
+    // A pitched attitude target makes the nominal hip heights h_i = Y_d - l_i cos psi_d
+    // differ leg by leg, so each leg's target must use its own.
+    use std::f64::consts::PI;
+    let mut p = Params::default();
+    p.control.pitch = PI / 2.0 + 0.15;
+    p.body.hip_offset = [0.7, 0.55, -0.45, -0.8];
+    p.switching.enabled = false;
+    let model = Model::new(p.clone()).unwrap();
+    for (gait, beta) in [(0usize, 0.75), (1, 0.5), (2, 0.25)] {
+        let data = Data::new(&model, gait, 2.0).unwrap();
+        let mut ctrl = data.controller;
+        let speed = 2.5;
+        let mut stance_seen = 0;
+        for _ in 0..400 {
+            let cmd = ctrl.update(&model, &data.plant.observe(), speed);
+            let period = p.cpg.swing_time / (1.0 - beta);
+            for i in 0..4 {
+                let h = p.control.height - p.body.hip_offset[i] * p.control.pitch.cos();
+                let phi = ctrl.cpg.phase[i];
+                let stance = phi <= PI * beta || phi >= (2.0 - beta) * PI;
+                let want = if stance {
+                    let tilde = if phi <= PI * beta {
+                        phi
+                    } else {
+                        phi - 2.0 * PI
+                    };
+                    (speed / h * period / (2.0 * PI) * tilde).atan()
+                } else {
+                    -(phi - PI) / ((1.0 - beta) * PI) * (speed / h * beta * period / 2.0).atan()
+                };
+                assert!(
+                    (cmd.hip_target[i] - want).abs() < 1e-12,
+                    "gait {gait} leg {i} phase {phi}: {} vs {want}",
+                    cmd.hip_target[i]
+                );
+                assert_eq!(cmd.stance[i], stance);
+                stance_seen += usize::from(stance);
+            }
+        }
+        // Both branches ran: about beta of the leg-steps are in stance.
+        let share = stance_seen as f64 / 1600.0;
+        assert!(
+            share > 0.1 && share < 0.9,
+            "gait {gait}: stance share {share}"
+        );
+    }
+}

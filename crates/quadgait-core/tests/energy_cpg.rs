@@ -253,3 +253,78 @@ fn a_custom_ladder_is_data() {
     // v0 = 3 / rho for each rung.
     assert!((m.optimal_speed(0) - 3.0 * 0.3 / 0.7).abs() < 1e-12);
 }
+
+#[test]
+fn the_targets_descend_the_gradient_of_the_potential_17() {
+    // dD/dt = -kD grad P: the rates of `advance` against central differences of
+    // `potential`, over the whole (D1, D2) torus and every duty factor of interest.
+    let p = Params::default();
+    let mut rng = SmallRng::seed_from_u64(17);
+    for beta in [0.25, 0.3, 0.45, 0.5, 0.75] {
+        let g = gait(beta);
+        for _ in 0..200 {
+            let (d1, d2) = (rng.random_range(0.0..TAU), rng.random_range(0.0..TAU));
+            let h = 1e-6;
+            let pot = |a: f64, b: f64| cpg::potential(a, b, beta, p.cpg.beta0);
+            let g1 = (pot(d1 + h, d2) - pot(d1 - h, d2)) / (2.0 * h);
+            let g2 = (pot(d1, d2 + h) - pot(d1, d2 - h)) / (2.0 * h);
+            let (r1, r2) = target_rate(d1, d2, &g);
+            assert!(
+                (r1 + 3.0 * g1).abs() < 1e-5,
+                "beta {beta} at ({d1}, {d2}): {r1} vs {}",
+                -3.0 * g1
+            );
+            assert!(
+                (r2 + 3.0 * g2).abs() < 1e-5,
+                "beta {beta} at ({d1}, {d2}): {r2} vs {}",
+                -3.0 * g2
+            );
+        }
+        // Its least value, -|sin((beta - beta0) pi)| - 1, sits at target_minimum.
+        let (m1, m2) = cpg::target_minimum(beta, p.cpg.beta0);
+        let least = -((beta - p.cpg.beta0) * PI).sin().abs() - 1.0;
+        assert!(
+            (cpg::potential(m1, m2, beta, p.cpg.beta0) - least).abs() < 1e-12,
+            "beta {beta}"
+        );
+    }
+}
+
+#[test]
+fn locking_error_is_the_largest_edge_deviation() {
+    let p = Params::default();
+    for diagonals in [false, true] {
+        let mut s = CpgState::locked(0.5, p.cpg.beta0, 1.0);
+        assert!(s.locking_error(diagonals) < 1e-12);
+        // RH moved by 0.2: its two ladder edges (LH-RH, RF-RH) and, with the diagonals,
+        // LF-RH, each deviate by exactly 0.2.
+        s.phase[3] = cpg::wrap(s.phase[3] + 0.2);
+        assert!((s.locking_error(diagonals) - 0.2).abs() < 1e-12);
+        // Then LF by -0.5: LF-RH deviates by 0.7 only through the diagonal; otherwise
+        // LF-RF and LF-LH by 0.5.
+        s.phase[0] = cpg::wrap(s.phase[0] - 0.5);
+        let want = if diagonals { 0.7 } else { 0.5 };
+        assert!(
+            (s.locking_error(diagonals) - want).abs() < 1e-12,
+            "diagonals {diagonals}"
+        );
+    }
+}
+
+#[test]
+fn eq1_is_its_viscous_plus_its_basal_term() {
+    // E = K1 rho v + K2 / (rho v) (eqs 1, 12, 14), with K1 = 4 b / Y_d^2 from the
+    // parameters.
+    let p = Params::default();
+    let e = default_energy();
+    let k1 = 4.0 * p.energy.viscosity / (p.control.height * p.control.height);
+    for beta in [0.25, 0.5, 0.75] {
+        let rho = beta / (1.0 - beta);
+        for v in [0.3, 1.0, 4.0, 12.0] {
+            let (visc, basal) = (e.viscous_term(v, beta), e.basal_term(v, beta));
+            assert!((visc - k1 * rho * v).abs() < 1e-12 * visc);
+            assert!((basal - p.energy.basal / (rho * v)).abs() < 1e-12 * basal);
+            assert!((visc + basal - e.energy(v, beta)).abs() < 1e-12 * e.energy(v, beta));
+        }
+    }
+}

@@ -316,3 +316,41 @@ fn measured_energies_agree_with_finite_differences_and_the_closed_forms() {
         assert!(viscous < 0.15, "{gait}: {all:?}");
     }
 }
+
+#[test]
+fn the_kick_also_frees_d2_when_a_switch_lands_it_near_the_unstable_maximum() {
+    // A two-rung ladder, walk (beta 0.75) and a bound at beta 0.258: the walk's D2 = 3 pi/2
+    // lies 2 pi (0.258 - 0.25) = 0.050 rad from the new gait's unstable D2 = 2 pi beta + pi,
+    // closer than d_kick, so the switch moves it by +d_kick; then z = D2 - 2 pi beta obeys
+    // tan(z/2) = tan(z0/2) exp(-kD t) (eq 17). Without the kick it would start 0.05 rad
+    // from the maximum and move away from it far more slowly.
+    use quadgait_core::{Gait, GaitLadder};
+    let mut p = Params::default();
+    p.gaits =
+        GaitLadder::from_gaits(&[Gait::new("walk", 0.75), Gait::new("bound", 0.258)]).unwrap();
+    p.switching.ratio = 1.8; // the chatter bound of this ladder is 1.64
+    p.switching.speed_source = SpeedSource::Commanded;
+    let mut sim = Simulator::new(p.clone(), "walk", 1.0).unwrap();
+    let d2_before = sim.data.controller.cpg.d2;
+    assert!((d2_before - 1.5 * PI).abs() < 1e-12);
+    let r = sim.step(5.0).unwrap();
+    assert!(
+        r.events.iter().any(|e| matches!(e, Event::Switch(_))),
+        "walk -> bound at 5 m/s"
+    );
+    let target = 2.0 * PI * 0.258;
+    let z0 = d2_before + p.cpg.d_kick - target;
+    assert!(
+        (sim.data.controller.cpg.d2 - (target + z0)).abs() < 1e-12,
+        "kicked once"
+    );
+    let mut worst = 0.0f64;
+    for n in 1..=300 {
+        sim.step(5.0).unwrap();
+        let t = n as f64 * p.dt;
+        let z = 2.0 * ((z0 / 2.0).tan() * (-p.cpg.k_d * t).exp()).atan();
+        worst = worst.max(cpg::wrap_signed(sim.data.controller.cpg.d2 - (target + z)).abs());
+    }
+    // Explicit Euler against the exact flow over 0.3 s: measured 1.6e-4 rad; 3x.
+    assert!(worst < 5e-4, "D2 off the closed form by {worst} rad");
+}

@@ -128,3 +128,24 @@ pub(crate) fn one_line(s: &str) -> String {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_line_joins_the_non_empty_lines_with_semicolons() {
+        assert_eq!(one_line("a\n  b  \n\n c"), "a; b; c");
+        assert_eq!(one_line("single"), "single");
+        assert_eq!(one_line("\n\n"), "");
+    }
+
+    #[test]
+    fn key_is_named_only_when_there_is_one() {
+        assert_eq!(
+            ScenarioError::invalid("body.mass", "bad").key(),
+            Some("body.mass")
+        );
+        assert_eq!(ScenarioError::invalid("", "no key").key(), None);
+    }
+}

@@ -418,6 +418,20 @@ mod tests {
     }
 
     #[test]
+    fn kind_is_the_tag_the_file_was_written_with() {
+        for text in [
+            "profile = \"constant\"\nvalue = 1.0",
+            "profile = \"steps\"\ninitial = 1.0\nsteps = [{ time = 1, speed = 2 }]",
+            "profile = \"ramps\"\ninitial = 1.0\nramps = [{ start = 1, end = 2, speed = 2 }]",
+            "profile = \"points\"\npoints = [{ time = 0, speed = 1 }]",
+        ] {
+            let prof: SpeedProfile = toml::from_str(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            let tag = text.split('"').nth(1).unwrap();
+            assert_eq!(prof.kind(), tag);
+        }
+    }
+
+    #[test]
     fn constant_is_constant() {
         let c = SpeedProfile::Constant { value: 2.5 };
         for t in [-1.0, 0.0, 3.0, 1e9] {
