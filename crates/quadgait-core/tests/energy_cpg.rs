@@ -91,6 +91,56 @@ fn chatter_bound_is_where_the_new_gait_would_exceed_the_threshold() {
     p.switching.ratio = 1.15;
     let err = Model::new(p).unwrap_err();
     assert_eq!(err.field, "switching.ratio");
+
+    // A ladder whose optimal speeds are not in ratio 3: walk and a bound at beta 0.258.
+    // k = v0_bound / v0_walk from eq (2); the bound is (sqrt k + 1/sqrt k) / 2 = 1.64.
+    let ladder =
+        GaitLadder::from_gaits(&[Gait::new("walk", 0.75), Gait::new("bound", 0.258)]).unwrap();
+    let k = e.optimal_speed(0.258) / e.optimal_speed(0.75);
+    let want = 0.5 * (k.sqrt() + 1.0 / k.sqrt());
+    assert!(
+        (chatter_bound(&ladder) - want).abs() < 1e-12,
+        "{} vs {want}",
+        chatter_bound(&ladder)
+    );
+    let mut p = Params::default();
+    p.gaits = ladder;
+    for (ratio, ok) in [(want - 0.01, false), (want + 0.01, true)] {
+        p.switching.ratio = ratio;
+        assert_eq!(Model::new(p.clone()).is_ok(), ok, "ratio {ratio}");
+    }
+}
+
+#[test]
+fn totals_divide_by_what_they_say_and_are_nan_with_nothing_to_divide_by() {
+    use quadgait_core::EnergyTotals;
+    let t = EnergyTotals {
+        distance: 8.0,
+        time: 2.0,
+        muscle_hip: 40.0,
+        muscle_theta: 24.0,
+        basal: 16.0,
+        mechanical: 9810.0 * 8.0 * 0.25,
+        model: 80.0,
+    };
+    assert_eq!(t.muscle_hip_per_distance(), 5.0);
+    assert_eq!(t.muscle_theta_per_distance(), 3.0);
+    assert_eq!(t.basal_per_distance(), 2.0);
+    assert_eq!(t.model_per_distance(), 10.0);
+    assert_eq!(t.cost_of_transport(1000.0, 9.81), 0.25);
+    assert_eq!(t.mean_speed(), 4.0);
+    // Standing still: energy spent over no distance and no time has no per-metre value.
+    let still = EnergyTotals {
+        distance: 0.0,
+        time: 0.0,
+        basal: 5.0,
+        ..t
+    };
+    assert!(still.basal_per_distance().is_nan() && still.muscle_hip_per_distance().is_nan());
+    assert!(still.mean_speed().is_nan());
+    let mut reset = t;
+    reset.reset();
+    assert_eq!(reset, EnergyTotals::default());
 }
 
 fn gait(beta: f64) -> GaitConstants {

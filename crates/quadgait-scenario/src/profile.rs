@@ -418,6 +418,26 @@ mod tests {
     }
 
     #[test]
+    fn ramps_may_touch_but_not_overlap() {
+        let r = |start: f64, end: f64| Ramp {
+            start,
+            end,
+            speed: 2.0,
+        };
+        let touching = SpeedProfile::Ramps {
+            initial: 1.0,
+            ramps: vec![r(1.0, 2.0), r(2.0, 3.0)],
+        };
+        assert!(touching.validate().is_ok());
+        let overlapping = SpeedProfile::Ramps {
+            initial: 1.0,
+            ramps: vec![r(1.0, 2.0), r(1.5, 3.0)],
+        };
+        let err = overlapping.validate().unwrap_err().to_string();
+        assert!(err.starts_with("speed.ramps[1].start"), "{err}");
+    }
+
+    #[test]
     fn kind_is_the_tag_the_file_was_written_with() {
         for text in [
             "profile = \"constant\"\nvalue = 1.0",
