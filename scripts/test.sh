@@ -4,6 +4,20 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --workspace --release
+
+# The core is no_std and allocation-free: it must build for a Cortex-M4F, with and without
+# serde (the README's claim). rustup adds the target when it is missing.
+if command -v rustup >/dev/null 2>&1; then
+  rustup target list --installed | grep -qx thumbv7em-none-eabihf \
+    || rustup target add thumbv7em-none-eabihf
+fi
+echo "== no_std build of quadgait-core for thumbv7em-none-eabihf"
+cargo build --release -p quadgait-core --no-default-features --target thumbv7em-none-eabihf
+cargo build --release -p quadgait-core --no-default-features --features serde --target thumbv7em-none-eabihf
+
+# Mutation testing is not part of this run (about 1 h 30 min for the model crates): run
+# scripts/mutants.sh HEAD before committing a change to quadgait-core or
+# quadgait-scenario; TESTING.md has the last full run.
 if [ -f scripts/test-python.sh ]; then
   bash scripts/test-python.sh
 fi

@@ -776,3 +776,47 @@ fn a_short_run_off_the_row_grid_keeps_every_row_and_the_last_step() {
     }
     fs::remove_dir_all(&cwd).unwrap();
 }
+
+#[test]
+fn figures_writes_each_of_the_papers_figures_as_a_complete_svg() {
+    // SPEC section 12: Figs. 3, 4, 5, 6, 8, 9 and the four speed steps 10-13, plus one
+    // footfall diagram per steady gait (3) and per speed step (4): 17 files.
+    let cwd = temp("figures");
+    let out = quadgait(&cwd, &["figures", "-o", "figs"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let names = listing(&cwd.join("figs"));
+    assert_eq!(names.len(), 17, "{names:?}");
+    for fig in [
+        "fig03", "fig04", "fig05", "fig06", "fig08", "fig09", "fig10", "fig11", "fig12", "fig13",
+    ] {
+        assert_eq!(
+            names.iter().filter(|n| n.starts_with(fig)).count(),
+            1,
+            "{fig}: {names:?}"
+        );
+    }
+    for gait in ["walk", "trot", "gallop"] {
+        assert!(names.contains(&format!("footfall_{gait}.svg")), "{names:?}");
+    }
+    assert_eq!(
+        names.iter().filter(|n| n.starts_with("footfall_")).count(),
+        7
+    );
+    for n in &names {
+        let svg = fs::read_to_string(cwd.join("figs").join(n)).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{n}"
+        );
+        assert!(
+            svg.contains("<path") || svg.contains("<polyline"),
+            "{n} draws nothing"
+        );
+    }
+    assert!(
+        text(&out.stdout).contains("17 figures in figs"),
+        "{}",
+        text(&out.stdout)
+    );
+    fs::remove_dir_all(&cwd).unwrap();
+}
