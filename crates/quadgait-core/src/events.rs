@@ -3,8 +3,9 @@
 use crate::NUM_LEGS;
 use core::fmt;
 
-/// Most events one step can report: a touch-down and a lift-off per leg, a switch, a stop.
-pub const MAX_EVENTS: usize = 2 * NUM_LEGS + 2;
+/// Most events one step can report: one contact change per leg (a leg that touches down
+/// cannot also lift off in the same step), a switch, a stop.
+pub const MAX_EVENTS: usize = NUM_LEGS + 2;
 
 /// Why a simulation stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

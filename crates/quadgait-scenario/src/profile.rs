@@ -418,6 +418,25 @@ mod tests {
     }
 
     #[test]
+    fn zero_speeds_and_times_are_allowed_negative_or_non_finite_ones_named() {
+        assert!(SpeedProfile::Constant { value: 0.0 }.validate().is_ok());
+        let steps = |t: f64, v: f64| SpeedProfile::Steps {
+            initial: 1.0,
+            steps: vec![p(t, v)],
+        };
+        assert!(steps(0.0, 0.0).validate().is_ok());
+        for (t, v, key) in [
+            (-0.5, 1.0, "speed.steps[0].time"),
+            (f64::NAN, 1.0, "speed.steps[0].time"),
+            (1.0, -1e-9, "speed.steps[0].speed"),
+            (1.0, f64::INFINITY, "speed.steps[0].speed"),
+        ] {
+            let err = steps(t, v).validate().unwrap_err().to_string();
+            assert!(err.starts_with(key), "({t}, {v}): {err}");
+        }
+    }
+
+    #[test]
     fn ramps_may_touch_but_not_overlap() {
         let r = |start: f64, end: f64| Ramp {
             start,
