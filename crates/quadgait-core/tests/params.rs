@@ -153,3 +153,58 @@ fn a_state_with_a_gait_off_the_ladder_is_refused() {
     let err = sim.step(1.0).unwrap_err();
     assert_eq!(err, quadgait_core::StepError::GaitOutOfRange(7));
 }
+
+#[test]
+fn boundaries_of_the_accepted_ranges() {
+    use quadgait_core::params::{MAX_DT, MIN_DT};
+    use std::f64::consts::PI;
+    // The step bounds themselves are accepted; the pitch interval (0, pi) is open.
+    for dt in [MIN_DT, MAX_DT] {
+        let mut p = Params::default();
+        p.dt = dt;
+        assert!(Model::new(p).is_ok(), "dt = {dt}");
+    }
+    expect_error(|p| p.dt = MAX_DT * 1.0000001, "dt", "dt must be");
+    expect_error(|p| p.dt = MIN_DT * 0.9999999, "dt", "dt must be");
+    for pitch in [0.0, PI] {
+        expect_error(
+            |p| p.control.pitch = pitch,
+            "control.pitch",
+            "control.pitch",
+        );
+    }
+    // With the trunk pitched nose-down by 0.1 rad from vertical-down (psi = 0.1), a fore
+    // hip 1.3 m along the axis sits 1.3 cos 0.1 = 1.294 m below the centre: its nominal
+    // height 1.2 - 1.294 is negative, which eqs (20)/(21) cannot take. The largest
+    // offset allowed is Y_d / cos(psi_d) = 1.206 m; the hind hip is above the centre.
+    expect_error(
+        |p| {
+            p.control.pitch = 0.1;
+            p.body.hip_offset = [1.3, 0.6, -1.3, -0.6];
+        },
+        "body.hip_offset",
+        "1.206",
+    );
+    let mut p = Params::default();
+    p.control.pitch = 0.1;
+    p.body.hip_offset = [1.2, 0.6, -1.3, -0.6];
+    assert!(Model::new(p).is_ok(), "a hind hip above the centre is fine");
+}
+
+#[test]
+fn predicted_switch_speeds_are_x_up_v0_and_v0_over_x_up() {
+    // SPEC 8 with ratio 1.3: x + 1/x = 2.6; v0 = sqrt(K2/K1) / rho = 3 / rho m/s.
+    let mut p = Params::default();
+    p.switching.ratio = 1.3;
+    let model = Model::new(p).unwrap();
+    let x: f64 = 1.3 + (1.3f64 * 1.3 - 1.0).sqrt();
+    for (i, beta) in [0.75, 0.5, 0.25].into_iter().enumerate() {
+        let v0 = 3.0 * (1.0 - beta) / beta;
+        let (up, down) = model.predicted_switch_speeds(i);
+        assert!(
+            (up - x * v0).abs() < 1e-12 * v0 && (down - v0 / x).abs() < 1e-12 * v0,
+            "gait {i}"
+        );
+        assert!((model.optimal_speed(i) - v0).abs() < 1e-12 * v0);
+    }
+}

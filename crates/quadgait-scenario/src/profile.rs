@@ -437,6 +437,29 @@ mod tests {
     }
 
     #[test]
+    fn a_profile_names_the_keys_it_takes() {
+        let err = |text: &str| {
+            toml::from_str::<SpeedProfile>(text)
+                .unwrap_err()
+                .to_string()
+        };
+        let e = err("profile = \"constant\"\nvalue = 1.0\ninitial = 2.0");
+        assert!(
+            e.contains("key `initial` is not used by profile = \"constant\" (it takes `value`)"),
+            "{e}"
+        );
+        let e = err("profile = \"steps\"\ninitial = 1.0");
+        assert!(
+            e.contains(
+                "profile = \"steps\" needs the key `steps` (it takes `initial` and `steps`)"
+            ),
+            "{e}"
+        );
+        // Every key it takes, and nothing else, is fine.
+        assert!(toml::from_str::<SpeedProfile>("profile = \"points\"\npoints = []").is_ok());
+    }
+
+    #[test]
     fn ramps_may_touch_but_not_overlap() {
         let r = |start: f64, end: f64| Ramp {
             start,

@@ -697,6 +697,7 @@ mod tests {
             assert!(text.ends_with('\n'));
             let lines: Vec<&str> = text.lines().collect();
             assert_eq!(lines.len(), rows + 1, "{rows} rows");
+            assert_eq!((t.len(), t.is_empty()), (rows, rows == 0));
             for (r, line) in lines[1..].iter().enumerate() {
                 let first: f64 = line.split(',').next().unwrap().parse().unwrap();
                 assert_eq!(
