@@ -315,8 +315,9 @@ fn fig9_steady_runs_hold_their_duty_factor_and_amplitude() {
         assert!(tr.switches.is_empty());
         for leg in 0..NUM_LEGS {
             let f = tr.stance_fraction(leg, tr.window_start, tr.window_end);
+            // The schedule gives the duty factor exactly (measured within 3e-16).
             assert!(
-                (f - beta).abs() < 0.01,
+                (f - beta).abs() < 1e-9,
                 "{} {}: stance {f}",
                 spec.gait,
                 LEG_NAMES[leg]
@@ -331,7 +332,10 @@ fn fig9_steady_runs_hold_their_duty_factor_and_amplitude() {
                 .filter(|(t, _)| **t >= tr.window_start)
                 .map(|(_, th)| th[leg])
                 .fold(f64::NEG_INFINITY, f64::max);
-            let tol = if beta < 0.3 { 0.35 } else { 0.1 };
+            // Measured 5.2 % (walk) and 4.4 % (trot) above Theta0; the bound's pitching
+            // and sagging trunk adds 33 % (fore) and 23 % (hind), a property of the model,
+            // so the bound is held to its own symmetry below instead.
+            let tol = if beta < 0.3 { 0.35 } else { 0.07 };
             assert!(
                 (max - theta0).abs() < tol * theta0,
                 "{} {}: max {max} vs {theta0}",
@@ -355,6 +359,10 @@ fn footfall_phase_relations() {
             .collect()
     };
     let (lf, rf, lh, rh) = (starts(0), starts(1), starts(2), starts(3));
+    assert!(
+        !lf.is_empty() && lf.len() == rh.len() && rf.len() == lh.len(),
+        "{lf:?} {rh:?}"
+    );
     for (a, b) in lf.iter().zip(&rh) {
         assert!((a - b).abs() < 0.003);
     }
@@ -366,8 +374,15 @@ fn footfall_phase_relations() {
     assert!((dt - t_half).abs() < 0.003, "LF to RF {dt}");
     // Gallop (a bound with D1 = 0): the fore pair together, the hind pair together.
     let tr = runs::steady(&p, &runs::STEADY[2]).unwrap();
-    for (a, b) in tr.stance[0].iter().zip(&tr.stance[1]) {
-        assert!((a.0 - b.0).abs() < 0.003 && (a.1 - b.1).abs() < 0.003);
+    for (x, y) in [(0, 1), (2, 3)] {
+        assert!(!tr.stance[x].is_empty() && tr.stance[x].len() == tr.stance[y].len());
+        for (a, b) in tr.stance[x].iter().zip(&tr.stance[y]) {
+            assert!((a.0 - b.0).abs() < 0.003 && (a.1 - b.1).abs() < 0.003);
+        }
+        // D1 = 0: left and right legs of a pair move identically.
+        for th in &tr.theta_deg {
+            assert_eq!(th[x], th[y]);
+        }
     }
 }
 

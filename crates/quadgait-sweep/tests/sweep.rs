@@ -86,6 +86,7 @@ fn transition_map_matches_spec_section_8() {
 fn cost_table_is_least_near_each_gaits_optimal_speed() {
     let sweep = Sweep::from_toml_str(SMALL).unwrap();
     let r = run(&sweep, 2, || {}).unwrap();
+    let mut at_v0 = 0;
     for (_, c) in r.costs.iter().filter(|(p, _)| *p == 0) {
         // The model column is eq (1) at the measured mean speed: minimal, 2 sqrt(K1 K2) =
         // 1000 J/m, where the speed is the gait's v0.
@@ -101,8 +102,13 @@ fn cost_table_is_least_near_each_gaits_optimal_speed() {
             );
             assert!((c.mean_speed / v0 - 1.0).abs() < 1e-9);
             assert!(c.peak_force > 0.0 && c.friction_needed > 0.0);
+            at_v0 += 1;
         }
     }
+    assert_eq!(
+        at_v0, 3,
+        "walk at 1, trot at 3 and gallop at 9 m/s are in the table"
+    );
 }
 
 #[test]
