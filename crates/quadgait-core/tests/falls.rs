@@ -143,3 +143,26 @@ fn a_trunk_thrown_down_faster_than_the_legs_can_stop_it_falls() {
         }
     }
 }
+
+#[test]
+fn a_pitch_kick_decays_as_the_pitch_pd_loop_predicts() {
+    // psi'' = (K_psi (psi_d - psi) - B_psi psi') / I while the stance legs deliver the
+    // wrench (they do in the walk, with ankle torque): kicked at 0.5 rad/s, the attitude
+    // follows the semi-implicit Euler recurrence of that loop step for step.
+    let mut p = Params::default();
+    p.switching.enabled = false;
+    let mut sim = Simulator::new(p.clone(), "walk", 1.0).unwrap();
+    sim.run_for(1.0, |_| 1.0, |_, _| {}).unwrap();
+    let c = &p.control;
+    let (mut psi, mut rate) = (sim.data.plant.position[2], 0.5);
+    sim.data.plant.velocity[2] = rate;
+    let mut worst = 0.0f64;
+    for _ in 0..1500 {
+        sim.step(1.0).unwrap();
+        rate += p.dt * (c.k_psi * (c.pitch - psi) - c.b_psi * rate) / p.body.inertia;
+        psi += p.dt * rate;
+        worst = worst.max((sim.data.plant.position[2] - psi).abs());
+    }
+    // Measured 1e-16 rad; the kick itself moves psi by about 0.023 rad.
+    assert!(worst < 1e-12, "pitch off the PD recurrence by {worst} rad");
+}

@@ -208,3 +208,64 @@ fn predicted_switch_speeds_are_x_up_v0_and_v0_over_x_up() {
         assert!((model.optimal_speed(i) - v0).abs() < 1e-12 * v0);
     }
 }
+
+#[test]
+fn beta0_lies_strictly_between_the_last_two_rungs_or_off_a_single_rung() {
+    // Default ladder: (0.25, 0.5) is open.
+    for (beta0, ok) in [
+        (0.25, false),
+        (0.5, false),
+        (0.2500001, true),
+        (0.4999999, true),
+    ] {
+        let mut p = Params::default();
+        p.cpg.beta0 = beta0;
+        assert_eq!(Model::new(p).is_ok(), ok, "beta0 = {beta0}");
+    }
+    // One rung: anything but the rung itself (where D1 has no preferred value).
+    let one = GaitLadder::from_gaits(&[Gait::new("trot", 0.5)]).unwrap();
+    for (beta0, ok) in [
+        (0.5, false),
+        (0.5 + 5e-10, false),
+        (0.5 + 1e-8, true),
+        (0.3, true),
+        (0.7, true),
+    ] {
+        let mut p = Params::default();
+        p.gaits = one.clone();
+        p.cpg.beta0 = beta0;
+        let r = Model::new(p);
+        assert_eq!(r.is_ok(), ok, "one rung, beta0 = {beta0}: {r:?}");
+        if let Err(e) = r {
+            assert_eq!(e.field, "cpg.beta0");
+        }
+    }
+}
+
+#[test]
+fn the_feet_of_the_plant_are_where_its_legs_end() {
+    // Foot = hip + r (-sin theta, -cos theta) (SPEC section 1): on the ground at the stored
+    // foot in stance, anywhere in swing.
+    let model = Model::new(Params::default()).unwrap();
+    let mut sim = Simulator::new(Params::default(), "trot", 3.0).unwrap();
+    for _ in 0..700 {
+        sim.step(3.0).unwrap();
+        let d = &sim.data;
+        for i in 0..4 {
+            let l = &d.plant.legs[i];
+            let h = d.plant.hip(&model, i);
+            let want = [
+                h[0] - l.length * l.theta.sin(),
+                h[1] - l.length * l.theta.cos(),
+            ];
+            let got = d.plant.foot(&model, i);
+            assert!((got[0] - want[0]).abs() < 1e-12 && (got[1] - want[1]).abs() < 1e-12);
+            if l.contact {
+                assert!(
+                    (got[0] - l.foot_x).abs() < 1e-9 && got[1].abs() < 1e-9,
+                    "leg {i}: {got:?}"
+                );
+            }
+        }
+    }
+}

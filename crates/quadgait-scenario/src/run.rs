@@ -711,6 +711,75 @@ mod tests {
     }
 
     #[test]
+    fn the_last_quarter_mean_speed_follows_the_speed_loop() {
+        // A steady 1 m/s walk commanded 1.5 m/s from t = 1 s (no switch: E stays below
+        // E_sw). The legs deliver B_X (v_d - X') exactly, so each step X' moves by
+        // k (v_d - X'), k = B_X dt / m, and X by dt X'. Over 4000 steps the last quarter
+        // is steps 3001..4000.
+        let s = short(
+            SpeedProfile::Steps {
+                initial: 1.0,
+                steps: vec![SpeedPoint {
+                    time: 1.0,
+                    speed: 1.5,
+                }],
+            },
+            "walk",
+            4.0,
+        );
+        let out = run(&s).unwrap();
+        assert!(out.summary.switches.is_empty());
+        let k = s.control.b_x * s.dt / s.body.mass;
+        let (mut x, mut x_q, mut v) = (0.0, 0.0, 1.0);
+        for j in 1..=4000 {
+            let command = if j <= 1000 { 1.0 } else { 1.5 };
+            v += k * (command - v);
+            x += s.dt * v;
+            if j == 3000 {
+                x_q = x;
+            }
+        }
+        let want_quarter = (x - x_q) / 1.0;
+        let want_mean = x / 4.0;
+        let got = (out.summary.mean_speed_last_quarter, out.summary.mean_speed);
+        assert!(
+            (got.0 - want_quarter).abs() < 1e-12,
+            "{got:?} vs {want_quarter}"
+        );
+        assert!((got.1 - want_mean).abs() < 1e-12, "{got:?} vs {want_mean}");
+        assert!((out.summary.distance - x).abs() < 1e-12);
+    }
+
+    #[test]
+    fn each_switch_carries_the_prediction_for_its_direction() {
+        // SPEC 8: up at x_up v0 of the gait left, down at v0 / x_up.
+        let r: f64 = 1.2;
+        let x = r + (r * r - 1.0).sqrt();
+        for (gait, a, b, want) in [("walk", 1.0, 3.0, x), ("trot", 3.0, 1.0, 3.0 / x)] {
+            let s = short(
+                SpeedProfile::Steps {
+                    initial: a,
+                    steps: vec![SpeedPoint {
+                        time: 0.5,
+                        speed: b,
+                    }],
+                },
+                gait,
+                4.0,
+            );
+            let out = run(&s).unwrap();
+            assert_eq!(out.summary.switches.len(), 1, "{gait}");
+            let sw = &out.summary.switches[0];
+            assert!(
+                (sw.predicted_speed - want).abs() < 1e-12,
+                "{gait}: {}",
+                sw.predicted_speed
+            );
+            assert_eq!(sw.speed_command, b);
+        }
+    }
+
+    #[test]
     fn the_step_lands_on_its_time_and_rows_are_every_n_steps() {
         let mut s = short(
             SpeedProfile::Steps {
