@@ -166,3 +166,28 @@ fn a_pitch_kick_decays_as_the_pitch_pd_loop_predicts() {
     // Measured 1e-16 rad; the kick itself moves psi by about 0.023 rad.
     assert!(worst < 1e-12, "pitch off the PD recurrence by {worst} rad");
 }
+
+#[test]
+fn any_non_finite_value_in_the_state_halts_as_diverged() {
+    // A swing leg's angle, length or stored foot is not used by the trunk's dynamics, so a
+    // NaN there would stay hidden: the check looks at every value.
+    let mut p = Params::default();
+    p.switching.enabled = false;
+    let base = Simulator::new(p, "gallop", 9.0).unwrap();
+    let swing = (0..4)
+        .find(|&i| !base.data.plant.legs[i].contact)
+        .expect("a leg in swing");
+    for field in 0..4 {
+        let mut sim = base.clone();
+        let leg = &mut sim.data.plant.legs[swing];
+        match field {
+            0 => leg.theta = f64::NAN,
+            1 => leg.length = f64::INFINITY,
+            2 => leg.foot_x = f64::NAN,
+            _ => sim.data.plant.velocity[1] = f64::NAN,
+        }
+        let r = sim.step(9.0).unwrap();
+        assert_eq!(r.halt(), Some(HaltReason::NonFinite), "field {field}");
+        assert!(!HaltReason::NonFinite.is_fall());
+    }
+}

@@ -245,9 +245,13 @@ fn beta0_lies_strictly_between_the_last_two_rungs_or_off_a_single_rung() {
 #[test]
 fn the_feet_of_the_plant_are_where_its_legs_end() {
     // Foot = hip + r (-sin theta, -cos theta) (SPEC section 1): on the ground at the stored
-    // foot in stance, anywhere in swing.
-    let model = Model::new(Params::default()).unwrap();
-    let mut sim = Simulator::new(Params::default(), "trot", 3.0).unwrap();
+    // foot in stance, anywhere in swing. A trunk held 0.15 rad nose-up with uneven hips,
+    // so that the attitude's sine and cosine both matter.
+    let mut p = Params::default();
+    p.control.pitch = std::f64::consts::FRAC_PI_2 + 0.15;
+    p.body.hip_offset = [0.7, 0.55, -0.45, -0.8];
+    let model = Model::new(p.clone()).unwrap();
+    let mut sim = Simulator::new(p, "trot", 3.0).unwrap();
     for _ in 0..700 {
         sim.step(3.0).unwrap();
         let d = &sim.data;
