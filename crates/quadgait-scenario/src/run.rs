@@ -871,6 +871,23 @@ mod tests {
                 "{from}->{to}: {} vs {v}",
                 p.speed
             );
+            let names = ["walk", "trot", "gallop"];
+            assert_eq!(
+                (p.from_name.as_str(), p.to_name.as_str()),
+                (names[from], names[to])
+            );
+        }
+        assert_eq!(out.summary.predicted_switch_speeds.len(), 4);
+        // Per gait: beta, v0 = 3 (1 - beta) / beta, T = T_sw / (1 - beta).
+        let gaits = &out.summary.gaits;
+        assert_eq!(gaits.len(), 3);
+        for (g, (name, beta)) in gaits
+            .iter()
+            .zip([("walk", 0.75), ("trot", 0.5), ("gallop", 0.25)])
+        {
+            assert_eq!((g.name.as_str(), g.beta), (name, beta));
+            assert!((g.optimal_speed - 3.0 * (1.0 - beta) / beta).abs() < 1e-12);
+            assert!((g.period - 0.35 / (1.0 - beta)).abs() < 1e-12);
         }
     }
 }
