@@ -354,3 +354,46 @@ fn the_kick_also_frees_d2_when_a_switch_lands_it_near_the_unstable_maximum() {
     // Explicit Euler against the exact flow over 0.3 s: measured 1.6e-4 rad; 3x.
     assert!(worst < 5e-4, "D2 off the closed form by {worst} rad");
 }
+
+#[test]
+fn in_flight_the_muscle_terms_are_the_swing_rates_with_and_without_the_pitch_rate() {
+    // With every foot off the ground (the bound's flight), each leg's angle rate is its
+    // swing lag, and the hip joint turns at that rate plus the trunk's pitch rate: per step
+    // d(muscle_theta) = b sum theta'^2 dt and d(muscle_hip) = b sum (theta' + psi')^2 dt.
+    // A pitch kick makes psi' large enough to tell the two apart.
+    let mut p = Params::default();
+    p.switching.enabled = false;
+    let (b, dt) = (p.energy.viscosity, p.dt);
+    let mut sim = Simulator::new(p, "gallop", 9.0).unwrap();
+    sim.run_for(1.0, |_| 9.0, |_, _| {}).unwrap();
+    sim.data.plant.velocity[2] += 0.3;
+    let mut flights = 0;
+    for _ in 0..1000 {
+        let before = sim.data;
+        sim.step(9.0).unwrap();
+        let after = &sim.data;
+        if before.plant.legs.iter().any(|l| l.contact) {
+            continue;
+        }
+        let psi_rate = before.plant.velocity[2];
+        let (mut hip, mut theta) = (0.0, 0.0);
+        for i in 0..4 {
+            let rate = (after.plant.legs[i].theta - before.plant.legs[i].theta) / dt;
+            theta += b * rate * rate * dt;
+            hip += b * (rate + psi_rate) * (rate + psi_rate) * dt;
+        }
+        let d_theta = after.energy.muscle_theta - before.energy.muscle_theta;
+        let d_hip = after.energy.muscle_hip - before.energy.muscle_hip;
+        assert!(
+            (d_theta - theta).abs() <= 1e-9 * theta,
+            "{d_theta} vs {theta}"
+        );
+        assert!(
+            (d_hip - hip).abs() <= 1e-9 * hip,
+            "{d_hip} vs {hip} (psi' = {psi_rate})"
+        );
+        assert!(psi_rate.abs() > 1e-3);
+        flights += 1;
+    }
+    assert!(flights > 100, "only {flights} flight steps");
+}

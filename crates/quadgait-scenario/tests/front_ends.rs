@@ -47,3 +47,101 @@ every = 1
     assert_eq!(switch_times, runner);
     assert_eq!(runner.len(), 1);
 }
+
+#[test]
+fn every_trace_column_holds_the_quantity_it_is_named_for() {
+    // A trot that switches to the gallop (so gait, beta and D1 change), recorded every
+    // step; the same run stepped by hand gives each named value, row by row.
+    let text = r#"
+name = "t2g"
+duration = 2.5
+[initial]
+gait = "trot"
+[speed]
+profile = "steps"
+initial = 3.0
+steps = [{ time = 0.5, speed = 9.0 }]
+[output]
+every = 1
+"#;
+    let s = Scenario::from_toml_str(text).unwrap();
+    let out = run(&s).unwrap();
+    assert_eq!(out.summary.switches.len(), 1);
+    let col = |name: &str| {
+        out.trace
+            .column(name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+    };
+    let mut sim = Simulator::new(Params::default(), "trot", 3.0).unwrap();
+    let legs = ["LF", "RF", "LH", "RH"];
+    let flag = |b: bool| if b { 1.0 } else { 0.0 };
+    let mut checked = 0;
+    for k in 0..2500 {
+        let v = s.speed.at(k as f64 * 0.001);
+        let r = sim.step(v).unwrap();
+        let (d, p, cpg) = (&sim.data, &sim.data.plant, &sim.data.controller.cpg);
+        let g = r.diagnostics.gait as usize;
+        let mut want: Vec<(String, f64)> = vec![
+            ("time".into(), d.time),
+            ("X".into(), p.position[0]),
+            ("Y".into(), p.position[1]),
+            ("psi".into(), p.position[2]),
+            ("Xdot".into(), p.velocity[0]),
+            ("Ydot".into(), p.velocity[1]),
+            ("psidot".into(), p.velocity[2]),
+            ("speed_command".into(), v),
+            ("gait".into(), g as f64),
+            ("beta".into(), [0.75, 0.5, 0.25][g]),
+            ("D1".into(), cpg.d1),
+            ("D2".into(), cpg.d2),
+            ("E_model".into(), r.diagnostics.energy),
+            ("amplitude".into(), r.diagnostics.amplitude),
+            (
+                "muscle_hip_per_m".into(),
+                d.energy.muscle_hip / d.energy.distance,
+            ),
+            (
+                "muscle_theta_per_m".into(),
+                d.energy.muscle_theta / d.energy.distance,
+            ),
+            ("basal_per_m".into(), d.energy.basal / d.energy.distance),
+            (
+                "cot".into(),
+                d.energy.mechanical / (d.energy.distance * 500.0 * 9.81),
+            ),
+        ];
+        for (i, leg) in legs.iter().enumerate() {
+            let l = &r.diagnostics.legs[i];
+            for (name, value) in [
+                ("phase", cpg.phase[i]),
+                ("theta", p.legs[i].theta),
+                ("r", p.legs[i].length),
+                ("contact", flag(p.legs[i].contact)),
+                ("active", flag(l.active)),
+                ("tau_h", l.tau[0]),
+                ("tau_k", l.tau[1]),
+                ("tau_a", l.tau[2]),
+                ("FX", l.force[0]),
+                ("FY", l.force[1]),
+                ("friction", l.friction_ratio),
+                ("hip_target", l.hip_target),
+            ] {
+                want.push((format!("{name}_{leg}"), value));
+            }
+        }
+        assert_eq!(want.len(), 66);
+        for (name, value) in &want {
+            let got = col(name)[k];
+            // Energies per metre are ratios the runner forms the same way; the rest are
+            // the state's own bits.
+            let same = if name.ends_with("_per_m") || name == "cot" {
+                (got - value).abs() <= 1e-12 * value.abs()
+            } else {
+                got.to_bits() == value.to_bits()
+            };
+            assert!(same, "row {k} column {name}: {got} vs {value}");
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 2500 * 66);
+}
