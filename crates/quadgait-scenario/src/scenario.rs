@@ -708,6 +708,15 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.key(), Some("body.mass"));
         assert_eq!(e.line(), Some(4));
+        // The bad value `"x"` ends at column 20 of line 4.
+        assert_eq!(
+            e.to_string(),
+            "line 4, column 20: body.mass: invalid type: string \"x\", expected f64"
+        );
+        // An empty text ends before its first column: line 1, no column.
+        let empty = Scenario::from_json_str("").unwrap_err().in_file("f.json");
+        assert_eq!(empty.to_string(), "f.json:1: EOF while parsing a value");
+
         let e = Scenario::from_json_str(
             "{\"name\": \"t\", \"duration\": 1, \"speed\": {\"profile\": \"constant\", \"value\": 1}, \"body\": {\"mass\": -3}}",
         )
