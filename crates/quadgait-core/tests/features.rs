@@ -397,3 +397,29 @@ fn in_flight_the_muscle_terms_are_the_swing_rates_with_and_without_the_pitch_rat
     }
     assert!(flights > 100, "only {flights} flight steps");
 }
+
+#[test]
+fn the_friction_ratio_is_what_a_pushing_foot_needs_and_zero_otherwise() {
+    // |F_X| / F_Y for a leg kept by the active set, 0 for a swing leg (no force).
+    let mut p = Params::default();
+    p.switching.enabled = false;
+    let mut sim = Simulator::new(p, "gallop", 9.0).unwrap();
+    let (mut pushing, mut idle) = (0, 0);
+    for _ in 0..2000 {
+        let r = sim.step(9.0).unwrap();
+        for l in &r.diagnostics.legs {
+            if l.active {
+                assert!(l.force[1] > 0.0, "{l:?}");
+                assert_eq!(l.friction_ratio, l.force[0].abs() / l.force[1]);
+                pushing += 1;
+            } else {
+                assert_eq!(
+                    (l.friction_ratio, l.force, l.tau),
+                    (0.0, [0.0; 2], [0.0; 3])
+                );
+                idle += 1;
+            }
+        }
+    }
+    assert!(pushing > 1000 && idle > 1000, "{pushing} {idle}");
+}

@@ -241,3 +241,123 @@ fn active_set_never_leaves_a_pulling_leg() {
         "the test never exercised the active set ({dropped} drops)"
     );
 }
+
+/// The active set as the SPEC states it, solved by SVD: solve on the active legs, drop the
+/// leg pulling hardest, repeat until none pulls. Returns the final set and efforts.
+fn svd_active_set(
+    jac: &[Matrix3<f64>; 4],
+    rhs: &Vector3<f64>,
+    ankle: bool,
+) -> ([bool; 4], SVector<f64, 12>) {
+    let mut set = [true; 4];
+    loop {
+        let tau = svd_min_norm(jac, set, rhs, ankle);
+        let mut worst: Option<(usize, f64)> = None;
+        for i in 0..4 {
+            if set[i] {
+                let t = Vector3::new(tau[3 * i], tau[3 * i + 1], tau[3 * i + 2]);
+                let fy = jac[i].tr_mul(&t)[1];
+                if fy < 0.0 && worst.is_none_or(|(_, f)| fy < f) {
+                    worst = Some((i, fy));
+                }
+            }
+        }
+        match worst {
+            Some((i, _)) => set[i] = false,
+            None => return (set, tau),
+        }
+        if !set.iter().any(|&a| a) {
+            return (set, SVector::zeros());
+        }
+    }
+}
+
+#[test]
+fn the_active_set_drops_the_hardest_pulling_leg_first() {
+    // Demands that make two or more legs pull: the leg pulling hardest goes first, and the
+    // end result is the SVD solve on the legs that remain.
+    let mut rng = SmallRng::seed_from_u64(11);
+    let offsets = [0.6, 0.6, -0.6, -0.6];
+    let mut several = 0;
+    for _ in 0..2000 {
+        let psi = std::f64::consts::FRAC_PI_2 + rng.random_range(-0.2..0.2);
+        let mut jac = [Matrix3::zeros(); 4];
+        for i in 0..4 {
+            let th = rng.random_range(-0.6..0.6);
+            let r = rng.random_range(0.9..1.4);
+            jac[i] = LegFrame::new(th, r, psi.sin(), psi.cos(), offsets[i]).jacobian();
+        }
+        let rhs = Vector3::new(
+            rng.random_range(-5e3..5e3),
+            rng.random_range(0.0..1e4),
+            rng.random_range(-8e3..8e3),
+        );
+        for ankle in [true, false] {
+            let (set, tau) = svd_active_set(&jac, &rhs, ankle);
+            let sol = distribute(&jac, [true; 4], &rhs, ankle);
+            assert_eq!(sol.active, set, "rhs {rhs} ankle {ankle}");
+            let ours = stacked(&sol.tau);
+            assert!(
+                (ours - tau).norm() < 1e-6 * (1.0 + tau.norm()),
+                "{ours} vs {tau}"
+            );
+            several += usize::from(set.iter().filter(|&&a| !a).count() >= 2);
+        }
+    }
+    assert!(
+        several > 50,
+        "only {several} cases dropped two legs or more"
+    );
+}
+
+#[test]
+fn a_rank_deficient_stance_gets_the_least_squares_minimum_norm_efforts() {
+    // The bound's fore pair without ankle torque: two identical legs, two actuators each,
+    // so J_s^T has rank 2 and the pitch moment cannot be met. The efforts are the SVD
+    // pseudo-inverse's (least squares, minimum norm), split equally between the legs.
+    let psi = std::f64::consts::FRAC_PI_2;
+    let j = LegFrame::new(0.2, 1.2, psi.sin(), psi.cos(), 0.6).jacobian();
+    let jac = [j, j, j, j];
+    let set = [true, true, false, false];
+    for rhs in [
+        Vector3::new(200.0, 4905.0, 0.0),
+        Vector3::new(-300.0, 4905.0, 150.0),
+    ] {
+        let sol = distribute(&jac, set, &rhs, false);
+        assert_eq!(sol.active, set);
+        let svd = svd_min_norm(&jac, set, &rhs, false);
+        let ours = stacked(&sol.tau);
+        assert!((ours - svd).norm() < 1e-9 * svd.norm(), "{ours} vs {svd}");
+        assert_eq!(sol.tau[0], sol.tau[1]);
+        assert_eq!(sol.tau[0][2], 0.0);
+    }
+}
+
+#[test]
+fn pseudo_solve_drops_directions_below_the_rank_tolerance_and_refuses_non_finite_input() {
+    // Eigenvalues 1e6, 1e6 and 1e-7: the last is below 1e-10 of the largest, so that
+    // direction is treated as unreachable rather than amplified by 1e7.
+    let n = Matrix3::from_diagonal(&Vector3::new(1e6, 2e6, 1e-7));
+    let y = pseudo_solve(&n, &Vector3::new(1.0, 1.0, 1.0));
+    assert!((y - Vector3::new(1e-6, 5e-7, 0.0)).norm() < 1e-18, "{y}");
+    // Just above the tolerance it is kept.
+    let n = Matrix3::from_diagonal(&Vector3::new(1e6, 2e6, 1e-3));
+    let y = pseudo_solve(&n, &Vector3::new(1.0, 1.0, 1.0));
+    assert!((y[2] - 1e3).abs() < 1e-9, "{y}");
+    // Non-finite input in either argument: no force.
+    let good = Matrix3::identity();
+    assert_eq!(
+        pseudo_solve(&good, &Vector3::new(f64::NAN, 1.0, 1.0)),
+        Vector3::zeros()
+    );
+    let mut bad = Matrix3::identity();
+    bad[(1, 1)] = f64::INFINITY;
+    assert_eq!(
+        pseudo_solve(&bad, &Vector3::new(1.0, 1.0, 1.0)),
+        Vector3::zeros()
+    );
+    assert_eq!(
+        pseudo_solve(&Matrix3::zeros(), &Vector3::new(1.0, 1.0, 1.0)),
+        Vector3::zeros()
+    );
+}
