@@ -563,6 +563,56 @@ mod tests {
     }
 
     #[test]
+    fn limits_are_inclusive_and_one_past_them_is_refused() {
+        let base = || Scenario::new("t", 1.0, SpeedProfile::Constant { value: 1.0 });
+        // Names of at most MAX_NAME characters.
+        let mut s = base();
+        s.name = "n".repeat(MAX_NAME);
+        assert!(s.validate().is_ok());
+        s.name.push('n');
+        assert_eq!(s.validate().unwrap_err().key(), Some("name"));
+        // At most MAX_STEPS steps: dt = 1 us for 1000 s is exactly 1e9.
+        let mut s = base();
+        s.dt = 1e-6;
+        s.output.every = MAX_STEPS.div_ceil(MAX_TRACE_ROWS - 1);
+        s.duration = 1000.0;
+        assert_eq!(s.steps(), MAX_STEPS);
+        assert!(s.validate().is_ok(), "{:?}", s.validate());
+        s.duration = 1000.000001;
+        assert_eq!(s.validate().unwrap_err().key(), Some("duration"));
+        // At most MAX_TRACE_ROWS rows, n / every + 1 of them: 999 999 steps every step
+        // make 1 000 000 rows; one more step is refused, with an `every` that fits.
+        let mut s = base();
+        s.duration = 999.999;
+        s.output.every = 1;
+        assert_eq!(s.steps() / s.output.every + 1, MAX_TRACE_ROWS);
+        assert!(s.validate().is_ok());
+        s.duration = 1000.0;
+        let e = s.validate().unwrap_err();
+        assert_eq!(e.key(), Some("output.every"));
+        assert!(e.to_string().contains("at least 2"), "{e}");
+        s.output.every = 2;
+        assert!(s.validate().is_ok());
+    }
+
+    #[test]
+    fn initial_speed_and_steps_of_an_unchecked_scenario() {
+        let mut s = Scenario::new("t", 1.0, SpeedProfile::Constant { value: 2.5 });
+        assert_eq!(s.initial_speed(), 2.5, "the command at t = 0");
+        s.initial.speed = Some(0.5);
+        assert_eq!(s.initial_speed(), 0.5);
+        s.initial.speed = Some(-1.0);
+        assert_eq!(s.validate().unwrap_err().key(), Some("initial.speed"));
+        s.initial.speed = Some(f64::NAN);
+        assert_eq!(s.validate().unwrap_err().key(), Some("initial.speed"));
+        // steps() never overflows, whatever the duration.
+        for d in [f64::INFINITY, f64::NAN, -1.0] {
+            s.duration = d;
+            assert_eq!(s.steps(), 0, "duration {d}");
+        }
+    }
+
+    #[test]
     fn toml_and_json_round_trip_bit_for_bit() {
         for speed in every_kind() {
             let mut s = Scenario::default_ramp();
