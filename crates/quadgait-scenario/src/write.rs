@@ -233,4 +233,29 @@ mod tests {
         );
         fs::remove_dir_all(&d).unwrap();
     }
+
+    #[test]
+    fn writing_a_run_removes_the_temp_files_of_dead_runs_only() {
+        // A finished child's PID is free (until reused, which a test this short will not
+        // see); our own PID is alive.
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        let d = temp_dir("stale");
+        let stale = format!(".trace.csv.tmp-{dead}-0");
+        let live = format!(".trace.csv.tmp-{}-7", std::process::id());
+        fs::write(d.join(&stale), b"half").unwrap();
+        fs::write(d.join(&live), b"being written").unwrap();
+        fs::write(d.join(".hidden-notes"), b"not ours").unwrap();
+        let s = crate::Scenario::new("t", 0.01, crate::SpeedProfile::Constant { value: 1.0 });
+        crate::run(&s).unwrap().write_files(&d).unwrap();
+        let names = listing(&d);
+        assert!(!names.contains(&stale), "{names:?}");
+        assert!(
+            names.contains(&live) && names.contains(&".hidden-notes".to_string()),
+            "{names:?}"
+        );
+        assert!(names.contains(&"trace.csv".to_string()));
+        fs::remove_dir_all(&d).unwrap();
+    }
 }
