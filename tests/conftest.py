@@ -6,6 +6,7 @@ from __future__ import annotations
 import logging
 import os
 import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -26,27 +27,64 @@ def repo() -> Path:
 def scenarios(repo: Path) -> Path:
     d = repo / "scenarios"
     if not d.is_dir():
-        pytest.skip(f"no scenarios/ folder in {repo}")
+        pytest.fail(f"no scenarios/ folder in {repo}: the tests need the repository's "
+                    "scenario files")
     return d
+
+
+def _executable(p: Path) -> bool:
+    return p.is_file() and os.access(p, os.X_OK)
 
 
 @pytest.fixture(scope="session")
 def cli(repo: Path) -> Path:
-    """The `quadgait` CLI binary: $QUADGAIT_CLI, else target/release/quadgait, else on
-    PATH. scripts/test-python.sh builds it first."""
+    """The `quadgait` CLI binary, for the bit-for-bit tests against the Python package:
+    $QUADGAIT_CLI if set (scripts/test-python.sh builds it and sets it); else, where cargo
+    and the CLI crate are there, target/release/quadgait built (or brought up to date) with
+    cargo here, so that it is the binary of this source tree; else target/release/quadgait
+    or `quadgait` on PATH. Never skipped: without a binary the tests that need it fail,
+    saying how to get one."""
     env = os.environ.get("QUADGAIT_CLI")
-    candidates = [Path(env)] if env else []
-    candidates.append(repo / "target" / "release" / "quadgait")
-    which = shutil.which("quadgait")
-    if which:
-        candidates.append(Path(which))
-    for c in candidates:
-        if c.is_file() and os.access(c, os.X_OK):
+    if env:
+        if not _executable(Path(env)):
+            pytest.fail(f"QUADGAIT_CLI={env} is not an executable file")
+        return Path(env)
+    built = repo / "target" / "release" / "quadgait"
+    cargo = shutil.which("cargo")
+    if cargo and (repo / "crates" / "quadgait-cli").is_dir():
+        proc = subprocess.run([cargo, "build", "--release", "-p", "quadgait-cli"], cwd=repo,
+                              capture_output=True, text=True)
+        if proc.returncode != 0:
+            pytest.fail("cargo build --release -p quadgait-cli failed, so the CLI tests cannot "
+                        f"run:\n{proc.stderr[-3000:]}")
+        if not _executable(built):
+            pytest.fail(f"cargo built the CLI but {built} is not there")
+        return built
+    for c in (built, Path(shutil.which("quadgait") or "")):
+        if _executable(c):
             return c
-    pytest.skip(
-        "the quadgait CLI binary is not built (cargo build --release -p quadgait-cli, "
-        "or set QUADGAIT_CLI); scripts/test-python.sh builds it"
+    pytest.fail(
+        "the quadgait CLI binary is needed by the bit-for-bit tests and none was found: "
+        "install Rust (cargo) so that the tests build it, build it with "
+        "`cargo build --release -p quadgait-cli`, or set QUADGAIT_CLI to its path"
     )
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Benchmarks (the tests that take pytest-benchmark's `benchmark` fixture) measure, they
+    do not pass or fail: they are deselected from every run unless asked for, with
+    `--benchmark-only` (timed: scripts/test-python.sh --bench) or `--benchmark-disable`
+    (each run once, untimed, on small grids: a smoke test of the benchmark code)."""
+    try:
+        asked = bool(config.getoption("benchmark_only") or config.getoption("benchmark_disable"))
+    except ValueError:  # pytest-benchmark not installed: no benchmark can run anyway
+        asked = False
+    if asked:
+        return
+    bench = [it for it in items if "benchmark" in getattr(it, "fixturenames", ())]
+    if bench:
+        config.hook.pytest_deselected(items=bench)
+        items[:] = [it for it in items if "benchmark" not in getattr(it, "fixturenames", ())]
 
 
 @pytest.fixture(scope="session")

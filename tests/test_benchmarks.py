@@ -1,5 +1,7 @@
 """pytest-benchmark figures for BENCHMARKS.md, and the cost of run() against the native
-Rust run. In the normal test run (`--benchmark-disable`) each benchmark runs once."""
+Rust run. They measure, they do not pass or fail: tests/conftest.py deselects them unless
+pytest is asked for them, with `--benchmark-only` (timed: scripts/test-python.sh --bench)
+or `--benchmark-disable` (each runs once, untimed, on small grids: a smoke test)."""
 
 from __future__ import annotations
 
@@ -74,8 +76,8 @@ def test_bench_step_loop_1000(benchmark) -> None:
 # process pool of 1 and of 2 workers, on 2 threads, on a fresh default pool, and on the
 # 2-worker LocalCluster; points/s = extra_info["points"] / median time. The CLI
 # (`quadgait sweep -j 1`, `-j 2`) is timed on the same definitions, process start and
-# output files included. In the normal test run (benchmarks disabled) each runs once on a
-# grid of 2 points, so that the suite stays fast.
+# output files included. With the benchmarks disabled (--benchmark-disable) each runs once
+# on a grid of 2 points.
 
 import concurrent.futures as _cf  # noqa: E402
 import statistics  # noqa: E402

@@ -17,7 +17,7 @@ def test_controller_alone_matches_the_simulator_bit_for_bit() -> None:
     p = qg.Params()
     sim = qg.Simulator(p, gait="walk", speed=1.0)
     ctrl = qg.Controller(p, gait="walk")
-    switched = False
+    switches = 0
     for k in range(3000):
         v = 1.0 if k < 500 else 3.0
         obs = sim.state.observation()
@@ -30,11 +30,11 @@ def test_controller_alone_matches_the_simulator_bit_for_bit() -> None:
         assert cmd.gait == r.gait and cmd.energy == r.energy and cmd.amplitude == r.amplitude
         assert (cmd.switch is not None) == (r.switch is not None)
         if cmd.switch is not None:
-            switched = True
+            switches += 1
             assert cmd.switch["from_name"] == "walk" and cmd.switch["to_name"] == "trot"
             assert cmd.switch["speed"] == r.switch.speed
         assert tuple(ctrl.phase) == tuple(sim.state.phase)
-    assert switched and ctrl.gait_name == "trot"
+    assert switches == 1 and ctrl.gait_name == "trot"
     assert ctrl.time == pytest.approx(3.0)
 
 
@@ -51,9 +51,14 @@ def test_observation_fields_and_command_shapes() -> None:
     cmd = ctrl.update(obs, 1.0)
     assert len(cmd.tau) == 4 and len(cmd.stance) == 4 and len(cmd.joint_rate) == 4
     assert cmd.tau[1] == (0.0, 0.0, 0.0), "swing leg: no effort"
-    # The legs in contact carry the PD wrench plus the weight: the wrench's vertical
-    # part is close to m g for a trunk at the target height at rest vertically.
-    assert cmd.wrench[1] == pytest.approx(500 * 9.81, rel=1e-9)
+    # The legs in contact carry the PD wrench plus the weight: for a trunk at the target
+    # height, at rest vertically and level, the wrench's vertical part is m g (measured:
+    # exactly; 1e-12 leaves room for rounding only); the forward part B_X (v - Xdot) and the
+    # pitch moment are 0 at the commanded speed, level (measured 1.4e-13 N and 2.3e-13 N m,
+    # rounding: 3x the worst, rounded up, is 1e-12).
+    assert cmd.wrench[1] == pytest.approx(500 * 9.81, rel=1e-12)
+    assert cmd.wrench[0] == pytest.approx(0.0, abs=1e-12)
+    assert cmd.wrench[2] == pytest.approx(0.0, abs=1e-12)
     ctrl.reset()
     assert ctrl.time == 0.0
     twin = ctrl.copy()

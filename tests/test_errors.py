@@ -236,13 +236,20 @@ def test_any_parameters_give_a_result_or_a_clean_error(ch, gait, speed, later) -
         assert e.field == "duration" and p.dt < 1e-7, (e, p.dt)
         return
     assert len(res) <= max(1, round(0.3 / p.dt))
-    assert res.fell or res.halted is None or "non-finite" in res.halted
     if res.halted is None:
-        try:
+        assert not res.fell and len(res) == max(1, round(0.3 / p.dt))
+        # A valid command is taken (the step may halt the run, it does not raise); any
+        # other is refused.
+        if math.isfinite(later) and later >= 0:
             sim.step(later)
-        except qg.ParamError:
-            assert not (math.isfinite(later) and later >= 0)
+        else:
+            with pytest.raises(qg.ParamError):
+                sim.step(later)
     else:
+        # A halt is a fall or a divergence, never both, and the run ends on it.
+        assert res.fell == res.halted.startswith("fall: ")
+        assert res.fell != ("non-finite" in res.halted)
+        assert res.events[-1].kind == "halt" and len(res) == res.summary["steps"]
         with pytest.raises(qg.SimulationError):
             sim.step(1.0)
 

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-matplotlib = pytest.importorskip("matplotlib")
+import matplotlib  # in the test extra: a missing one is an error, not a skip
+
 matplotlib.use("Agg")
 
 from matplotlib.axes import Axes  # noqa: E402
@@ -39,8 +41,13 @@ def test_hip_angles(result, tmp_path: Path) -> None:
 def test_speed_with_gait_bands(result, tmp_path: Path) -> None:
     ax = plot.speed(result)
     labels = [p.get_label() for p in ax.patches]
-    assert "walk" in labels and "trot" in labels, labels
-    assert len(ax.lines) >= 3  # measured, command, switch marker
+    assert sorted(set(labels)) == ["trot", "walk"], labels
+    # The measured speed, the command, and a marker at each switch (one here).
+    assert len(result.switches) == 1
+    assert len(ax.lines) == 2 + len(result.switches)
+    np.testing.assert_array_equal(ax.lines[0].get_ydata(), result.xdot)
+    np.testing.assert_array_equal(ax.lines[1].get_ydata(), result.speed_command)
+    assert ax.lines[2].get_xdata()[0] == result.switches[0].time
     assert saved(ax.figure, tmp_path / "s.png") > 1000
 
 

@@ -5,9 +5,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import matplotlib  # noqa: F401  (in the test extra: a missing one is an error, not a skip)
 import pytest
-
-pytest.importorskip("matplotlib")
 
 EXAMPLE = '''
 import quadgait as qg

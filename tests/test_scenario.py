@@ -18,9 +18,11 @@ def read_trace_csv(path: Path) -> dict[str, np.ndarray]:
     with path.open(newline="") as f:
         rows = list(csv.reader(f))
     header, body = rows[0], rows[1:]
+    assert body, f"{path}: no data rows"
+    assert all(len(r) == len(header) for r in body), f"{path}: a row of the wrong length"
     # float() of Rust's shortest round-trip form recovers the exact bits.
-    cols = list(zip(*[[float(x) for x in r] for r in body])) if body else [[] for _ in header]
-    return {name: np.array(c, dtype=np.float64) for name, c in zip(header, cols)}
+    cols = list(zip(*[[float(x) for x in r] for r in body], strict=True))
+    return {name: np.array(c, dtype=np.float64) for name, c in zip(header, cols, strict=True)}
 
 
 def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
@@ -30,8 +32,7 @@ def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
 @pytest.mark.parametrize("name", ["walk-to-trot", "trot-to-walk", "steady-gallop"])
 def test_same_arrays_bit_for_bit_as_the_cli_trace(name: str, cli: Path, scenarios: Path, tmp_path: Path) -> None:
     f = scenarios / f"{name}.toml"
-    if not f.is_file():
-        pytest.skip(f"{f} not in the repository")
+    assert f.is_file(), f"{f} is not in the repository"
     out = tmp_path / name
     subprocess.run([str(cli), "run", str(f), "-o", str(out)], check=True, capture_output=True)
     cli_trace = read_trace_csv(out / "trace.csv")
@@ -93,12 +94,24 @@ def test_simulator_run_equals_run_scenario_bit_for_bit() -> None:
     for col in a.columns:
         assert same_bits(np.asarray(a[col]), np.asarray(b[col])), col
     assert [(e.time, e.kind) for e in a.events] == [(e.time, e.kind) for e in b.events]
+    # The per-leg groups, built from columns here and as views of one matrix there.
+    for name in ("phase", "theta", "length", "contact", "active", "tau_hip", "tau_knee",
+                 "tau_ankle", "force_x", "force_y", "friction", "hip_target"):
+        ga, gb = getattr(a, name), getattr(b, name)
+        assert ga.shape == gb.shape == (len(a), 4) and ga.dtype == gb.dtype, name
+        assert same_bits(np.asarray(ga, dtype=np.float64), np.asarray(gb, dtype=np.float64)), name
+        assert not ga.flags.writeable and not gb.flags.writeable, name
+    assert same_bits(a.trace, b.trace) and a.trace.shape == (len(a), len(qg.TRACE_COLUMNS))
+    assert a.to_dict().keys() == b.to_dict().keys() and list(a) == list(b) == a.columns
     sa, sb = a.summary, b.summary
-    for key in ("steps", "duration", "mean_speed", "distance", "final_gait", "switches",
-                "energy", "predicted_switch_speeds", "gaits", "params", "falls"):
+    for key in ("steps", "duration", "mean_speed", "mean_speed_last_quarter", "distance",
+                "final_gait", "switches", "energy", "predicted_switch_speeds", "gaits",
+                "params", "falls"):
         assert sa[key] == sb[key], key
-    ms = sa["mean_speed_last_quarter"], sb["mean_speed_last_quarter"]
-    assert ms[0] == ms[1] or (ms[0] is None and ms[1] is None)
+    # The speed rises from 3 m/s towards the 9 m/s command all run long without passing
+    # it (a first-order lag while a foot is down, constant in flight), so the mean over the
+    # last quarter is a number between the whole run's mean and the command.
+    assert sa["mean_speed"] < sa["mean_speed_last_quarter"] < 9.0
 
 
 def test_default_scenario_is_the_embedded_ramp() -> None:
@@ -132,3 +145,48 @@ def test_scenario_errors_name_the_key(tmp_path: Path) -> None:
         qg.run_scenario(tmp_path / "missing.toml")
     with pytest.raises(TypeError):
         qg.run_scenario(42)
+
+
+def free_fall_scenario(**extra) -> dict:
+    # An unsupported trunk: a bound (gallop, flights with no foot down) under a gravity of
+    # 1000 m/s^2. Until the first flight the controller compensates gravity exactly, so the
+    # run is the normal steady bound; in the flight nothing holds the trunk, which falls
+    # from Y_d, at rest, by semi-implicit Euler (SPEC section 9): k steps into the flight
+    # it is at Y_d - g dt^2 k (k + 1) / 2, so it reaches the ground on the first k with
+    # k (k + 1) >= 2 Y_d / (g dt^2) = 2400, k = 49, long before the flight (a quarter of
+    # the 0.467 s cycle) ends.
+    return {"name": "free-fall", "duration": 1.0, "body": {"gravity": 1000.0},
+            "switching": {"enabled": False}, "initial": {"gait": "gallop"},
+            "speed": {"profile": "constant", "value": 9.0}, "output": {"every": 1}, **extra}
+
+
+def test_a_scenario_that_falls_is_reported_and_strict_raises() -> None:
+    res = qg.run_scenario(free_fall_scenario())
+    g, dt, yd = 1000.0, 0.001, 1.2
+    flight = int(np.flatnonzero(res.contact.sum(axis=1) == 0)[0])  # first row with no foot down
+    k = np.arange(1, 50)
+    expected = yd - g * dt * dt * k * (k + 1) / 2
+    assert expected[-1] <= 0.0 < expected[-2]
+    assert res.fell and res.halted == "fall: the trunk reached the ground"
+    assert len(res) == res.summary["steps"] == flight + 50, (flight, len(res))
+    # Measured: equal to 6.7e-16 m (rounding); the tolerance is 3x that, rounded up.
+    np.testing.assert_allclose(res.y[flight + 1:], expected, rtol=0, atol=2e-15)
+    assert not res.contact[flight:].any(), "no foot touched down on the way"
+    assert res.summary["falls"] == 1 and res.events[-1].kind == "halt"
+    assert res.events[-1].time == pytest.approx(len(res) * dt, rel=1e-12)
+    with pytest.raises(qg.SimulationError) as e:
+        qg.run_scenario(free_fall_scenario(), strict=True)
+    assert e.value.reason == res.halted and e.value.time == pytest.approx(len(res) * dt)
+    assert e.value.result.trace.tobytes() == res.trace.tobytes()
+    # The same scenario at normal gravity does not fall.
+    normal = free_fall_scenario()
+    normal["body"] = {}
+    assert qg.run_scenario(normal, strict=True).halted is None
+
+
+def test_any_mapping_is_a_scenario() -> None:
+    import types
+
+    d = free_fall_scenario(duration=0.1)
+    proxy = types.MappingProxyType(d)
+    assert qg.run_scenario(proxy).trace.tobytes() == qg.run_scenario(d).trace.tobytes()

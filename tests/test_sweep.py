@@ -7,16 +7,18 @@ from __future__ import annotations
 import concurrent.futures as cf
 import io
 import math
+import os
 import pickle
 import subprocess
 import sys
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Optional
 
 import numpy as np
 import pytest
 
 import quadgait as qg
+from quadgait import _sweep
 
 # 2 grid points (the default E_sw ratio 1.2, and 1.3), short ramps, a 3-speed cost table of
 # 4 s runs: 2 x (1 + 3 gaits x 3 speeds) = 20 tasks, about 0.1 s of work.
@@ -40,6 +42,18 @@ measure = 2.0
 RATIOS = (1.2, 1.3)
 V0 = (1.0, 3.0, 9.0)  # SPEC section 8 with the defaults: v0 of walk, trot, gallop, m/s
 TIMEOUT = 120.0  # s: no sweep here may hang the test run
+
+# Transition-map switch speeds against SPEC section 8's closed form, over the 2 points x 2
+# pairs of rungs of SMALL (ramps of 0.525 m/s^2): measured worst relative error 1.68e-4 up
+# (ratio 1.3, walk -> trot), 2.29e-4 down (ratio 1.2, trot -> walk). The tolerance is 3x
+# the worst, rounded up; a 0.5 % error in E_sw moves the switch speeds by 0.8 to 0.9 %.
+SWITCH_SPEED_REL = 7e-4
+# Steady runs start at the commanded speed and hold it: measured worst relative error of
+# the mean speed 9.3e-14 (rounding in distance / time over 2000 steps); 3x, rounded up.
+MEAN_SPEED_REL = 3e-13
+# Basal energy per metre against eq (1)'s basal term K2 / (rho v) at the measured mean
+# speed: measured worst relative error 5.5e-14 (the same rounding); 3x, rounded up.
+BASAL_REL = 2e-13
 
 
 @pytest.fixture(scope="module")
@@ -71,13 +85,16 @@ def same_tables(a: qg.SweepResult, b: qg.SweepResult) -> None:
 
 
 class InlineExecutor(cf.Executor):
-    """The most trivial executor: runs each call at once, in this process."""
+    """The most trivial executor: runs each call at once, in this process, and keeps the
+    arguments of each call."""
 
-    def __init__(self) -> None:
-        self.calls = 0
+    def __init__(self, workers: Optional[int] = None) -> None:
+        self.calls: list[tuple[Any, ...]] = []
+        if workers is not None:
+            self._max_workers = workers  # what concurrent.futures pools call it
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> cf.Future:
-        self.calls += 1
+        self.calls.append(args)
         f: cf.Future = cf.Future()
         try:
             f.set_result(fn(*args, **kwargs))
@@ -112,7 +129,12 @@ def test_two_worker_processes_give_the_serial_tables(small_file: Path,
 def test_any_executor_gives_the_serial_tables(serial: qg.SweepResult) -> None:
     inline = InlineExecutor()
     same_tables(qg.sweep(SMALL, executor=inline, progress=False), serial)
-    assert inline.calls >= 2  # batched, but more than one submission
+    # Batched: fewer submissions than tasks, more than one, every task in exactly one.
+    tasks = qg.Sweep(SMALL).tasks()
+    shipped = [t for _, batch in inline.calls for t in batch]
+    assert 1 < len(inline.calls) < len(tasks)
+    assert sorted(map(repr, shipped)) == sorted(map(repr, tasks))
+    assert {js for js, _ in inline.calls} == {qg.Sweep(SMALL).to_json()}
     with cf.ThreadPoolExecutor(2) as threads:  # the GIL is released while tasks run
         same_tables(qg.sweep(SMALL, executor=threads, progress=False, timeout=TIMEOUT),
                     serial)
@@ -165,7 +187,13 @@ def test_a_dask_local_cluster_gives_the_serial_tables(dask_client,
     before = sum(dask_client.run(_worker_calls).values())
     same_tables(qg.sweep(SMALL, client=dask_client, progress=False, timeout=TIMEOUT), serial)
     ran = sum(dask_client.run(_worker_calls).values()) - before
-    assert ran >= 2, "the batches ran on the cluster's worker processes"
+    # Every batch ran on the cluster's worker processes (none here): as many run_sweep_tasks
+    # calls there as the batches shipped to a cluster of 2 workers (threads).
+    sw = qg.Sweep(SMALL)
+    batches = _sweep._batches(sw.tasks(), _sweep._task_seconds(sw.to_dict(), sw.tasks()), 2,
+                              _sweep._MIN_BATCH_SECONDS["dask"])
+    assert sum(dask_client.nthreads().values()) == 2
+    assert ran == len(batches) and len(batches) > 1, (ran, len(batches))
     # client.get_executor() is a concurrent.futures.Executor like any other.
     same_tables(qg.sweep(SMALL, executor=dask_client.get_executor(), progress=False,
                          timeout=TIMEOUT), serial)
@@ -182,8 +210,8 @@ def test_the_cli_writes_the_same_bytes(cli: Path, small_file: Path, serial: qg.S
     qg.sweep(small_file, jobs=2, output_dir=out_py, progress=False, timeout=TIMEOUT)
     names = sorted(p.name for p in out_cli.iterdir())
     assert names == sorted(p.name for p in out_py.iterdir())
-    assert {"transition_map.csv", "cost_table.csv", "sweep.json", "gait_map.svg",
-            "energy_speed.svg"} <= set(names)
+    assert names == ["cost_table.csv", "energy_speed.svg", "gait_map.svg", "sweep.json",
+                     "transition_map.csv"]
     for n in names:
         assert (out_py / n).read_bytes() == (out_cli / n).read_bytes(), n
     written = serial.write(tmp_path / "again")
@@ -208,8 +236,8 @@ def test_transition_map_matches_spec_section_8(serial: qg.SweepResult) -> None:
         hi = names.index(tm["upper"][k])
         assert hi == lo + 1
         up, down = x_up(r) * V0[lo], V0[hi] / x_up(r)
-        assert tm["up_speed"][k] == pytest.approx(up, rel=0.01), (r, lo)
-        assert tm["down_speed"][k] == pytest.approx(down, rel=0.01), (r, lo)
+        assert tm["up_speed"][k] == pytest.approx(up, rel=SWITCH_SPEED_REL), (r, lo)
+        assert tm["down_speed"][k] == pytest.approx(down, rel=SWITCH_SPEED_REL), (r, lo)
         assert tm["up_speed"][k] > tm["down_speed"][k]
         assert tm["hysteresis"][k] == tm["up_speed"][k] - tm["down_speed"][k]
         assert tm["predicted_up"][k] == pytest.approx(up, rel=1e-9)
@@ -218,6 +246,7 @@ def test_transition_map_matches_spec_section_8(serial: qg.SweepResult) -> None:
         assert tm["switches"][k] == 4  # walk->trot->gallop, gallop->trot->walk
     # The default parameters are point 0: the paper's four switch speeds.
     assert serial.points[0] == {"switching.ratio": qg.Params().switching.ratio}
+    assert [serial.points[int(p)]["switching.ratio"] for p in tm["point"]] == [1.2, 1.2, 1.3, 1.3]
 
 
 def test_cost_table_model_column_is_eq_1(serial: qg.SweepResult) -> None:
@@ -230,26 +259,45 @@ def test_cost_table_model_column_is_eq_1(serial: qg.SweepResult) -> None:
         assert ct["model_energy"][k] == pytest.approx(m.k1 * rho * v + m.k2 / (rho * v),
                                                       rel=1e-12)
         # Steady runs hold the commanded speed, and measured = muscle (theta) + basal.
-        assert v == pytest.approx(ct["speed_command"][k], rel=0.01)
+        assert v == pytest.approx(ct["speed_command"][k], rel=MEAN_SPEED_REL)
         assert ct["measured_per_m"][k] == pytest.approx(
             ct["muscle_theta_per_m"][k] + ct["basal_per_m"][k], rel=1e-12)
-    # At a gait's v0, eq (1) is least: 2 sqrt(K1 K2).
-    walk1 = [k for k in range(len(ct["point"]))
-             if ct["gait"][k] == "walk" and ct["speed_command"][k] == 1.0]
-    for k in walk1:
-        assert ct["model_energy"][k] == pytest.approx(2 * math.sqrt(m.k1 * m.k2), rel=1e-3)
+        # The basal power K2 (J/s, SPEC section 7) per metre, eq (1)'s second term.
+        assert ct["basal_per_m"][k] == pytest.approx(m.k2 / (rho * v), rel=BASAL_REL)
+    # At a gait's v0, eq (1) is least: 2 sqrt(K1 K2). The mean speed is v0 to 6e-14, which
+    # moves E only to second order: measured equal to 1 ulp; 1e-15 is a few ulps.
+    v0_rows = [k for k in range(len(ct["point"]))
+               if ct["speed_command"][k] == V0[serial.gait_names.index(ct["gait"][k])]]
+    assert len(v0_rows) == 2 * 3  # one per gait and point
+    for k in v0_rows:
+        assert ct["model_energy"][k] == pytest.approx(2 * math.sqrt(m.k1 * m.k2), rel=1e-15)
 
 
 def test_to_pandas_matches_the_csv(serial: qg.SweepResult) -> None:
-    pd = pytest.importorskip("pandas")
+    import pandas as pd
+
     tm, ct = serial.to_pandas()
-    for df, text in ((tm, serial.transition_csv()), (ct, serial.cost_csv())):
+    for df, text, cols in ((tm, serial.transition_csv(), serial.transition_map),
+                           (ct, serial.cost_csv(), serial.cost_table)):
         back = pd.read_csv(io.StringIO(text), keep_default_na=False)
-        assert list(df.columns) == list(back.columns)
-        assert len(df) == len(back)
+        assert list(df.columns) == list(back.columns) == list(cols)
+        assert len(df) == len(back) == len(cols["point"])
         for c in df.columns:
+            # Every column, whatever its type, equals the table's and the CSV's.
+            got = df[c].tolist()
+            if isinstance(cols[c], np.ndarray):
+                assert df[c].dtype == cols[c].dtype, c
+                np.testing.assert_array_equal(df[c].to_numpy(), cols[c])  # NaN == NaN here
+            else:
+                assert got == cols[c], c
             if df[c].dtype.kind == "f":
                 np.testing.assert_array_equal(df[c].to_numpy(), back[c].to_numpy(float))
+            elif df[c].dtype.kind == "b":
+                assert [int(x) for x in got] == back[c].tolist(), c  # 0 / 1 in the CSV
+            elif df[c].dtype.kind == "i":
+                assert got == back[c].tolist(), c
+            else:  # names, and halted reasons (empty in the CSV when None)
+                assert [("" if x is None else x) for x in got] == back[c].tolist(), c
     assert ct["fell"].dtype == bool
 
 
@@ -335,6 +383,209 @@ def test_a_timeout_stops_the_wait() -> None:
     with cf.ThreadPoolExecutor(1) as ex:
         with pytest.raises(TimeoutError):
             qg.sweep(SMALL, executor=ex, progress=False, timeout=1e-6)
+    # The same bound without a pool (jobs=1: the tasks run here, the deadline is checked
+    # between them) and on the default pool.
+    with pytest.raises(TimeoutError, match="sweep small: not done after 1e-06 s"):
+        qg.sweep(SMALL, jobs=1, progress=False, timeout=1e-6)
+    with pytest.raises(TimeoutError):
+        qg.sweep(SMALL, jobs=2, progress=False, timeout=1e-6)
+
+
+def test_a_generous_timeout_changes_nothing(serial: qg.SweepResult) -> None:
+    same_tables(qg.sweep(SMALL, jobs=1, progress=False, timeout=TIMEOUT), serial)
+
+
+def test_argument_errors_name_the_argument_and_value() -> None:
+    for jobs in (0, -1, True, 1.5, "2"):
+        with pytest.raises(qg.ParamError) as e:
+            qg.sweep(SMALL, jobs=jobs, progress=False)
+        assert e.value.field == "jobs" and e.value.value == (jobs if jobs == 1.5 else None)
+        assert str(e.value) == f"jobs must be an integer >= 1, got {jobs!r}"
+    for timeout, value in ((0, None), (-1.0, -1.0), (0.0, 0.0), ("1", None)):
+        with pytest.raises(qg.ParamError) as e:
+            qg.sweep(SMALL, timeout=timeout, progress=False)
+        assert e.value.field == "timeout" and e.value.value == value
+        assert str(e.value) == f"timeout must be > 0 s, got {timeout!r}"
+    for kwargs in ({"client": object()}, {"executor": InlineExecutor()}):
+        with pytest.raises(TypeError) as t:
+            qg.sweep(SMALL, jobs=1, **kwargs)
+        assert str(t.value) == ("sweep: jobs= sizes the default process pool; with executor= "
+                                "or client= the executor decides")
+    with pytest.raises(TypeError) as t:
+        qg.sweep(SMALL, executor=InlineExecutor(), client=object())
+    assert str(t.value) == "sweep: give executor= or client=, not both"
+
+
+def test_a_sweep_object_or_any_mapping_is_a_definition(serial: qg.SweepResult) -> None:
+    import types
+
+    same_tables(qg.sweep(qg.Sweep(SMALL), jobs=1, progress=False), serial)
+    d = types.MappingProxyType(qg.Sweep(SMALL).to_dict())  # a Mapping, not a dict
+    same_tables(qg.sweep(d, jobs=1, progress=False), serial)
+
+
+def test_results_compare_by_definition_and_tables(serial: qg.SweepResult) -> None:
+    again = qg.sweep(SMALL, jobs=1, progress=False)
+    assert again == serial and not (again != serial) and again is not serial
+    # Another name: the same tables, another definition.
+    renamed = qg.sweep(SMALL.replace('name = "small"', 'name = "other"'), jobs=1, progress=False)
+    assert renamed.name == "other" and renamed.cost_csv() == serial.cost_csv()
+    assert renamed.transition_csv() == serial.transition_csv() and renamed != serial
+    # Other ramps: another definition and transition map, the same cost table.
+    ramps = qg.sweep(SMALL.replace("v_max = 11.0", "v_max = 10.0"), jobs=1, progress=False)
+    assert ramps.cost_csv() == serial.cost_csv() and ramps != serial
+    assert serial.__eq__(object()) is NotImplemented and serial != "small"
+    with pytest.raises(TypeError):
+        hash(serial)
+    assert repr(serial) == 'SweepResult(name="small", points=2, transition_rows=4, cost_rows=18)'
+    assert serial.name == "small"
+
+
+def test_a_sweep_may_run_one_experiment(tmp_path: Path) -> None:
+    import pandas as pd
+
+    only_map = qg.sweep({"name": "m", "transition_map": {"v_min": 0.5, "v_max": 11.0,
+                                                         "ramp_time": 20.0, "hold": 2.0}},
+                        jobs=1, progress=False)
+    assert only_map.cost_table is None and only_map.cost_csv() is None
+    assert len(only_map.transition_map["point"]) == 2
+    tm, ct = only_map.to_pandas()
+    assert isinstance(tm, pd.DataFrame) and len(tm) == 2 and ct is None
+    written = sorted(Path(p).name for p in only_map.write(tmp_path / "m"))
+    assert written == ["gait_map.svg", "sweep.json", "transition_map.csv"]
+    only_cost = qg.sweep({"name": "c", "cost_table": {"speeds": [3.0], "gaits": ["trot"],
+                                                      "duration": 2.0, "measure": 1.0}},
+                         jobs=1, progress=False)
+    assert only_cost.transition_map is None and only_cost.transition_csv() is None
+    tm, ct = only_cost.to_pandas()
+    assert tm is None and list(ct["gait"]) == ["trot"] and ct["speed_command"].tolist() == [3.0]
+    assert ct["fell"].dtype == bool and ct["point"].dtype == np.int64
+
+
+def test_to_pandas_without_pandas_says_how_to_get_it(serial: qg.SweepResult,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    res = qg.Simulator().run(0.01)
+    monkeypatch.setitem(sys.modules, "pandas", None)  # import pandas raises ImportError
+    with pytest.raises(ImportError) as e:
+        serial.to_pandas()
+    assert str(e.value) == "SweepResult.to_pandas needs pandas: pip install 'quadgait[pandas]'"
+    with pytest.raises(ImportError) as e:
+        res.to_pandas()
+    assert str(e.value) == "RunResult.to_pandas needs pandas: pip install 'quadgait[pandas]'"
+
+
+# -- scheduling ---------------------------------------------------------------------------
+
+
+def test_batches_follow_guided_self_scheduling() -> None:
+    # Hand-worked from the rule (_sweep._batches): longest first; each batch takes tasks
+    # while they fit in max(min_seconds, remaining / (2 workers)), at least one; within a
+    # batch, the sweep's order.
+    tasks = [{"id": k} for k in range(5)]
+    secs = [1.0, 5.0, 3.0, 2.0, 4.0]
+    ids = lambda bs: [[t["id"] for t in b] for b in bs]  # noqa: E731
+    # 1 worker: targets 7.5, 5, 3, 1.5, 0.5: one task each, longest first.
+    assert ids(_sweep._batches(tasks, secs, 1, 0.0)) == [[1], [4], [2], [3], [0]]
+    # At least 4 s: the last two (2 + 1 <= 4) go together.
+    assert ids(_sweep._batches(tasks, secs, 1, 4.0)) == [[1], [4], [2], [0, 3]]
+    # A target reached exactly still takes the task (<=): 5 + 4 = 9 <= 9.
+    assert ids(_sweep._batches(tasks, secs, 1, 9.0)) == [[1, 4], [0, 2, 3]]
+    # Equal tasks, 1 worker: half of what is left each time (4, 2, 1, 1 of 8).
+    eight = [{"id": k} for k in range(8)]
+    assert ids(_sweep._batches(eight, [1.0] * 8, 1, 0.0)) == [[0, 1, 2, 3], [4, 5], [6], [7]]
+    # 2 workers: a quarter of what is left (2 of 8, then one each).
+    assert ids(_sweep._batches(eight, [1.0] * 8, 2, 0.0)) == [[0, 1]] + [[k] for k in range(2, 8)]
+    # 2 workers, 16 equal tasks: a quarter of what is left each time (4 of 16, 3 of 12, 2 of
+    # 9, then one each).
+    sixteen = [{"id": k} for k in range(16)]
+    sizes = [len(b) for b in _sweep._batches(sixteen, [1.0] * 16, 2, 0.0)]
+    assert sizes == [4, 3, 2] + [1] * 7
+    # No worker count below 1.
+    assert _sweep._batches(eight, [1.0] * 8, 0, 0.0) == _sweep._batches(eight, [1.0] * 8, 1, 0.0)
+    assert _sweep._batches([], [], 2, 0.0) == []
+
+
+def test_task_estimates_are_the_simulated_steps() -> None:
+    # A transition task simulates 3 holds and 2 ramps (sweeps/: hold at v_min, ramp up, hold
+    # at v_max, ramp down, hold), a cost task `duration`: estimates in proportion, and in
+    # inverse proportion to the base time step; the cost per step is the core's (README:
+    # 230-310 ns), taken as a rough figure.
+    sw = qg.Sweep(SMALL)
+    tasks = sw.tasks()
+    est = _sweep._task_seconds(sw.to_dict(), tasks)
+    kinds = [t["kind"] for t in tasks]
+    tr = {e for e, k in zip(est, kinds, strict=True) if k == "transition"}
+    co = {e for e, k in zip(est, kinds, strict=True) if k == "cost"}
+    assert len(tr) == 1 and len(co) == 1
+    steps_tr, steps_co = (3 * 2.0 + 2 * 20.0) / 0.001, 4.0 / 0.001
+    assert tr.pop() / co.pop() == pytest.approx(steps_tr / steps_co, rel=1e-12)
+    assert 1e-7 < est[kinds.index("cost")] / steps_co < 1e-6
+    # Another base dt, and a definition without a base (dt = 1 ms, the default).
+    halved = sw.to_dict()
+    halved["base"]["dt"] = 0.002
+    assert _sweep._task_seconds(halved, tasks) == pytest.approx([e / 2 for e in est], rel=1e-12)
+    bare = {k: v for k, v in sw.to_dict().items() if k != "base"}
+    assert _sweep._task_seconds(bare, tasks) == pytest.approx(est, rel=1e-12)
+    # A sweep of one experiment estimates its own tasks.
+    only_cost = qg.Sweep({"name": "c", "cost_table": {"speeds": [1.0], "duration": 4.0,
+                                                      "measure": 2.0}})
+    est_c = _sweep._task_seconds(only_cost.to_dict(), only_cost.tasks())
+    assert est_c == pytest.approx([est[kinds.index("cost")]] * 3, rel=1e-12)
+    only_map = qg.Sweep({"name": "m", "transition_map": {"ramp_time": 20.0, "hold": 2.0}})
+    est_m = _sweep._task_seconds(only_map.to_dict(), only_map.tasks())
+    assert est_m == pytest.approx([est[kinds.index("transition")]], rel=1e-12)
+
+
+def test_an_executor_s_worker_count(monkeypatch: pytest.MonkeyPatch) -> None:
+    assert _sweep._workers_of(InlineExecutor(3)) == 3
+    assert _sweep._workers_of(InlineExecutor(1)) == 1
+    with cf.ThreadPoolExecutor(5) as ex:
+        assert _sweep._workers_of(ex) == 5
+    # Without a usable _max_workers: every core.
+    for ex in (InlineExecutor(), InlineExecutor(0), InlineExecutor("2")):  # type: ignore[arg-type]
+        assert _sweep._workers_of(ex) == os.cpu_count()
+    monkeypatch.setattr(_sweep.os, "cpu_count", lambda: None)
+    assert _sweep._workers_of(InlineExecutor()) == 1
+
+
+class FakeClient:
+    """What quadgait.sweep uses of a dask.distributed.Client: nthreads() (threads per worker
+    address) and get_executor(**kwargs), a concurrent.futures.Executor."""
+
+    def __init__(self, threads: list[int]) -> None:
+        self.threads = threads
+        self.executor = InlineExecutor(workers=99)  # not what sizes the batches
+        self.kwargs: list[dict[str, Any]] = []
+
+    def nthreads(self) -> dict[str, int]:
+        return {f"tcp://127.0.0.1:{9000 + k}": n for k, n in enumerate(self.threads)}
+
+    def get_executor(self, **kwargs: Any) -> InlineExecutor:
+        self.kwargs.append(kwargs)
+        return self.executor
+
+
+def test_a_client_runs_batches_sized_for_its_threads(serial: qg.SweepResult) -> None:
+    sw = qg.Sweep(SMALL)
+    seconds = _sweep._task_seconds(sw.to_dict(), sw.tasks())
+    for threads in ([1, 2], [2], []):
+        client = FakeClient(threads)
+        same_tables(qg.sweep(SMALL, client=client, progress=False), serial)
+        # Not pure: Dask must not merge submissions with equal arguments.
+        assert client.kwargs == [{"pure": False}]
+        workers = max(1, sum(threads))
+        expected = _sweep._batches(sw.tasks(), seconds, workers, _sweep._MIN_BATCH_SECONDS["dask"])
+        assert [b for _, b in client.executor.calls] == expected
+    # A client's wait is bounded like any other.
+    stuck = FakeClient([2])
+    stuck.executor = PendingExecutor()
+    with pytest.raises(TimeoutError):
+        qg.sweep(SMALL, client=stuck, progress=False, timeout=0.01)
+    assert stuck.executor.futures and all(f.cancelled() for f in stuck.executor.futures)
+    # Dask's batches are at least 20 ms of work, a pool's 5 ms: fewer, larger batches.
+    pool = _sweep._batches(sw.tasks(), seconds, 3, _sweep._MIN_BATCH_SECONDS["executor"])
+    dask = _sweep._batches(sw.tasks(), seconds, 3, _sweep._MIN_BATCH_SECONDS["dask"])
+    assert len(dask) < len(pool)
 
 
 # -- progress ----------------------------------------------------------------------------
@@ -342,15 +593,12 @@ def test_a_timeout_stops_the_wait() -> None:
 
 def test_progress_is_a_bar_a_counter_or_nothing(monkeypatch: pytest.MonkeyPatch,
                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    import tqdm  # noqa: F401  (in the test extra)
+
     qg.sweep(SMALL, jobs=1, progress=False)
     assert capsys.readouterr().err == ""
-    try:
-        import tqdm  # noqa: F401
-    except ImportError:  # pragma: no cover - tqdm is in the test extra
-        pass
-    else:
-        qg.sweep(SMALL, jobs=1)
-        assert "20/20" in capsys.readouterr().err
+    qg.sweep(SMALL, jobs=1)
+    assert "20/20" in capsys.readouterr().err
     # Without tqdm: a one-line counter on stderr.
     monkeypatch.setitem(sys.modules, "tqdm.auto", None)
     qg.sweep(SMALL, jobs=1)
@@ -358,11 +606,69 @@ def test_progress_is_a_bar_a_counter_or_nothing(monkeypatch: pytest.MonkeyPatch,
     assert "sweep small: 20/20 tasks" in err and err.endswith("\n")
 
 
+class FakeClock:
+    """Stands in for the `time` module in quadgait._sweep: monotonic() reads `now`."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def monotonic(self) -> float:
+        return self.now
+
+
+def test_the_plain_counter_redraws_at_most_every_0_2_s_and_at_the_end(
+        monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    clock = FakeClock()
+    monkeypatch.setattr(_sweep, "time", clock)
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)  # no tqdm: the plain counter
+    bar = _sweep._Progress(5, "sweep s", enabled=True)  # drawn at once
+    clock.now = 0.1
+    bar.update(1)  # 0.1 s after the last draw: not drawn
+    clock.now = 0.25
+    bar.update(1)  # 0.25 s: drawn
+    clock.now = 0.45
+    bar.update(1)  # exactly 0.2 s later: drawn
+    clock.now = 0.5
+    bar.update(1)  # 0.05 s: not drawn
+    clock.now = 0.55
+    bar.update(1)  # the last task: drawn whatever the time
+    clock.now = 0.625
+    bar.close()  # drawn once more, and the line ended
+    assert capsys.readouterr().err == ("\rsweep s: 0/5 tasks, 0.0 s"
+                                      "\rsweep s: 2/5 tasks, 0.2 s"
+                                      "\rsweep s: 3/5 tasks, 0.5 s"
+                                      "\rsweep s: 5/5 tasks, 0.6 s"
+                                      "\rsweep s: 5/5 tasks, 0.6 s\n")
+    assert bar.done == 5 and bar.total == 5
+    # A sweep stopped early (a timeout) still ends with the count it reached.
+    clock.now = 10.0
+    bar = _sweep._Progress(3, "sweep t", enabled=True)
+    clock.now = 10.05
+    bar.update(1)
+    bar.close()
+    assert capsys.readouterr().err == ("\rsweep t: 0/3 tasks, 0.0 s"
+                                      "\rsweep t: 1/3 tasks, 0.1 s\n")
+    # Off: nothing at all.
+    bar = _sweep._Progress(3, "sweep u", enabled=False)
+    bar.update(3)
+    bar.close()
+    assert capsys.readouterr().err == "" and bar.done == 3
+
+
+def test_the_tqdm_bar_shows_the_label_and_tasks(capsys: pytest.CaptureFixture[str]) -> None:
+    import tqdm  # noqa: F401  (in the test extra)
+
+    bar = _sweep._Progress(4, "sweep v", enabled=True)
+    bar.update(4)
+    bar.close()
+    err = capsys.readouterr().err
+    assert "sweep v" in err and "4/4" in err and "task/s" in err, err
+
+
 # -- plots -------------------------------------------------------------------------------
 
 
 def test_gait_map_draws_both_branches(serial: qg.SweepResult, tmp_path: Path) -> None:
-    pytest.importorskip("matplotlib")
     from quadgait import plot
 
     ax = plot.gait_map(serial)
@@ -380,7 +686,6 @@ def test_gait_map_draws_both_branches(serial: qg.SweepResult, tmp_path: Path) ->
 
 def test_energy_speed_draws_measured_beside_eq_1(serial: qg.SweepResult,
                                                  tmp_path: Path) -> None:
-    pytest.importorskip("matplotlib")
     from quadgait import plot
 
     ax = plot.energy_speed(serial)
@@ -399,3 +704,93 @@ def test_energy_speed_draws_measured_beside_eq_1(serial: qg.SweepResult,
     plot.energy_speed(serial, point=1, model_curves=False)
     with pytest.raises(ValueError):
         plot.energy_speed(serial, point=5)
+
+
+class PendingExecutor(cf.Executor):
+    """An executor whose work never starts: every future stays pending."""
+
+    def __init__(self, max_workers: Optional[int] = None) -> None:
+        self.max_workers = max_workers
+        self.futures: list[cf.Future] = []
+        self.shutdowns: list[tuple[Any, Any]] = []
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> cf.Future:
+        f: cf.Future = cf.Future()
+        self.futures.append(f)
+        return f
+
+    def shutdown(self, wait: Any = True, *, cancel_futures: Any = False) -> None:
+        self.shutdowns.append((wait, cancel_futures))
+
+
+class InlinePool(InlineExecutor):
+    """Stands in for concurrent.futures.ProcessPoolExecutor in quadgait._sweep: records how
+    it was made and shut down, and runs each call at once."""
+
+    made: list["InlinePool"] = []
+
+    def __init__(self, max_workers: Optional[int] = None) -> None:
+        super().__init__(max_workers)
+        self.max_workers = max_workers
+        self.shutdowns: list[tuple[Any, Any]] = []
+        InlinePool.made.append(self)
+
+    def shutdown(self, wait: Any = True, *, cancel_futures: Any = False) -> None:
+        self.shutdowns.append((wait, cancel_futures))
+
+
+class PendingPool(PendingExecutor):
+    made: list["PendingPool"] = []
+
+    def __init__(self, max_workers: Optional[int] = None) -> None:
+        super().__init__(max_workers)
+        PendingPool.made.append(self)
+
+
+def test_the_default_pool_has_a_worker_per_core_or_jobs(serial: qg.SweepResult,
+                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(_sweep.cf, "ProcessPoolExecutor", InlinePool)
+    monkeypatch.setattr(InlinePool, "made", [])
+    monkeypatch.setattr(_sweep.os, "cpu_count", lambda: 3)
+    sw = qg.Sweep(SMALL)
+    seconds = _sweep._task_seconds(sw.to_dict(), sw.tasks())
+    for jobs, workers in ((None, 3), (2, 2), (5, 5)):
+        same_tables(qg.sweep(SMALL, jobs=jobs, progress=False), serial)
+        pool = InlinePool.made[-1]
+        assert pool.max_workers == workers
+        assert [b for _, b in pool.calls] == _sweep._batches(
+            sw.tasks(), seconds, workers, _sweep._MIN_BATCH_SECONDS["executor"])
+        assert pool.shutdowns == [(True, False)], "waited for, once the results are in"
+    assert len(InlinePool.made) == 3
+    # With one core (or an unknown count) the default is to run here, without a pool...
+    for cores in (1, None):
+        monkeypatch.setattr(_sweep.os, "cpu_count", lambda: cores)
+        same_tables(qg.sweep(SMALL, progress=False), serial)
+        assert len(InlinePool.made) == 3
+    # ... but an explicit executor is still used.
+    ex = InlineExecutor(2)
+    same_tables(qg.sweep(SMALL, executor=ex, progress=False), serial)
+    assert len(ex.calls) > 1 and len(InlinePool.made) == 3
+
+
+def test_a_timeout_on_the_default_pool_does_not_wait_for_it(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(_sweep.cf, "ProcessPoolExecutor", PendingPool)
+    monkeypatch.setattr(PendingPool, "made", [])
+    with pytest.raises(TimeoutError):
+        qg.sweep(SMALL, jobs=2, progress=False, timeout=0.01)
+    (pool,) = PendingPool.made
+    assert pool.max_workers == 2
+    # Not waited for, the queued work cancelled.
+    assert pool.shutdowns == [(False, True)]
+    assert pool.futures and all(f.cancelled() for f in pool.futures)
+
+
+def test_an_executor_s_batches_are_sized_for_its_workers(serial: qg.SweepResult) -> None:
+    sw = qg.Sweep(SMALL)
+    seconds = _sweep._task_seconds(sw.to_dict(), sw.tasks())
+    for workers in (1, 3):
+        ex = InlineExecutor(workers)
+        same_tables(qg.sweep(SMALL, executor=ex, progress=False), serial)
+        assert [b for _, b in ex.calls] == _sweep._batches(
+            sw.tasks(), seconds, workers, _sweep._MIN_BATCH_SECONDS["executor"])
