@@ -44,3 +44,12 @@ fn a_state_round_trips_and_steps_identically() {
         assert_eq!(ra, rb);
     }
 }
+
+#[test]
+fn an_empty_ladder_reads_but_does_not_validate() {
+    let p: Params = serde_json::from_str(r#"{"gaits": []}"#).unwrap();
+    assert!(p.gaits.is_empty());
+    assert_eq!(p.gaits.len(), 0);
+    let err = Model::new(p).unwrap_err();
+    assert_eq!(err.field, "gaits");
+}
