@@ -714,8 +714,8 @@ mod tests {
     fn the_last_quarter_mean_speed_follows_the_speed_loop() {
         // A steady 1 m/s walk commanded 1.5 m/s from t = 1 s (no switch: E stays below
         // E_sw). The legs deliver B_X (v_d - X') exactly, so each step X' moves by
-        // k (v_d - X'), k = B_X dt / m, and X by dt X'. Over 4000 steps the last quarter
-        // is steps 3001..4000.
+        // k (v_d - X'), k = B_X dt / m, and X by dt X'. Over 8000 steps the last quarter
+        // is steps 6001..8000 (2 s).
         let s = short(
             SpeedProfile::Steps {
                 initial: 1.0,
@@ -725,22 +725,22 @@ mod tests {
                 }],
             },
             "walk",
-            4.0,
+            8.0,
         );
         let out = run(&s).unwrap();
         assert!(out.summary.switches.is_empty());
         let k = s.control.b_x * s.dt / s.body.mass;
         let (mut x, mut x_q, mut v) = (0.0, 0.0, 1.0);
-        for j in 1..=4000 {
+        for j in 1..=8000 {
             let command = if j <= 1000 { 1.0 } else { 1.5 };
             v += k * (command - v);
             x += s.dt * v;
-            if j == 3000 {
+            if j == 6000 {
                 x_q = x;
             }
         }
-        let want_quarter = (x - x_q) / 1.0;
-        let want_mean = x / 4.0;
+        let want_quarter = (x - x_q) / 2.0;
+        let want_mean = x / 8.0;
         let got = (out.summary.mean_speed_last_quarter, out.summary.mean_speed);
         assert!(
             (got.0 - want_quarter).abs() < 1e-12,

@@ -241,11 +241,18 @@ mod tests {
         let mut child = std::process::Command::new("true").spawn().unwrap();
         let dead = child.id();
         child.wait().unwrap();
+        // Another process, alive while we write.
+        let mut other = std::process::Command::new("sleep")
+            .arg("30")
+            .spawn()
+            .unwrap();
         let d = temp_dir("stale");
         let stale = format!(".trace.csv.tmp-{dead}-0");
         let live = format!(".trace.csv.tmp-{}-7", std::process::id());
+        let other_live = format!(".events.csv.tmp-{}-0", other.id());
         fs::write(d.join(&stale), b"half").unwrap();
         fs::write(d.join(&live), b"being written").unwrap();
+        fs::write(d.join(&other_live), b"another run's").unwrap();
         fs::write(d.join(".hidden-notes"), b"not ours").unwrap();
         let s = crate::Scenario::new("t", 0.01, crate::SpeedProfile::Constant { value: 1.0 });
         crate::run(&s).unwrap().write_files(&d).unwrap();
@@ -256,6 +263,72 @@ mod tests {
             "{names:?}"
         );
         assert!(names.contains(&"trace.csv".to_string()));
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn events_csv_writes_each_kind_of_event_in_its_columns() {
+        use quadgait_core::{Event, GaitSwitch, HaltReason};
+        let s = crate::Scenario::new("t", 0.01, crate::SpeedProfile::Constant { value: 1.0 });
+        let mut out = crate::run(&s).unwrap();
+        let rec = |time: f64, event: Event| crate::EventRecord {
+            time,
+            step: 0,
+            event,
+        };
+        out.events = vec![
+            rec(
+                0.5,
+                Event::TouchDown {
+                    leg: 1,
+                    foot_x: 0.25,
+                },
+            ),
+            rec(0.75, Event::LiftOff { leg: 2 }),
+            rec(
+                1.0,
+                Event::Switch(GaitSwitch {
+                    from: 0,
+                    to: 1,
+                    speed: 1.5,
+                    energy: 1200.5,
+                    amplitude: 0.125,
+                }),
+            ),
+            rec(2.0, Event::Halt(HaltReason::TrunkOnGround)),
+            rec(2.0, Event::Halt(HaltReason::HipOnGround(3))),
+            rec(2.0, Event::Halt(HaltReason::LegHorizontal(0))),
+            rec(2.0, Event::Halt(HaltReason::NonFinite)),
+        ];
+        let mut csv = Vec::new();
+        out.write_events_csv(&mut csv).unwrap();
+        let want = "time,event,leg,foot_x,from,to,speed,energy,amplitude,reason\n\
+                    0.5,touch_down,RF,0.25,,,,,,\n\
+                    0.75,lift_off,LH,,,,,,,\n\
+                    1,switch,,,walk,trot,1.5,1200.5,0.125,\n\
+                    2,halt,,,,,,,,trunk_on_ground\n\
+                    2,halt,RH,,,,,,,hip_on_ground\n\
+                    2,halt,LF,,,,,,,leg_horizontal\n\
+                    2,halt,,,,,,,,non_finite\n";
+        assert_eq!(String::from_utf8(csv).unwrap(), want);
+    }
+
+    #[test]
+    fn write_to_writes_the_files_the_output_section_asks_for() {
+        let mut s = crate::Scenario::new("t", 0.01, crate::SpeedProfile::Constant { value: 1.0 });
+        let d = temp_dir("files");
+        crate::run(&s).unwrap().write_to(&d.join("all")).unwrap();
+        assert_eq!(
+            listing(&d.join("all")),
+            ["events.csv", "scenario.toml", "summary.json", "trace.csv"]
+        );
+        s.output.trace = false;
+        s.output.scenario = false;
+        crate::run(&s).unwrap().write_to(&d.join("some")).unwrap();
+        assert_eq!(listing(&d.join("some")), ["events.csv", "summary.json"]);
+        let text = fs::read_to_string(d.join("all/scenario.toml")).unwrap();
+        assert!(text.starts_with("# The scenario of this run"), "{text}");
+        assert_eq!(crate::Scenario::from_toml_str(&text).unwrap().name, "t");
         fs::remove_dir_all(&d).unwrap();
     }
 }
