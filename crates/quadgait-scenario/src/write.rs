@@ -263,6 +263,12 @@ mod tests {
             "{names:?}"
         );
         assert!(names.contains(&"trace.csv".to_string()));
+        let _ = other.kill();
+        let _ = other.wait();
+        assert!(
+            names.contains(&other_live),
+            "another live run's file was removed: {names:?}"
+        );
         fs::remove_dir_all(&d).unwrap();
     }
 
