@@ -7,7 +7,7 @@
 #                                      #   scripts/mutants.sh HEAD to test the working tree's diff)
 #   scripts/mutants.sh REV             # mutants in code changed since REV
 #   scripts/mutants.sh --all           # every mutant of quadgait-core and quadgait-scenario
-#                                      #   (about 1 h 30 min on 2 cores)
+#                                      #   (about 50 min per crate on 2 cores)
 #
 # Results go to target/mutants-out/<crate>/mutants.out (missed.txt lists the survivors).
 # Exits non-zero when a mutant survives.

@@ -15,7 +15,7 @@ echo "== no_std build of quadgait-core for thumbv7em-none-eabihf"
 cargo build --release -p quadgait-core --no-default-features --target thumbv7em-none-eabihf
 cargo build --release -p quadgait-core --no-default-features --features serde --target thumbv7em-none-eabihf
 
-# Mutation testing is not part of this run (about 1 h 30 min for the model crates): run
+# Mutation testing is not part of this run (about 50 min per model crate): run
 # scripts/mutants.sh HEAD before committing a change to quadgait-core or
 # quadgait-scenario; TESTING.md has the last full run.
 if [ -f scripts/test-python.sh ]; then
