@@ -3,6 +3,21 @@
 # (built as a wheel, installed into a fresh virtual environment, tested there).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+# What the README promises of the code itself: formatted, lint-free (workspace lints in
+# Cargo.toml), documented without broken links. rustup adds the components when missing.
+if command -v rustup >/dev/null 2>&1; then
+  for c in rustfmt clippy; do
+    rustup component list --installed | grep -q "^$c" || rustup component add "$c"
+  done
+fi
+echo "== cargo fmt --check"
+cargo fmt --all --check
+echo "== cargo clippy -D warnings"
+cargo clippy --workspace --all-targets --release -- -D warnings
+echo "== cargo doc -D warnings"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
+
 cargo test --workspace --release
 
 # The core is no_std and allocation-free: it must build for a Cortex-M4F, with and without

@@ -43,7 +43,7 @@ enum Command {
     Run {
         /// Scenario file (TOML, or JSON if it ends in .json). Default: the embedded ramp.
         scenario: Option<PathBuf>,
-        /// Output folder [default: out/<scenario name>].
+        /// Output folder; by default `out/<scenario name>`.
         #[arg(short, long, value_name = "DIR")]
         output: Option<PathBuf>,
     },
@@ -55,7 +55,7 @@ enum Command {
         /// Parallel jobs [default: the number of CPUs].
         #[arg(short, long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
         jobs: Option<u32>,
-        /// Output folder; each scenario writes DIR/<scenario name>/.
+        /// Output folder; each scenario writes `DIR/<scenario name>/`.
         #[arg(short, long, value_name = "DIR", default_value = "out")]
         output: PathBuf,
         /// Run only every N-th scenario of the sorted list, starting at K (0-based), for
@@ -83,7 +83,7 @@ enum Command {
         /// Parallel jobs [default: the number of CPUs].
         #[arg(short, long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
         jobs: Option<u32>,
-        /// Output folder [default: out/<sweep name>].
+        /// Output folder; by default `out/<sweep name>`.
         #[arg(short, long, value_name = "DIR")]
         output: Option<PathBuf>,
         /// Run only every N-th run of the sweep, starting at K (0-based), and write its

@@ -150,7 +150,7 @@ fn batch_shards_merge_into_one_folder_with_an_index() {
     }
     let o = quadgait(&d, &["merge", "shard0", "shard1", "-o", "all"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let n = fs::read_dir(&scen)
+    let n = fs::read_dir(scen)
         .unwrap()
         .filter(|e| {
             e.as_ref()

@@ -36,11 +36,6 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
-// Loops over legs by index read like the equations (leg i of J_i, tau_i, F_i).
-#![allow(clippy::needless_range_loop)]
-
-#[cfg(feature = "std")]
-extern crate std;
 
 pub mod controller;
 pub mod cpg;

@@ -113,7 +113,8 @@ fn a_garbage_observation_never_hangs_or_panics() {
             let cmd = ctrl.update(&model, &obs, 1.0);
             // Whatever came out, no leg pulls on the ground.
             for i in 0..4 {
-                assert!(!(cmd.force[i][1] < 0.0), "{x} {y}: {:?}", cmd.force[i]);
+                let fy = cmd.force[i][1];
+                assert!(fy >= 0.0 || fy.is_nan(), "{x} {y}: {:?}", cmd.force[i]);
             }
         }
     }

@@ -4,7 +4,7 @@
 //! The work of a sweep is a list of independent tasks. Python ships them anywhere (a
 //! process pool, a Dask cluster) as `(sweep JSON, task dict)`; each worker runs its tasks
 //! with [`quadgait_sweep::run_task`] (GIL released) and returns each result as exact JSON
-//! (shortest round-trip floats, NaN as null). [`PySweepResult::assemble`] orders the
+//! (shortest round-trip floats, NaN as null). `SweepResult.assemble` orders the
 //! results in Rust with [`quadgait_sweep::SweepResult::assemble`], so the tables, and the
 //! CSV texts, are the same bytes whoever ran the tasks, and the same as the CLI's files.
 
