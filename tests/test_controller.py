@@ -18,6 +18,7 @@ def test_controller_alone_matches_the_simulator_bit_for_bit() -> None:
     sim = qg.Simulator(p, gait="walk", speed=1.0)
     ctrl = qg.Controller(p, gait="walk")
     switches = 0
+    switch_step = 0
     for k in range(3000):
         v = 1.0 if k < 500 else 3.0
         obs = sim.state.observation()
@@ -31,11 +32,17 @@ def test_controller_alone_matches_the_simulator_bit_for_bit() -> None:
         assert (cmd.switch is not None) == (r.switch is not None)
         if cmd.switch is not None:
             switches += 1
+            switch_step = k + 1
             assert cmd.switch["from_name"] == "walk" and cmd.switch["to_name"] == "trot"
             assert cmd.switch["speed"] == r.switch.speed
+            # The dwell is counted in steps: one trot period, T = T_sw / (1 - beta) = 0.7 s,
+            # is 700 steps of 1 ms, in the controller and in the simulator's state alike.
+            assert ctrl.dwell_steps == sim.state.dwell_steps == 700
         assert tuple(ctrl.phase) == tuple(sim.state.phase)
     assert switches == 1 and ctrl.gait_name == "trot"
-    assert ctrl.time == pytest.approx(3.0)
+    # One clock: updates times dt.
+    assert ctrl.steps == 3000 and ctrl.time == 3000 * p.dt
+    assert ctrl.dwell_steps == max(0, 700 - (3000 - switch_step))
 
 
 def test_observation_fields_and_command_shapes() -> None:
@@ -60,7 +67,7 @@ def test_observation_fields_and_command_shapes() -> None:
     assert cmd.wrench[0] == pytest.approx(0.0, abs=1e-12)
     assert cmd.wrench[2] == pytest.approx(0.0, abs=1e-12)
     ctrl.reset()
-    assert ctrl.time == 0.0
+    assert ctrl.time == 0.0 and ctrl.steps == 0
     twin = ctrl.copy()
     assert twin.update(obs, 1.0).tau == ctrl.update(obs, 1.0).tau
 

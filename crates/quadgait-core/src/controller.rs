@@ -68,7 +68,9 @@ pub struct Command {
     pub amplitude: f64,
 }
 
-/// The controller's state: oscillators, gait and timers.
+/// The controller's state: oscillators, gait and the dwell after a switch. It keeps no
+/// clock of its own: time is the caller's step count times `dt` (`Data::time` in the
+/// simulator), and the dwell is counted in steps.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Controller {
@@ -76,10 +78,9 @@ pub struct Controller {
     pub cpg: CpgState,
     /// Ladder index of the current gait.
     pub gait: u8,
-    /// Controller clock, s.
-    pub time: f64,
-    /// No switch before this time, s.
-    pub dwell_until: f64,
+    /// Steps still to come before the switching rule may switch again: set to
+    /// `round(dwell_cycles * T / dt)` of the new gait at a switch, one less each update.
+    pub dwell_steps: u64,
 }
 
 impl Controller {
@@ -90,8 +91,7 @@ impl Controller {
         Self {
             cpg: CpgState::locked(beta, model.params().cpg.beta0, 0.0),
             gait: gait as u8,
-            time: 0.0,
-            dwell_until: 0.0,
+            dwell_steps: 0,
         }
     }
 
@@ -143,7 +143,7 @@ impl Controller {
             p.cpg.k_d,
             dt,
         );
-        self.time += dt;
+        self.dwell_steps = self.dwell_steps.saturating_sub(1);
 
         // Energy-based switching.
         cmd.speed_read = match p.switching.speed_source {
@@ -153,13 +153,14 @@ impl Controller {
         let verdict = switching::evaluate(model, self.gait as usize, cmd.speed_read);
         cmd.energy = verdict.energy;
         cmd.amplitude = verdict.amplitude;
-        if p.switching.enabled && self.time >= self.dwell_until {
+        if p.switching.enabled && self.dwell_steps == 0 {
             if let Some(next) = verdict.next {
                 let from = self.gait;
                 self.gait = next as u8;
                 let ng = model.gait(next);
                 cpg::kick_unstable(&mut self.cpg, ng, p.cpg.d_kick);
-                self.dwell_until = self.time + p.switching.dwell_cycles * ng.period;
+                // Saturating: an absurd dwell means "never again", not a wrapped count.
+                self.dwell_steps = libm::round(p.switching.dwell_cycles * ng.period / dt) as u64;
                 cmd.switch = Some(GaitSwitch {
                     from,
                     to: next as u8,

@@ -423,3 +423,23 @@ fn the_friction_ratio_is_what_a_pushing_foot_needs_and_zero_otherwise() {
     }
     assert!(pushing > 1000 && idle > 1000, "{pushing} {idle}");
 }
+
+#[test]
+fn the_dwell_is_counted_in_steps_however_long_the_run() {
+    // 100 s of walk before the 1 -> 12 m/s step: a clock summed from dt would have drifted
+    // by then; the dwell is round(dwell_cycles T / dt) = 700 steps of the trot exactly.
+    let mut p = Params::default();
+    p.switching.speed_source = SpeedSource::Commanded;
+    let mut sim = Simulator::new(p, "walk", 1.0).unwrap();
+    let mut at = Vec::new();
+    for k in 0..102_000u64 {
+        let v = if k < 100_000 { 1.0 } else { 12.0 };
+        let r = sim.step(v).unwrap();
+        if r.events.iter().any(|e| matches!(e, Event::Switch(_))) {
+            at.push(sim.data.steps);
+        }
+        assert_eq!(sim.data.time, sim.data.steps as f64 * 1e-3, "one clock");
+    }
+    assert_eq!(at, vec![100_001, 100_701]);
+    assert_eq!(sim.data.controller.dwell_steps, 0);
+}

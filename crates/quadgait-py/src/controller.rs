@@ -368,6 +368,8 @@ pub struct PyController {
     model: Model,
     ctrl: Controller,
     initial: Controller,
+    /// Updates since creation or `reset()`: the clock, as `Data::steps` is the simulator's.
+    steps: u64,
     names: std::sync::Arc<[String]>,
 }
 
@@ -404,6 +406,7 @@ impl PyController {
             model,
             ctrl,
             initial: ctrl,
+            steps: 0,
             names,
         })
     }
@@ -437,6 +440,7 @@ impl PyController {
         // `State` (perhaps from `State.from_dict`) are checked here.
         validate_observation(&obs.get().inner)?;
         let cmd = self.ctrl.update(&self.model, &obs.get().inner, v);
+        self.steps += 1;
         Ok(PyCommand {
             inner: cmd,
             names: self.names.clone(),
@@ -446,6 +450,7 @@ impl PyController {
     /// Back to the state it was created in.
     fn reset(&mut self) {
         self.ctrl = self.initial;
+        self.steps = 0;
     }
 
     /// An independent copy (same parameters, same state).
@@ -454,6 +459,7 @@ impl PyController {
             model: self.model.clone(),
             ctrl: self.ctrl,
             initial: self.initial,
+            steps: self.steps,
             names: self.names.clone(),
         }
     }
@@ -481,10 +487,24 @@ impl PyController {
             .unwrap_or_default()
     }
 
-    /// Controller clock, s.
+    /// Time since creation or `reset()`, s: updates times `params.dt` (the simulator's one
+    /// clock, `steps * dt`).
     #[getter]
     fn time(&self) -> f64 {
-        self.ctrl.time
+        self.steps as f64 * self.model.params().dt
+    }
+
+    /// Updates since creation or `reset()`.
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Updates still to come before the switching rule may switch again (the dwell after a
+    /// switch, `round(dwell_cycles * T / dt)` of the new gait).
+    #[getter]
+    fn dwell_steps(&self) -> u64 {
+        self.ctrl.dwell_steps
     }
 
     /// Oscillator phases (LF, RF, LH, RH), rad.
@@ -510,7 +530,7 @@ impl PyController {
     fn __repr__(&self) -> String {
         format!(
             "Controller(time={}, gait='{}')",
-            self.ctrl.time,
+            self.time(),
             self.gait_name()
         )
     }

@@ -105,10 +105,11 @@ impl PyState {
         self.data.controller.cpg.d2
     }
 
-    /// No gait switch before this time (dwell after a switch), s.
+    /// Steps still to come before the switching rule may switch again (the dwell after a
+    /// switch, counted in steps: there is one clock, `steps * dt`).
     #[getter]
-    fn dwell_until(&self) -> f64 {
-        self.data.controller.dwell_until
+    fn dwell_steps(&self) -> u64 {
+        self.data.controller.dwell_steps
     }
 
     /// Leg angles theta (LF, RF, LH, RH), rad from the downward vertical, positive with the
@@ -250,13 +251,11 @@ fn check_state(model: &Model, data: &Data) -> Result<()> {
     let finite = c.cpg.phase.iter().all(|p| p.is_finite())
         && c.cpg.d1.is_finite()
         && c.cpg.d2.is_finite()
-        && c.time.is_finite()
-        && c.dwell_until.is_finite()
         && data.time.is_finite();
     if !finite {
         return Err(Error::invalid(
             "state.controller",
-            "state.controller: phases, targets and times must be finite",
+            "state.controller: phases and targets must be finite",
         ));
     }
     if data.halted.is_none() {
