@@ -180,8 +180,8 @@ def test_state_branching_restores_bit_for_bit() -> None:
     assert twin.run(1.5, speed=4.0).trace.tobytes() == first.trace.tobytes()
     # Readable fields.
     assert saved.gait == 1 and len(saved.phase) == 4 and len(saved.theta) == 4
-    assert set(saved.energy) == {"time", "distance", "model", "muscle_hip", "muscle_theta",
-                                 "basal", "mechanical"}
+    assert set(saved.energy) == {"steps", "time", "distance", "model", "muscle_hip",
+                                 "muscle_theta", "basal", "mechanical"}
     assert qg.State.from_dict(saved.to_dict()) == saved
 
 

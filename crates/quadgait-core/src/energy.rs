@@ -136,7 +136,9 @@ pub fn chatter_bound(ladder: &GaitLadder) -> f64 {
 pub struct EnergyTotals {
     /// Forward distance travelled by the trunk, m.
     pub distance: f64,
-    /// Time integrated, s.
+    /// Steps integrated.
+    pub steps: u64,
+    /// Time integrated, s: always `steps * dt` (one clock with `Data::time`), not a sum.
     pub time: f64,
     /// Sum over legs of the integral of `b (dtheta/dt + dpsi/dt)^2`: viscosity at the hip
     /// joint rate (eq 3 with the relative hip angle), J.

@@ -116,6 +116,7 @@ fn totals_divide_by_what_they_say_and_are_nan_with_nothing_to_divide_by() {
     use quadgait_core::EnergyTotals;
     let t = EnergyTotals {
         distance: 8.0,
+        steps: 2000,
         time: 2.0,
         muscle_hip: 40.0,
         muscle_theta: 24.0,
@@ -132,6 +133,7 @@ fn totals_divide_by_what_they_say_and_are_nan_with_nothing_to_divide_by() {
     // Standing still: energy spent over no distance and no time has no per-metre value.
     let still = EnergyTotals {
         distance: 0.0,
+        steps: 0,
         time: 0.0,
         basal: 5.0,
         ..t

@@ -439,6 +439,10 @@ fn the_dwell_is_counted_in_steps_however_long_the_run() {
             at.push(sim.data.steps);
         }
         assert_eq!(sim.data.time, sim.data.steps as f64 * 1e-3, "one clock");
+        assert_eq!(
+            (sim.data.energy.steps, sim.data.energy.time),
+            (sim.data.steps, sim.data.time)
+        );
     }
     assert_eq!(at, vec![100_001, 100_701]);
     assert_eq!(sim.data.controller.dwell_steps, 0);

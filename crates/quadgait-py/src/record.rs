@@ -49,6 +49,7 @@ pub struct Recorder {
 pub fn energy_delta(b: &EnergyTotals, a: &EnergyTotals) -> EnergyTotals {
     EnergyTotals {
         distance: b.distance - a.distance,
+        steps: b.steps.saturating_sub(a.steps),
         time: b.time - a.time,
         muscle_hip: b.muscle_hip - a.muscle_hip,
         muscle_theta: b.muscle_theta - a.muscle_theta,
