@@ -15,14 +15,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let duration: f64 = arg(4, "8").parse()?;
 
     let mut sim = Simulator::new(Params::default(), &gait, from)?;
-    let names: Vec<String> = sim
-        .model
-        .params()
-        .gaits
-        .gaits()
-        .iter()
-        .map(|g| g.name.to_string())
-        .collect();
+    let names: Vec<String> = sim.model.params().gaits.names().map(String::from).collect();
     println!("{gait} at {from} m/s, command {to} m/s from t = {at} s, {duration} s");
     let halt = sim.run_for(
         duration,

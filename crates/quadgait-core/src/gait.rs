@@ -105,6 +105,11 @@ impl GaitLadder {
         self.gaits.get(index)
     }
 
+    /// The gaits' names, in ladder order (the one place a front end gets them from).
+    pub fn names(&self) -> impl Iterator<Item = &str> + '_ {
+        self.gaits.iter().map(|g| g.name.as_str())
+    }
+
     /// Index of the gait called `name`, if any.
     pub fn index_of(&self, name: &str) -> Option<usize> {
         self.gaits.iter().position(|g| g.name.as_str() == name)

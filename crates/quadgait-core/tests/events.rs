@@ -99,6 +99,7 @@ fn the_ladder_is_addressed_by_index_and_name() {
     );
     assert!(l.get(3).is_none());
     assert_eq!(l.index_of("gallop"), Some(2));
+    assert_eq!(l.names().collect::<Vec<_>>(), ["walk", "trot", "gallop"]);
     assert_eq!(l.index_of("canter"), None);
     let two = GaitLadder::from_gaits(&[Gait::new("amble", 0.6), Gait::new("pace", 0.4)]).unwrap();
     assert_eq!(two.len(), 2);

@@ -206,12 +206,7 @@ fn record(
         theta_deg: Vec::with_capacity(n),
         stance: Default::default(),
         switches: Vec::new(),
-        gait_names: params
-            .gaits
-            .gaits()
-            .iter()
-            .map(|g| g.name.to_string())
-            .collect(),
+        gait_names: params.gaits.names().map(String::from).collect(),
         window_start: window.0,
         window_end: window.1,
     };

@@ -526,12 +526,7 @@ impl PyParams {
     /// Names of the gaits of the ladder, slowest first.
     #[getter]
     fn gait_names(&self) -> Vec<String> {
-        self.inner
-            .gaits
-            .gaits()
-            .iter()
-            .map(|g| g.name.as_str().to_string())
-            .collect()
+        self.inner.gaits.names().map(String::from).collect()
     }
 
     /// The derived constants and closed forms (`Model`).
@@ -698,9 +693,8 @@ impl PyModel {
         self.model
             .params()
             .gaits
-            .gaits()
-            .iter()
-            .map(|g| g.name.as_str().to_string())
+            .names()
+            .map(String::from)
             .collect()
     }
 

@@ -157,13 +157,7 @@ impl PySweep {
     /// Names of the gait ladder, slowest first (the ladder index of the tables).
     #[getter]
     fn gait_names(&self) -> Vec<String> {
-        self.inner
-            .base
-            .gaits
-            .gaits()
-            .iter()
-            .map(|g| g.name.to_string())
-            .collect()
+        self.inner.base.gaits.names().map(String::from).collect()
     }
 
     /// Every task, in the sweep's fixed order: per grid point the transition map
@@ -385,9 +379,8 @@ impl PySweepResult {
             .sweep
             .base
             .gaits
-            .gaits()
-            .iter()
-            .map(|g| g.name.to_string())
+            .names()
+            .map(String::from)
             .collect()
     }
 

@@ -374,13 +374,7 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput, ScenarioError> {
     let k_quarter = n - n / 4;
     let mut x_quarter = (k_quarter == 0).then_some(0.0);
     let mut halted = None;
-    let names: Vec<String> = model
-        .params()
-        .gaits
-        .gaits()
-        .iter()
-        .map(|g| g.name.to_string())
-        .collect();
+    let names: Vec<String> = model.params().gaits.names().map(String::from).collect();
 
     for k in 0..n {
         // Times as multiples of dt, so profile steps land exactly on their step.

@@ -344,7 +344,7 @@ impl Scenario {
         }
         if let Some(name) = &self.initial.gait {
             if self.gaits.index_of(name).is_none() {
-                let names: Vec<&str> = self.gaits.gaits().iter().map(|g| g.name.as_str()).collect();
+                let names: Vec<&str> = self.gaits.names().collect();
                 return Err(ScenarioError::invalid(
                     "initial.gait",
                     format!(

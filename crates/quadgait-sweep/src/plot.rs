@@ -58,14 +58,7 @@ fn point_label(r: &SweepResult, point: usize) -> String {
 
 /// Gait against speed: the up branch (solid) and the down branch (dashed) of every point.
 fn gait_map(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
-    let names: Vec<String> = r
-        .sweep
-        .base
-        .gaits
-        .gaits()
-        .iter()
-        .map(|g| g.name.to_string())
-        .collect();
+    let names: Vec<String> = r.sweep.base.gaits.names().map(String::from).collect();
     let n = names.len() as f64;
     let map = r.sweep.transition_map.clone().unwrap_or_default();
     let mut svg = String::new();
