@@ -36,7 +36,6 @@ use std::fmt;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Why drawing or writing the figures failed. `Display` is one line naming the run or
 /// file and the cause.
@@ -228,41 +227,22 @@ pub fn render_all(params: &Params) -> Result<Vec<Figure>, FigureError> {
     Ok(out)
 }
 
-static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, then a
-/// rename, so an interrupted write never leaves a half file under the final name.
+/// Writes `bytes` to `path` atomically with the project's one writer
+/// ([`quadgait_scenario::write_atomic`]: a temporary file in the same directory, synced,
+/// then renamed), so an interrupted write never leaves a half file under the final name.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FigureError> {
-    let io = |action: &'static str, p: &Path, e: std::io::Error| FigureError::Io {
-        path: p.to_path_buf(),
-        action,
-        message: e.to_string(),
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "figure".into());
-    let tmp = dir.join(format!(
-        ".{name}.tmp-{}-{}",
-        std::process::id(),
-        TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let result = fs::File::create(&tmp)
-        .map_err(|e| io("create", &tmp, e))
-        .and_then(|mut f| {
-            f.write_all(bytes)
-                .and_then(|()| f.sync_all())
-                .map_err(|e| io("write", &tmp, e))
-        })
-        .and_then(|()| fs::rename(&tmp, path).map_err(|e| io("rename into", path, e)));
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+    quadgait_scenario::write_atomic(path, |w| w.write_all(bytes)).map_err(|e| match e {
+        quadgait_scenario::ScenarioError::Write { path, source } => FigureError::Io {
+            path,
+            action: "write",
+            message: source.to_string(),
+        },
+        other => FigureError::Io {
+            path: path.to_path_buf(),
+            action: "write",
+            message: other.to_string(),
+        },
+    })
 }
 
 /// Renders every figure with `params` ([`render_all`]) and writes them into `dir`
