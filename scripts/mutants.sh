@@ -18,6 +18,7 @@ if ! command -v cargo-mutants >/dev/null 2>&1; then
   cargo install cargo-mutants --locked
 fi
 JOBS=${MUTANTS_JOBS:-1}
+mkdir -p target/mutants-out
 status=0
 if [ "${1:-}" = "--all" ]; then
   for crate in quadgait-core quadgait-scenario; do
