@@ -203,7 +203,7 @@ pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, St
     e.basal += model.energy.k2 / r * dt;
     e.model += (model.energy.k1 * r * v * v + model.energy.k2 / r) * dt;
     e.distance += data.plant.position[0] - x_before;
-    e.steps += 1;
+    e.steps = e.steps.saturating_add(1);
     e.time = e.steps as f64 * dt;
 
     let d = &mut report.diagnostics;
