@@ -14,6 +14,7 @@ fn each_leg_touches_down_and_lifts_off_once_per_stride_in_alternation() {
         ("trot", 0.5, 3.0),
         ("gallop", 0.25, 9.0),
     ] {
+        let model = quadgait_core::Model::new(p.clone()).unwrap();
         let mut sim = Simulator::new(p.clone(), gait, v).unwrap();
         let mut contact = sim.data.plant.legs.map(|l| l.contact);
         let (mut downs, mut ups) = ([0usize; 4], [0usize; 4]);
@@ -32,7 +33,7 @@ fn each_leg_touches_down_and_lifts_off_once_per_stride_in_alternation() {
                             downs[i] += 1;
                             // The foot is where the leg line meets the ground.
                             assert_eq!(foot_x, d.plant.legs[i].foot_x);
-                            assert!(d.plant.foot(&sim_model(&p), i)[1].abs() < 1e-12);
+                            assert!(d.plant.foot(&model, i)[1].abs() < 1e-12);
                         }
                         Event::LiftOff { leg } => {
                             let i = leg as usize;
@@ -60,10 +61,6 @@ fn each_leg_touches_down_and_lifts_off_once_per_stride_in_alternation() {
             assert_eq!(most, 4, "the trot swaps its diagonal pairs in one step");
         }
     }
-}
-
-fn sim_model(p: &Params) -> quadgait_core::Model {
-    quadgait_core::Model::new(p.clone()).unwrap()
 }
 
 #[test]

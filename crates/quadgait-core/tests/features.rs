@@ -21,6 +21,15 @@ fn period(p: &Params, beta: f64) -> f64 {
     p.cpg.swing_time / (1.0 - beta)
 }
 
+/// The speed command of the dwell tests: 1 m/s, then 12 m/s from t = 1 s.
+fn one_to_twelve_at_1s(t: f64) -> f64 {
+    if t < 1.0 {
+        1.0
+    } else {
+        12.0
+    }
+}
+
 #[test]
 fn after_a_switch_the_next_waits_dwell_cycles_of_the_new_gait() {
     // Commanded speed 1 -> 12 m/s at 1 s: the walk is left at once (E far above E_sw),
@@ -30,13 +39,7 @@ fn after_a_switch_the_next_waits_dwell_cycles_of_the_new_gait() {
         p.switching.speed_source = SpeedSource::Commanded;
         p.switching.dwell_cycles = dwell;
         let dt = p.dt;
-        let log = run(p.clone(), "walk", 1.0, 4.0, 0.0, |t| {
-            if t < 1.0 {
-                1.0
-            } else {
-                12.0
-            }
-        });
+        let log = run(p.clone(), "walk", 1.0, 4.0, 0.0, one_to_twelve_at_1s);
         let sw = switch_times(&log);
         assert_eq!(sw.len(), 2, "dwell {dwell}: {sw:?}");
         assert_eq!((sw[0].1, sw[0].2, sw[1].1, sw[1].2), (0, 1, 1, 2));
@@ -58,13 +61,7 @@ fn with_the_measured_speed_the_dwell_delays_trot_to_gallop() {
     // would be left 0.46 s after the walk (1.863 -> 5.590 m/s), sooner than one trot
     // period (0.7 s): the dwell decides when.
     let p = Params::default();
-    let log = run(p.clone(), "walk", 1.0, 4.0, 0.0, |t| {
-        if t < 1.0 {
-            1.0
-        } else {
-            12.0
-        }
-    });
+    let log = run(p.clone(), "walk", 1.0, 4.0, 0.0, one_to_twelve_at_1s);
     let sw = switch_times(&log);
     assert_eq!(sw.len(), 2, "{sw:?}");
     let gap = sw[1].0 - sw[0].0;
