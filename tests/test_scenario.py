@@ -94,7 +94,7 @@ def test_simulator_run_equals_run_scenario_bit_for_bit() -> None:
     for col in a.columns:
         assert same_bits(np.asarray(a[col]), np.asarray(b[col])), col
     assert [(e.time, e.kind) for e in a.events] == [(e.time, e.kind) for e in b.events]
-    # The per-leg groups, built from columns here and as views of one matrix there.
+    # The per-leg groups, views of one row-major matrix in both.
     for name in ("phase", "theta", "length", "contact", "active", "tau_hip", "tau_knee",
                  "tau_ankle", "force_x", "force_y", "friction", "hip_target"):
         ga, gb = getattr(a, name), getattr(b, name)
@@ -105,9 +105,13 @@ def test_simulator_run_equals_run_scenario_bit_for_bit() -> None:
     assert a.to_dict().keys() == b.to_dict().keys() and list(a) == list(b) == a.columns
     sa, sb = a.summary, b.summary
     for key in ("steps", "duration", "mean_speed", "mean_speed_last_quarter", "distance",
-                "final_gait", "switches", "energy", "predicted_switch_speeds", "gaits",
-                "params", "falls"):
+                "start_time", "initial_gait", "final_gait", "switches", "energy",
+                "predicted_switch_speeds", "gaits", "falls"):
         assert sa[key] == sb[key], key
+    # One summary type: the simulator's adds the parameters, the scenario's holds them
+    # (once) in its scenario.
+    assert set(sa) - set(sb) == {"name", "scenario"} and set(sb) - set(sa) == {"params"}
+    assert a.params == b.params
     # The speed rises from 3 m/s towards the 9 m/s command all run long without passing
     # it (a first-order lag while a foot is down, constant in flight), so the mean over the
     # last quarter is a number between the whole run's mean and the command.

@@ -157,6 +157,64 @@ def test_run_equals_stepping_by_hand() -> None:
     assert a.state == b.state
 
 
+def test_a_continued_run_equals_one_run_bit_for_bit() -> None:
+    # Every front end reads the one clock, state.time = steps * dt: a run continued from
+    # 0.7 s gives the rows of one 2.7 s run, and of the scenario runner (the CLI's code).
+    dt = 0.001
+    prof = qg.speed_step(1.0, 3.0, 1.5)
+    whole = qg.Simulator(gait="walk", speed=1.0).run(2.7, speed=prof)
+    sim = qg.Simulator(gait="walk", speed=1.0)
+    first = sim.run(0.7, speed=prof)
+    rest = sim.run(2.0, speed=prof)
+    assert first.trace.shape == (700, len(qg.TRACE_COLUMNS))
+    assert rest.trace.shape == (2000, len(qg.TRACE_COLUMNS))
+    assert np.vstack([first.trace, rest.trace]).tobytes() == whole.trace.tobytes()
+    # time is steps * dt on every row, not t0 + k dt.
+    steps = np.arange(701, 2701, dtype=np.float64)
+    assert rest.time.tobytes() == (steps * dt).tobytes()
+    assert rest.summary["start_time"] == 700 * dt and rest.summary["steps"] == 2000
+    scenario = qg.run_scenario({
+        "name": "continued", "duration": 2.7, "initial": {"gait": "walk", "speed": 1.0},
+        "speed": prof.to_dict(), "output": {"every": 1},
+    })
+    assert scenario.trace.tobytes() == whole.trace.tobytes()
+    assert [e.time for e in first.events + rest.events] == [e.time for e in scenario.events]
+
+
+def test_a_profile_step_lands_on_the_same_step_from_every_front_end() -> None:
+    # A step at T = 1279 dt: the command changes on the first step whose start time
+    # k dt (the same double arithmetic) is >= T. Before the one clock, a run continued
+    # from 0.7 s read t0 + k dt and took the new speed one step late.
+    dt = 0.001
+    big_t = 1279 * dt
+    first = min(k for k in range(3000) if k * dt >= big_t)  # step index from 0
+    prof = qg.speed_step(1.0, 1.2, big_t)
+
+    def first_fast(commands: np.ndarray) -> int:
+        return int(np.flatnonzero(commands == 1.2)[0])
+
+    fresh = qg.Simulator(gait="walk", speed=1.0).run(2.0, speed=prof)
+    sim = qg.Simulator(gait="walk", speed=1.0)
+    sim.run(0.7, speed=prof)
+    continued = sim.run(1.3, speed=prof)
+    called = qg.Simulator(gait="walk", speed=1.0)
+    called.run(0.7, speed=prof)
+    by_callable = called.run(1.3, speed=prof.at)
+    stepped = qg.Simulator(gait="walk", speed=1.0)
+    by_hand = []
+    for _ in range(2000):
+        by_hand.append(stepped.step(prof.at(stepped.state.time)).speed_command)
+    scenario = qg.run_scenario({
+        "name": "step", "duration": 2.0, "initial": {"gait": "walk", "speed": 1.0},
+        "speed": prof.to_dict(), "output": {"every": 1},
+    })
+    assert first_fast(fresh.speed_command) == first
+    assert 700 + first_fast(continued.speed_command) == first
+    assert 700 + first_fast(by_callable.speed_command) == first
+    assert first_fast(np.array(by_hand)) == first
+    assert first_fast(scenario.speed_command) == first
+
+
 def test_state_branching_restores_bit_for_bit() -> None:
     sim = qg.Simulator(gait="trot", speed=3.0)
     sim.run(1.0)

@@ -41,31 +41,24 @@ class RunResult:
 
     def __init__(
         self,
-        trace: Union[np.ndarray, Dict[str, np.ndarray]],
+        trace: np.ndarray,
         events: List[Event],
         summary: Dict[str, Any],
     ) -> None:
-        # `trace` is either the row-major (n, len(TRACE_COLUMNS)) array of Simulator.run
-        # (columns and per-leg groups become views into it) or a dict of columns
-        # (run_scenario: the scenario crate stores its trace by column).
-        if isinstance(trace, np.ndarray):
-            trace.flags.writeable = False
-            self._matrix: Optional[np.ndarray] = trace
-            self._index = {name: j for j, name in enumerate(_core.TRACE_COLUMNS)}
-            columns = {name: trace[:, j] for name, j in self._index.items()}
-        else:
-            for arr in trace.values():
-                arr.flags.writeable = False
-            self._matrix = None
-            self._index = {}
-            columns = dict(trace)
+        # `trace` is the row-major (n, len(TRACE_COLUMNS)) array of the one recorder
+        # (Simulator.run and run_scenario alike): columns and per-leg groups are views.
+        trace.flags.writeable = False
+        self._matrix = trace
+        self._index = {name: j for j, name in enumerate(_core.TRACE_COLUMNS)}
+        columns = {name: trace[:, j] for name, j in self._index.items()}
         self._columns = columns
         self.events: List[Event] = list(events)
         """Every touch-down, lift-off, switch and halt, in order (``Event``)."""
         self.summary: Dict[str, Any] = summary
-        """Scalar results: duration, steps, halted, switches, mean speeds, energies per
-        metre, predicted switch speeds and the full parameters (the CLI's summary.json
-        keys)."""
+        """Scalar results of this run (the CLI's summary.json keys): duration, steps,
+        start_time, halted, switches, mean speeds, energies per metre, predicted switch
+        speeds; the full parameters under ``params`` (Simulator.run) or inside
+        ``scenario`` (run_scenario)."""
 
     # -- columns ------------------------------------------------------------------------
 
@@ -97,20 +90,14 @@ class RunResult:
         )
 
     def _legs(self, prefix: str) -> np.ndarray:
-        if self._matrix is not None:
-            j = self._index[f"{prefix}_{_LEGS[0]}"]
-            return self._matrix[:, j : j + len(_LEGS)]
-        out = np.column_stack([self._columns[f"{prefix}_{leg}"] for leg in _LEGS])
-        out.flags.writeable = False
-        return out
+        j = self._index[f"{prefix}_{_LEGS[0]}"]
+        return self._matrix[:, j : j + len(_LEGS)]
 
     @property
     def trace(self) -> np.ndarray:
         """The whole trace as one (n, len(columns)) float64 array, columns in the order of
-        ``columns`` (a copy for run_scenario results, which are stored by column)."""
-        if self._matrix is not None:
-            return self._matrix
-        return np.column_stack(list(self._columns.values())) if self._columns else np.empty((0, 0))
+        ``columns``."""
+        return self._matrix
 
     @property
     def time(self) -> np.ndarray:
@@ -312,8 +299,13 @@ class RunResult:
 
     @cached_property
     def params(self) -> Params:
-        """The full parameter set of the run."""
-        return Params.from_dict(self.summary["params"])
+        """The full parameter set of the run (a scenario's summary holds it in its
+        ``scenario``, beside the run plan)."""
+        if "params" in self.summary:
+            return Params.from_dict(self.summary["params"])
+        sections = Params().to_dict().keys()
+        scenario = self.summary["scenario"]
+        return Params.from_dict({k: scenario[k] for k in sections})
 
     def to_dict(self) -> Dict[str, np.ndarray]:
         """The trace columns as a dict of arrays (CLI names)."""
@@ -375,8 +367,9 @@ class Simulator(_core.Simulator):
         """Runs ``duration`` seconds (rounded to whole steps of ``params.dt``).
 
         ``speed`` is the forward speed command: a number (m/s), a ``SpeedProfile``
-        (evaluated in Rust at ``t = t0 + k dt`` with ``t0`` the simulator's time at the
-        start), a callable ``f(t) -> m/s`` of that same time (called once per step), or
+        (evaluated in Rust at the simulator's time ``state.time = steps * dt`` before each
+        step, the clock every front end reads), a callable ``f(t) -> m/s`` of that same
+        time (called once per step), or
         None for the last commanded speed. A number or a profile runs with the GIL
         released. ``every`` keeps one trace row every ``every`` steps (and the last one).
 
@@ -421,8 +414,8 @@ def run_scenario(
     """
     if isinstance(source, Mapping) and not isinstance(source, dict):
         source = dict(source)
-    columns, events, summary = _core._run_scenario(source, output_dir)
-    result = RunResult(columns, events, summary)
+    trace, events, summary = _core._run_scenario(source, output_dir)
+    result = RunResult(trace, events, summary)
     if strict:
         _raise_if_fell(result)
     return result

@@ -124,10 +124,10 @@ fn run_one(file: &Path, s: &Scenario, root: &Path) -> Outcome {
         let sum = &out.summary;
         Ok(Done {
             dir: dir.clone(),
-            duration: sum.duration,
-            switches: sum.switches.len(),
-            falls: sum.falls,
-            mean_speed: sum.mean_speed,
+            duration: sum.run.duration,
+            switches: sum.run.switches.len(),
+            falls: sum.run.falls,
+            mean_speed: sum.run.mean_speed,
             wall: start.elapsed(),
         })
     };

@@ -30,18 +30,18 @@ pub(crate) fn print_run(
         out,
         "scenario {}: {} s of model time ({} steps of {} ms), {:.3} s wall ({:.3} s simulating)",
         s.name,
-        num(s.duration, 3),
-        s.steps,
+        num(s.run.duration, 3),
+        s.run.steps,
         sc.dt * 1e3,
         total.as_secs_f64(),
         simulated.as_secs_f64()
     )?;
     writeln!(out)?;
-    if s.switches.is_empty() {
+    if s.run.switches.is_empty() {
         writeln!(
             out,
             "gait switches: none (gait {} throughout)",
-            s.final_gait
+            s.run.final_gait
         )?;
     } else {
         writeln!(
@@ -49,7 +49,7 @@ pub(crate) fn print_run(
             "  {:<18} {:>9} {:>14} {:>15} {:>8}",
             "gait switch", "time (s)", "measured (m/s)", "predicted (m/s)", "diff"
         )?;
-        for w in &s.switches {
+        for w in &s.run.switches {
             let diff = 100.0 * (w.speed - w.predicted_speed) / w.predicted_speed;
             writeln!(
                 out,
@@ -72,22 +72,22 @@ pub(crate) fn print_run(
         out,
         "  {:<22} {} m/s (last 25 %: {} m/s), {} m travelled",
         "mean speed",
-        num(s.mean_speed, 3),
-        num(s.mean_speed_last_quarter, 3),
-        num(s.distance, 1)
+        num(s.run.mean_speed, 3),
+        num(s.run.mean_speed_last_quarter, 3),
+        num(s.run.distance, 1)
     )?;
-    match &s.halted {
+    match &s.run.halted {
         None => writeln!(out, "  {:<22} 0", "falls")?,
         Some(h) => writeln!(
             out,
             "  {:<22} {} ({} at t = {} s)",
             "falls",
-            s.falls,
+            s.run.falls,
             h.reason,
             num(h.time, 3)
         )?,
     }
-    let e = &s.energy;
+    let e = &s.run.energy;
     writeln!(
         out,
         "  {:<22} model eq (1) {} J/m; measured {} J/m = muscle {} + basal {} (minimum {}, E_sw {})",

@@ -162,6 +162,23 @@ impl EnergyTotals {
         *self = Self::default();
     }
 
+    /// The integrals gathered since `start` (an earlier copy of the same totals): every
+    /// integral minus its value then, and the time as the steps since then times `dt` (s),
+    /// on the one clock of `Data::time`.
+    pub fn since(&self, start: &EnergyTotals, dt: f64) -> EnergyTotals {
+        let steps = self.steps.saturating_sub(start.steps);
+        EnergyTotals {
+            distance: self.distance - start.distance,
+            steps,
+            time: steps as f64 * dt,
+            muscle_hip: self.muscle_hip - start.muscle_hip,
+            muscle_theta: self.muscle_theta - start.muscle_theta,
+            basal: self.basal - start.basal,
+            mechanical: self.mechanical - start.mechanical,
+            model: self.model - start.model,
+        }
+    }
+
     fn per_distance(&self, x: f64) -> f64 {
         if self.distance > 0.0 {
             x / self.distance

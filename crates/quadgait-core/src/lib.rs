@@ -59,7 +59,7 @@ pub use gait::{Gait, GaitLadder, MAX_GAITS};
 pub use model::Model;
 pub use params::{Body, Control, Cpg, Energy, Params, SpeedSource, Switching};
 pub use plant::{LegState, Plant};
-pub use sim::{step, Data, Diagnostics, LegDiagnostics, Simulator, StepReport};
+pub use sim::{run, step, Data, Diagnostics, LegDiagnostics, RunError, Simulator, StepReport};
 
 /// Number of legs.
 pub const NUM_LEGS: usize = 4;

@@ -14,6 +14,7 @@ use crate::events::{Event, Events, HaltReason};
 use crate::model::Model;
 use crate::plant::Plant;
 use crate::NUM_LEGS;
+use core::fmt;
 
 /// Everything that changes during a run (MuJoCo's `mjData`). `Clone` it to branch a run;
 /// two equal `Data` stepped with the same model and commands stay bit-identical.
@@ -266,23 +267,68 @@ impl Simulator {
         step(&self.model, &mut self.data, speed)
     }
 
-    /// Steps until `duration` (s) more has passed or the run halts, with the speed command
-    /// given by `speed(t)`; calls `on_step` after each step. Returns the halt, if any.
+    /// Steps until `duration` (s) more has passed (rounded to whole steps) or the run
+    /// halts, with the speed command given by `speed(t)`; calls `on_step` after each step.
+    /// Returns the halt, if any. A thin wrapper over [`run`].
     pub fn run_for(
         &mut self,
         duration: f64,
         mut speed: impl FnMut(f64) -> f64,
-        mut on_step: impl FnMut(&Data, &StepReport),
+        on_step: impl FnMut(&Data, &StepReport),
     ) -> Result<Option<HaltReason>, StepError> {
         let n = libm::round(duration / self.model.params().dt) as u64;
-        for _ in 0..n {
-            let v = speed(self.data.time);
-            let report = self.step(v)?;
-            on_step(&self.data, &report);
-            if let Some(h) = report.halt() {
-                return Ok(Some(h));
-            }
-        }
-        Ok(None)
+        run(
+            &self.model,
+            &mut self.data,
+            n,
+            |t| Ok::<f64, core::convert::Infallible>(speed(t)),
+            on_step,
+        )
+        .map_err(|e| match e {
+            RunError::Step(s) => s,
+            RunError::Speed(never) => match never {},
+        })
     }
+}
+
+/// Why [`run`] stopped before its last step without a halt.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RunError<E> {
+    /// The step was refused (bad speed, halted state, gait off the ladder); `data` is as it
+    /// was before that step, so `data.time` is the time of the refused step.
+    Step(StepError),
+    /// The speed command failed (for example a Python callable raised).
+    Speed(E),
+}
+
+impl<E: fmt::Display> fmt::Display for RunError<E> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Step(e) => e.fmt(f),
+            Self::Speed(e) => e.fmt(f),
+        }
+    }
+}
+
+/// The one run loop of the project: up to `steps` steps of `data`, each at the speed
+/// `speed(data.time)` (m/s) read at the start of the step, calling `on_step` with the state
+/// after the step and its report. Stops early at a halt, which it returns. Every front end
+/// (the CLI, `run_scenario`, Python `Simulator.run`, sweeps, figures) steps through it, so
+/// a speed profile is read on the same clock, and switches on the same step, everywhere.
+pub fn run<E>(
+    model: &Model,
+    data: &mut Data,
+    steps: u64,
+    mut speed: impl FnMut(f64) -> Result<f64, E>,
+    mut on_step: impl FnMut(&Data, &StepReport),
+) -> Result<Option<HaltReason>, RunError<E>> {
+    for _ in 0..steps {
+        let v = speed(data.time).map_err(RunError::Speed)?;
+        let report = step(model, data, v).map_err(RunError::Step)?;
+        on_step(data, &report);
+        if let Some(h) = report.halt() {
+            return Ok(Some(h));
+        }
+    }
+    Ok(None)
 }

@@ -7,8 +7,8 @@
 //! gait switches with their time and speed.
 
 use crate::FigureError;
-use quadgait_core::events::Event;
-use quadgait_core::{Params, Simulator, NUM_LEGS};
+use quadgait_core::{Params, Simulator, LEG_NAMES, NUM_LEGS};
+use quadgait_scenario::record_run;
 
 /// A steady run of the paper: one gait at one constant speed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -192,77 +192,80 @@ fn record(
     speed: impl Fn(f64) -> f64,
     window: (f64, f64),
 ) -> Result<Trace, FigureError> {
-    let mut sim =
+    let sim =
         Simulator::new(params.clone(), gait, initial_speed).map_err(|e| FigureError::Params {
             run: label.to_string(),
             message: e.to_string(),
         })?;
-    let n = (duration / params.dt).round() as usize;
+    let start = sim.data;
+    let (model, mut data) = (sim.model, sim.data);
+    let n = (duration / params.dt).round() as u64;
+    let rec = record_run(&model, &mut data, n, Some(1), |t| {
+        Ok::<f64, core::convert::Infallible>(speed(t))
+    })
+    .map_err(|e| FigureError::Step {
+        run: label.to_string(),
+        message: e.to_string(),
+    })?;
+    if let Some(h) = &rec.summary.halted {
+        return Err(FigureError::Halted {
+            run: label.to_string(),
+            time: h.time,
+            reason: h.reason.clone(),
+        });
+    }
+    // The figures' series, read from the one recorder's trace (a row after every step).
+    let column = |name: &str| {
+        let j = quadgait_scenario::Trace::column_index(name).expect("a trace column");
+        rec.trace.column_at(j)
+    };
+    let time = column("time");
+    let leg_columns = |prefix: &str| -> [Vec<f64>; NUM_LEGS] {
+        core::array::from_fn(|i| column(&format!("{prefix}_{}", LEG_NAMES[i])))
+    };
+    let theta = leg_columns("theta");
+    let contact = leg_columns("contact");
     let mut tr = Trace {
-        time: Vec::with_capacity(n),
-        speed: Vec::with_capacity(n),
-        command: Vec::with_capacity(n),
-        gait: Vec::with_capacity(n),
-        theta_deg: Vec::with_capacity(n),
+        speed: column("Xdot"),
+        command: column("speed_command"),
+        gait: column("gait").iter().map(|&g| g as usize).collect(),
+        theta_deg: (0..time.len())
+            .map(|k| core::array::from_fn(|i| theta[i][k].to_degrees()))
+            .collect(),
         stance: Default::default(),
-        switches: Vec::new(),
+        switches: rec
+            .summary
+            .switches
+            .iter()
+            .map(|s| SwitchMark {
+                time: s.time,
+                from: s.from,
+                to: s.to,
+                speed: s.speed,
+            })
+            .collect(),
         gait_names: params.gaits.names().map(String::from).collect(),
         window_start: window.0,
         window_end: window.1,
+        time,
     };
-    let mut open: [Option<f64>; NUM_LEGS] = [None; NUM_LEGS];
-    for (i, o) in open.iter_mut().enumerate() {
-        if sim.data.plant.legs[i].contact {
-            *o = Some(0.0);
+    // Stance intervals from the contact flags: one open at the start begins at 0, one open
+    // at the end ends at the final time.
+    for i in 0..NUM_LEGS {
+        let mut open = start.plant.legs[i].contact.then_some(0.0);
+        for (k, &c) in contact[i].iter().enumerate() {
+            let t = tr.time[k];
+            match (open, c == 1.0) {
+                (None, true) => open = Some(t),
+                (Some(t0), false) => {
+                    tr.stance[i].push((t0, t));
+                    open = None;
+                }
+                _ => {}
+            }
         }
-    }
-    let halt = sim
-        .run_for(duration, &speed, |data, report| {
-            let t = data.time;
-            tr.time.push(t);
-            tr.speed.push(data.plant.velocity[0]);
-            tr.command.push(report.diagnostics.speed_command);
-            tr.gait.push(data.gait());
-            let mut th = [0.0; NUM_LEGS];
-            for i in 0..NUM_LEGS {
-                let leg = &data.plant.legs[i];
-                th[i] = leg.theta.to_degrees();
-                match (open[i], leg.contact) {
-                    (None, true) => open[i] = Some(t),
-                    (Some(t0), false) => {
-                        tr.stance[i].push((t0, t));
-                        open[i] = None;
-                    }
-                    _ => {}
-                }
-            }
-            tr.theta_deg.push(th);
-            for e in &report.events {
-                if let Event::Switch(s) = e {
-                    tr.switches.push(SwitchMark {
-                        time: t,
-                        from: s.from as usize,
-                        to: s.to as usize,
-                        speed: s.speed,
-                    });
-                }
-            }
-        })
-        .map_err(|e| FigureError::Step {
-            run: label.to_string(),
-            message: e.to_string(),
-        })?;
-    if let Some(h) = halt {
-        return Err(FigureError::Halted {
-            run: label.to_string(),
-            time: sim.data.time,
-            reason: h.to_string(),
-        });
-    }
-    let end = sim.data.time;
-    for (i, o) in open.iter().enumerate() {
-        if let Some(t0) = *o {
-            tr.stance[i].push((t0, end));
+        if let Some(t0) = open {
+            tr.stance[i].push((t0, data.time));
         }
     }
     Ok(tr)

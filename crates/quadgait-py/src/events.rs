@@ -1,9 +1,9 @@
 //! `quadgait.Event`: one touch-down, lift-off, gait switch or halt, with its time.
 
-use crate::record::TimedEvent;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use quadgait_core::{Event, LEG_NAMES};
+use quadgait_scenario::EventRecord;
 
 /// Something that happened during a run: `kind` is "touch_down", "lift_off", "switch" or
 /// "halt"; `time` (s) is the end of the step that reported it. Fields that do not apply to
@@ -19,7 +19,7 @@ pub struct PyEvent {
 
 impl PyEvent {
     /// An event; `gait_names` resolves switch indices to names.
-    pub fn new(e: &TimedEvent, gait_names: &[String]) -> Self {
+    pub fn new(e: &EventRecord, gait_names: &[String]) -> Self {
         let names = match e.event {
             Event::Switch(s) => Some((
                 gait_names.get(s.from as usize).cloned().unwrap_or_default(),

@@ -21,7 +21,6 @@ pub mod errors;
 pub mod events;
 pub mod params;
 pub mod profile;
-pub mod record;
 pub mod scenario;
 pub mod sim;
 pub mod sweep;
@@ -110,7 +109,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::default_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(_native_run_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(_native_scenario_seconds, m)?)?;
-    m.add("TRACE_COLUMNS", record::column_names())?;
+    m.add("TRACE_COLUMNS", quadgait_scenario::trace_columns())?;
     m.add("LEG_NAMES", quadgait_core::LEG_NAMES.to_vec())?;
     Ok(())
 }

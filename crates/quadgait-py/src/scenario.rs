@@ -4,8 +4,7 @@
 use crate::convert::{from_toml_value, py_to_toml, type_name};
 use crate::errors::{Error, Result};
 use crate::events::PyEvent;
-use crate::record::TimedEvent;
-use crate::sim::{columns_to_dict, serde_to_py};
+use crate::sim::serde_to_py;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use quadgait_scenario::{Scenario, ScenarioError};
@@ -54,7 +53,8 @@ pub fn load(source: &Bound<'_, PyAny>) -> Result<Scenario> {
     Ok(Scenario::from_path(&path)?)
 }
 
-/// Runs a scenario (see `load`) and returns `(columns, events, summary)`; with
+/// Runs a scenario (see `load`) and returns `(trace, events, summary)`, the trace an
+/// `(n, len(TRACE_COLUMNS))` float64 array as `Simulator._run` returns it; with
 /// `output_dir`, also writes the CLI's files there (trace.csv, events.csv, summary.json,
 /// scenario.toml, as the scenario's `[output]` asks).
 #[pyfunction]
@@ -63,7 +63,7 @@ pub fn _run_scenario<'py>(
     py: Python<'py>,
     source: &Bound<'py, PyAny>,
     output_dir: Option<std::path::PathBuf>,
-) -> Result<(Bound<'py, PyDict>, Bound<'py, PyList>, Bound<'py, PyAny>)> {
+) -> Result<(Bound<'py, PyAny>, Bound<'py, PyList>, Bound<'py, PyAny>)> {
     let scenario = load(source)?;
     let out = py.detach(|| -> Result<_> {
         let out = quadgait_scenario::run(&scenario)?;
@@ -74,24 +74,24 @@ pub fn _run_scenario<'py>(
     })?;
     let names: Vec<String> = out
         .summary
-        .params
+        .scenario
         .gaits
-        .gaits()
-        .iter()
-        .map(|g| g.name.as_str().to_string())
+        .names()
+        .map(String::from)
         .collect();
     let summary = serde_to_py(py, &out.summary)?;
     let events = PyList::empty(py);
     for e in &out.events {
-        let te = TimedEvent {
-            time: e.time,
-            speed_command: f64::NAN,
-            event: e.event,
-        };
-        events.append(PyEvent::new(&te, &names))?;
+        events.append(PyEvent::new(e, &names))?;
     }
-    let columns = columns_to_dict(py, &out.trace.columns, out.trace.data)?;
-    Ok((columns, events, summary))
+    let n_rows = out.trace.len();
+    let matrix = numpy::ndarray::Array2::from_shape_vec(
+        (n_rows, quadgait_scenario::TRACE_COLUMNS),
+        out.trace.into_values(),
+    )
+    .map_err(|e| Error::invalid("", format!("trace shape: {e}")))?;
+    let matrix = numpy::IntoPyArray::into_pyarray(matrix, py).into_any();
+    Ok((matrix, events, summary))
 }
 
 /// A scenario validated and returned as a dict of its full schema (defaults filled in).

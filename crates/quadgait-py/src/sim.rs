@@ -8,15 +8,12 @@ use crate::errors::{Error, Result};
 use crate::events::PyEvent;
 use crate::params::{PyModel, PyParams};
 use crate::profile::PySpeedProfile;
-use crate::record::{energy_delta, Recorder, TimedEvent};
-use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
-use quadgait_core::events::Event;
-use quadgait_core::{step, Data, Diagnostics, HaltReason, Model, StepReport, NUM_LEGS};
-use quadgait_scenario::{
-    EnergySummary, GaitSummary, HaltRecord, PredictedSwitch, SpeedProfile, SwitchRecord,
+use quadgait_core::{
+    step, Data, Diagnostics, Event, HaltReason, Model, RunError, StepReport, NUM_LEGS,
 };
+use quadgait_scenario::{EventRecord, Recorder, RunSummary, SpeedProfile, TRACE_COLUMNS};
 use serde::Serialize;
 
 /// Most trace values (rows x columns) one `run` may hold in memory: 2.5e8 floats, 2 GB.
@@ -288,7 +285,7 @@ fn check_state(model: &Model, data: &Data) -> Result<()> {
 #[pyclass(frozen, name = "StepResult", module = "quadgait._core")]
 pub struct PyStepResult {
     d: Diagnostics,
-    events: Vec<TimedEvent>,
+    events: Vec<EventRecord>,
     names: std::sync::Arc<[String]>,
 }
 
@@ -464,25 +461,13 @@ fn core_array<T: Copy + Default>(f: impl Fn(usize) -> T) -> [T; NUM_LEGS] {
 // ---------------------------------------------------------------------------------------
 // Run summary
 
-/// The scalar results of one `Simulator.run`: the scenario crate's summary keys, without
-/// the scenario's name and text (a simulator run has neither).
+/// The summary of one `Simulator.run`: the one run summary of every front end, with the
+/// parameters beside it (a simulator run has no scenario that would hold them).
 #[derive(Serialize)]
-struct RunSummary {
-    duration: f64,
-    steps: u64,
-    start_time: f64,
-    halted: Option<HaltRecord>,
-    falls: u32,
-    initial_gait: String,
-    final_gait: String,
-    switches: Vec<SwitchRecord>,
-    mean_speed: f64,
-    mean_speed_last_quarter: f64,
-    distance: f64,
-    energy: EnergySummary,
-    gaits: Vec<GaitSummary>,
-    predicted_switch_speeds: Vec<PredictedSwitch>,
-    params: quadgait_core::Params,
+struct SimulatorRunSummary<'a> {
+    #[serde(flatten)]
+    run: &'a RunSummary,
+    params: &'a quadgait_core::Params,
 }
 
 /// A serde value as a Python object, through JSON semantics (None for null; non-finite
@@ -524,19 +509,6 @@ pub fn serde_to_py<'py, T: Serialize>(py: Python<'py>, v: &T) -> Result<Bound<'p
     let j = serde_json::to_value(v)
         .map_err(|e| Error::invalid("", format!("cannot serialize: {e}")))?;
     Ok(json_to_py(py, &j)?)
-}
-
-/// Trace columns (moved, not copied) into a dict of numpy arrays, in column order.
-pub fn columns_to_dict<'py>(
-    py: Python<'py>,
-    names: &[String],
-    data: Vec<Vec<f64>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (name, col) in names.iter().zip(data) {
-        d.set_item(name, PyArray1::from_vec(py, col))?;
-    }
-    Ok(d)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -645,47 +617,6 @@ fn speed_value(obj: &Bound<'_, PyAny>, field: &str) -> Result<f64> {
     }
 }
 
-/// The steps of the loop shared by the Rust-only and the callable paths: returns the halt.
-#[allow(clippy::too_many_arguments)]
-fn run_steps(
-    model: &Model,
-    data: &mut Data,
-    rec: &mut Recorder,
-    t0: f64,
-    k0: u64,
-    k1: u64,
-    n: u64,
-    mut speed: impl FnMut(f64) -> Result<f64>,
-    quarter: &mut Option<f64>,
-    k_quarter: u64,
-    last_speed: &mut f64,
-) -> Result<Option<HaltReason>> {
-    let dt = model.params().dt;
-    for k in k0..k1 {
-        // Times as multiples of dt from the run's start, as the scenario runner does.
-        let t = t0 + k as f64 * dt;
-        let v = speed(t)?;
-        let report: StepReport = step(model, data, v)?;
-        *last_speed = v;
-        let done = k + 1;
-        let halt = report.halt();
-        rec.record(
-            model,
-            data,
-            &report,
-            t0 + done as f64 * dt,
-            done == n || halt.is_some(),
-        );
-        if done == k_quarter {
-            *quarter = Some(data.plant.position[0]);
-        }
-        if halt.is_some() {
-            return Ok(halt);
-        }
-    }
-    Ok(None)
-}
-
 impl PySimulator {
     fn step_report(&mut self, speed: f64) -> Result<StepReport> {
         let report = step(&self.model, &mut self.data, speed)?;
@@ -765,14 +696,15 @@ impl PySimulator {
                 });
             }
         }
-        let time = self.data.time;
+        let (time, step) = (self.data.time, self.data.steps);
         Ok(PyStepResult {
             d: report.diagnostics,
             events: report
                 .events
                 .iter()
-                .map(|e| TimedEvent {
+                .map(|e| EventRecord {
                     time,
+                    step,
                     speed_command: v,
                     event: *e,
                 })
@@ -845,7 +777,7 @@ impl PySimulator {
         }
         let dt = self.model.params().dt;
         let steps = (duration / dt).round();
-        let columns = crate::record::NUM_COLUMNS as f64;
+        let columns = TRACE_COLUMNS as f64;
         // Rows and values as floats first: `steps` may be astronomically large (a tiny dt).
         let rows_f = (steps / every as f64).floor() + 1.0;
         if !(rows_f * columns <= MAX_TRACE_VALUES as f64) {
@@ -858,137 +790,79 @@ impl PySimulator {
             ));
         }
         let n = steps as u64;
-        let rows = n / every + 1;
-        let mut rec = Recorder::new(every, rows as usize);
-        let start = self.data;
-        let t0 = self.data.time;
-        let k_quarter = n - n / 4;
-        let mut quarter = (k_quarter == 0).then_some(self.data.plant.position[0]);
-        let mut last_speed = self.speed;
-        let mut halt = None;
+        let mut rec = Recorder::new(&self.data, n, Some(every));
         let model = &self.model;
         let data = &mut self.data;
+        let last_speed = &mut self.speed;
+        // A refused step leaves the state before it: its error is the step's, at that time.
+        let step_error = |e: RunError<Error>| match e {
+            RunError::Step(s) => Error::Step(s),
+            RunError::Speed(e) => e,
+        };
         match speed {
             Speed::Callable(f) => {
-                run_steps(
+                quadgait_core::run(
                     model,
                     data,
-                    &mut rec,
-                    t0,
-                    0,
-                    n,
                     n,
                     |t| {
                         let out = f.call1((t,))?;
                         float_arg(&out, "speed")
                     },
-                    &mut quarter,
-                    k_quarter,
-                    &mut last_speed,
-                )?;
+                    |d, r| {
+                        *last_speed = r.diagnostics.speed_command;
+                        rec.record(model, d, r);
+                    },
+                )
+                .map_err(step_error)?;
             }
             Speed::Rust(sp) => {
                 // No Python involved: release the GIL, in chunks so that Ctrl-C still works.
-                let mut k = 0;
-                while k < n && halt.is_none() {
-                    let k1 = (k + SIGNAL_CHECK_STEPS).min(n);
+                let mut halt = None;
+                while rec.steps_taken(data) < n && halt.is_none() {
+                    let chunk = (n - rec.steps_taken(data)).min(SIGNAL_CHECK_STEPS);
                     let rec_ref = &mut rec;
-                    let q = &mut quarter;
-                    let ls = &mut last_speed;
-                    let sp = &sp;
                     let d = &mut *data;
-                    halt = py.detach(move || {
-                        run_steps(
-                            model,
-                            d,
-                            rec_ref,
-                            t0,
-                            k,
-                            k1,
-                            n,
-                            |t| Ok(sp.at(t)),
-                            q,
-                            k_quarter,
-                            ls,
-                        )
-                    })?;
-                    k = k1;
-                    if k < n && halt.is_none() {
+                    let ls = &mut *last_speed;
+                    let sp = &sp;
+                    halt = py
+                        .detach(move || {
+                            quadgait_core::run(
+                                model,
+                                d,
+                                chunk,
+                                |t| Ok::<f64, Error>(sp.at(t)),
+                                |d, r| {
+                                    *ls = r.diagnostics.speed_command;
+                                    rec_ref.record(model, d, r);
+                                },
+                            )
+                        })
+                        .map_err(step_error)?;
+                    if rec.steps_taken(data) < n && halt.is_none() {
                         py.check_signals()?;
                     }
                 }
             }
         }
-        self.speed = last_speed;
-
-        // Summary, over this run only.
-        let names = &self.names;
-        let e = energy_delta(&self.data.energy, &start.energy);
-        let mut switches = Vec::new();
-        let mut halted = None;
-        for te in &rec.events {
-            match te.event {
-                Event::Switch(s) => {
-                    let (from, to) = (s.from as usize, s.to as usize);
-                    let (up, down) = self.model.predicted_switch_speeds(from);
-                    switches.push(SwitchRecord {
-                        time: te.time,
-                        from,
-                        to,
-                        from_name: names[from].clone(),
-                        to_name: names[to].clone(),
-                        speed: s.speed,
-                        speed_command: te.speed_command,
-                        energy: s.energy,
-                        amplitude: s.amplitude,
-                        predicted_speed: if to > from { up } else { down },
-                    });
-                }
-                Event::Halt(h) => {
-                    halted = Some(HaltRecord {
-                        time: te.time,
-                        reason: h.to_string(),
-                        code: h,
-                        fall: h.is_fall(),
-                    })
-                }
-                _ => {}
-            }
-        }
-        let taken = self.data.steps - start.steps;
-        let mean_speed_last_quarter = match quarter {
-            Some(x0) if taken > k_quarter => {
-                (self.data.plant.position[0] - x0) / ((taken - k_quarter) as f64 * dt)
-            }
-            _ => f64::NAN,
-        };
-        let (gaits, predicted) = quadgait_scenario::ladder_summary(&self.model, names);
-        let summary = RunSummary {
-            duration: taken as f64 * dt,
-            steps: taken,
-            start_time: t0,
-            falls: u32::from(halted.as_ref().is_some_and(|h: &HaltRecord| h.fall)),
-            halted,
-            initial_gait: names[start.gait()].clone(),
-            final_gait: names[self.data.gait()].clone(),
-            switches,
-            mean_speed: e.mean_speed(),
-            mean_speed_last_quarter,
-            distance: e.distance,
-            energy: EnergySummary::new(&self.model, &e),
-            gaits,
-            predicted_switch_speeds: predicted,
-            params: self.model.params().clone(),
-        };
-        let summary = serde_to_py(py, &summary)?;
+        let out = rec.finish(&self.model, &self.data);
+        let summary = serde_to_py(
+            py,
+            &SimulatorRunSummary {
+                run: &out.summary,
+                params: self.model.params(),
+            },
+        )?;
         let events = PyList::empty(py);
-        for te in &rec.events {
-            events.append(PyEvent::new(te, names))?;
+        for e in &out.events {
+            events.append(PyEvent::new(e, &self.names))?;
         }
-        let n_rows = rec.len();
-        let matrix =
-            numpy::ndarray::Array2::from_shape_vec((n_rows, crate::record::NUM_COLUMNS), rec.rows)
-                .map_err(|e| Error::invalid("", format!("trace shape: {e}")))?;
+        let n_rows = out.trace.len();
+        let matrix = numpy::ndarray::Array2::from_shape_vec(
+            (n_rows, TRACE_COLUMNS),
+            out.trace.into_values(),
+        )
+        .map_err(|e| Error::invalid("", format!("trace shape: {e}")))?;
         let matrix = numpy::IntoPyArray::into_pyarray(matrix, py).into_any();
         Ok((matrix, events, summary))
     }

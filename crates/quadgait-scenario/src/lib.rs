@@ -7,7 +7,8 @@
 //! [`quadgait_core::Body`], [`quadgait_core::Control`], ...; no second copy of the
 //! parameter list), an initial gait and speed, a [`SpeedProfile`] and what to record.
 //! [`run()`] steps the model and returns a [`RunOutput`]: the sampled [`Trace`], every event
-//! and a [`Summary`]; [`RunOutput::write_to`] writes `trace.csv`, `events.csv`,
+//! and a [`Summary`] (through the one run loop, [`quadgait_core::run`], and the one
+//! [`Recorder`]); [`RunOutput::write_to`] writes `trace.csv`, `events.csv`,
 //! `summary.json` and `scenario.toml` atomically.
 //!
 //! ```
@@ -22,8 +23,8 @@
 //!     steps = [{ time = 2.0, speed = 3.0 }]
 //! "#).unwrap();
 //! let out = run(&s).unwrap();
-//! assert_eq!(out.summary.switches.len(), 1);
-//! assert_eq!(out.summary.switches[0].to_name, "trot");
+//! assert_eq!(out.summary.run.switches.len(), 1);
+//! assert_eq!(out.summary.run.switches[0].to_name, "trot");
 //!
 //! let e = Scenario::from_toml_str("name = \"x\"\nduration = 1.0\n[body]\nmass = -3\n[speed]\nprofile = \"constant\"\nvalue = 1.0\n").unwrap_err();
 //! assert_eq!(e.to_string(), "line 4, column 8: body.mass must be > 0, got -3");
@@ -33,16 +34,19 @@
 
 pub mod error;
 pub mod profile;
+pub mod record;
 pub mod run;
 pub mod scenario;
 pub mod write;
 
 pub use error::{Located, ScenarioError};
 pub use profile::{ProfileError, Ramp, SpeedPoint, SpeedProfile};
-pub use run::{
-    ladder_summary, run, trace_columns, trace_row, EnergySummary, EventRecord, GaitSummary,
-    HaltRecord, PredictedSwitch, RunOutput, Summary, SwitchRecord, Trace, TRACE_COLUMNS,
+pub use record::{
+    ladder_summary, record_run, trace_columns, trace_row, EnergySummary, EventRecord, GaitSummary,
+    HaltRecord, PredictedSwitch, Recorder, Recording, RunSummary, SwitchRecord, Trace,
+    TRACE_COLUMNS,
 };
+pub use run::{run, RunOutput, Summary};
 pub use scenario::{Initial, Output, Scenario, MAX_STEPS, MAX_TRACE_ROWS};
 pub use write::{
     write_atomic, EVENTS_FILE, EVENT_COLUMNS, SCENARIO_FILE, SUMMARY_FILE, TRACE_FILE,

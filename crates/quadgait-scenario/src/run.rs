@@ -1,346 +1,22 @@
-//! Running a scenario: the step loop, the sampled trace, the event log and the summary.
+//! Running a scenario: its model and state through the one run loop and recorder, and the
+//! summary with the scenario beside it.
 
 use crate::error::ScenarioError;
+use crate::record::{record_run, EventRecord, RunSummary, Trace};
 use crate::scenario::{param_error, Scenario};
-use quadgait_core::{
-    step, Data, EnergyTotals, Event, HaltReason, Model, Params, StepReport, LEG_NAMES,
-};
+use quadgait_core::{Data, Model, RunError};
 use serde::Serialize;
 
-/// Columns of the trace before the per-leg groups.
-const BASE: [&str; 12] = [
-    "time",
-    "X",
-    "Y",
-    "psi",
-    "Xdot",
-    "Ydot",
-    "psidot",
-    "speed_command",
-    "gait",
-    "beta",
-    "D1",
-    "D2",
-];
-/// Per-leg column groups, each suffixed `_LF _RF _LH _RH`.
-const PER_LEG: [&str; 12] = [
-    "phase",
-    "theta",
-    "r",
-    "contact",
-    "active",
-    "tau_h",
-    "tau_k",
-    "tau_a",
-    "FX",
-    "FY",
-    "friction",
-    "hip_target",
-];
-/// Columns after the per-leg groups.
-const TAIL: [&str; 6] = [
-    "E_model",
-    "amplitude",
-    "muscle_hip_per_m",
-    "muscle_theta_per_m",
-    "basal_per_m",
-    "cot",
-];
-
-/// Number of trace columns.
-pub const TRACE_COLUMNS: usize = BASE.len() + 4 * PER_LEG.len() + TAIL.len();
-
-/// Names of the trace columns, in order. Units: `time` s; `X`, `Y` m; `psi` rad (from the
-/// downward vertical, pi/2 level); `Xdot`, `Ydot` m/s; `psidot` rad/s; `speed_command` m/s;
-/// `gait` ladder index; `beta` duty factor; `D1`, `D2` rad (phase-difference targets);
-/// per leg `phase` rad, `theta` rad (positive with the foot behind the hip), `r` m,
-/// `contact` and `active` 0/1, `tau_h` N m, `tau_k` N, `tau_a` N m, `FX`, `FY` N (ground
-/// reaction), `friction` |FX|/FY, `hip_target` rad; `E_model` J/m (eq 1 at the speed the
-/// rule read), `amplitude` rad (eq 15), `muscle_hip_per_m`, `muscle_theta_per_m`,
-/// `basal_per_m` J/m (measured since the start, per distance), `cot` (mechanical cost of
-/// transport since the start).
-///
-/// State columns (pose, rates, phases, theta, r, contact) are the values at `time`;
-/// `active`, torques, forces and the energy terms belong to the step that ends at `time`.
-pub fn trace_columns() -> Vec<String> {
-    let mut c: Vec<String> = BASE.iter().map(|s| s.to_string()).collect();
-    for g in PER_LEG {
-        for leg in LEG_NAMES {
-            c.push(format!("{g}_{leg}"));
-        }
-    }
-    c.extend(TAIL.iter().map(|s| s.to_string()));
-    c
-}
-
-/// Sampled time series, stored by column.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Trace {
-    /// Column names, see [`trace_columns`].
-    pub columns: Vec<String>,
-    /// One `Vec` per column, all the same length.
-    pub data: Vec<Vec<f64>>,
-}
-
-impl Trace {
-    fn with_capacity(rows: usize) -> Self {
-        let columns = trace_columns();
-        let data = (0..columns.len())
-            .map(|_| Vec::with_capacity(rows))
-            .collect();
-        Self { columns, data }
-    }
-
-    /// The column called `name`, if any.
-    pub fn column(&self, name: &str) -> Option<&[f64]> {
-        let i = self.columns.iter().position(|c| c == name)?;
-        Some(&self.data[i])
-    }
-
-    /// Number of rows.
-    pub fn len(&self) -> usize {
-        self.data.first().map_or(0, Vec::len)
-    }
-
-    /// `true` without rows.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    fn push(&mut self, row: &[f64; TRACE_COLUMNS]) {
-        for (col, &v) in self.data.iter_mut().zip(row) {
-            col.push(v);
-        }
-    }
-
-    /// Writes the trace as CSV: a header line, then one line per row; floats in Rust's
-    /// shortest round-trip form (`{}`), so a reader recovers the exact bits. Formatting
-    /// dominates the cost of writing, so long traces are formatted in row blocks on
-    /// several threads (the bytes are the same whatever the thread count).
-    pub fn write_csv(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
-        w.write_all(self.columns.join(",").as_bytes())?;
-        w.write_all(b"\n")?;
-        let rows = self.len();
-        let threads = std::thread::available_parallelism()
-            .map_or(1, |n| n.get())
-            .min(8)
-            .min(rows / 1000)
-            .max(1);
-        if threads == 1 {
-            let mut buf = Vec::with_capacity(rows * self.columns.len() * 12);
-            self.format_rows(0..rows, &mut buf);
-            return w.write_all(&buf);
-        }
-        let per = rows.div_ceil(threads);
-        let blocks: std::io::Result<Vec<Vec<u8>>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = (0..threads)
-                .map(|k| {
-                    let range = (k * per).min(rows)..((k + 1) * per).min(rows);
-                    scope.spawn(move || {
-                        let mut buf = Vec::with_capacity(range.len() * self.columns.len() * 12);
-                        self.format_rows(range, &mut buf);
-                        buf
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| {
-                    h.join()
-                        .map_err(|_| std::io::Error::other("a trace formatting thread failed"))
-                })
-                .collect()
-        });
-        for b in &blocks? {
-            w.write_all(b)?;
-        }
-        Ok(())
-    }
-
-    /// Appends rows `range` as CSV lines to `buf`.
-    fn format_rows(&self, range: std::ops::Range<usize>, buf: &mut Vec<u8>) {
-        use std::io::Write as _;
-        for r in range {
-            for (j, col) in self.data.iter().enumerate() {
-                if j > 0 {
-                    buf.push(b',');
-                }
-                let v = col[r];
-                // 0 and 1 (flags, swing-leg efforts) are a third of the cells.
-                if v == 0.0 && v.is_sign_positive() {
-                    buf.push(b'0');
-                } else if v == 1.0 {
-                    buf.push(b'1');
-                } else {
-                    // Writing into a Vec cannot fail.
-                    let _ = write!(buf, "{v}");
-                }
-            }
-            buf.push(b'\n');
-        }
-    }
-}
-
-/// One event of the run with the time it happened.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct EventRecord {
-    /// Time at the end of the step that produced it, s.
-    pub time: f64,
-    /// Steps taken when it happened.
-    pub step: u64,
-    /// What happened.
-    pub event: Event,
-}
-
-/// A gait switch in the summary.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SwitchRecord {
-    /// Time, s.
-    pub time: f64,
-    /// Ladder index left.
-    pub from: usize,
-    /// Ladder index entered.
-    pub to: usize,
-    /// Name of the gait left.
-    pub from_name: String,
-    /// Name of the gait entered.
-    pub to_name: String,
-    /// Speed the rule read (measured by default), m/s.
-    pub speed: f64,
-    /// Commanded speed at that step, m/s.
-    pub speed_command: f64,
-    /// Eq (1) at that speed in the gait left, J/m.
-    pub energy: f64,
-    /// Eq (15) at that speed in the gait left, rad.
-    pub amplitude: f64,
-    /// The speed SPEC section 8 predicts for this switch: `x_up v0` upward, `v0 / x_up`
-    /// downward, m/s.
-    pub predicted_speed: f64,
-}
-
-/// A predicted switch speed of the rule (SPEC section 8).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct PredictedSwitch {
-    /// Ladder index left.
-    pub from: usize,
-    /// Ladder index entered.
-    pub to: usize,
-    /// Name of the gait left.
-    pub from_name: String,
-    /// Name of the gait entered.
-    pub to_name: String,
-    /// Speed, m/s.
-    pub speed: f64,
-}
-
-/// One rung of the ladder with its closed-form constants.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct GaitSummary {
-    /// Name.
-    pub name: String,
-    /// Duty factor.
-    pub beta: f64,
-    /// Speed of least energy v0 (eq 2), m/s.
-    pub optimal_speed: f64,
-    /// Period T = T_sw / (1 - beta), s.
-    pub period: f64,
-}
-
-/// Why and when the run stopped early.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct HaltRecord {
-    /// Time, s.
-    pub time: f64,
-    /// The reason in words.
-    pub reason: String,
-    /// The reason as data.
-    pub code: HaltReason,
-    /// `true` for a fall, `false` for a diverged state.
-    pub fall: bool,
-}
-
-/// Energies per unit distance over the whole run, J/m unless noted.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct EnergySummary {
-    /// Distance-weighted mean of eq (1) at the measured speed (the model's value).
-    pub model_per_m: f64,
-    /// Measured muscle viscosity at the hip joint rate theta + psi (eq 3).
-    pub muscle_hip_per_m: f64,
-    /// Measured muscle viscosity at the leg angle rate theta (eq 3 as the paper derives it).
-    pub muscle_theta_per_m: f64,
-    /// Measured basal term (eq 14).
-    pub basal_per_m: f64,
-    /// `muscle_theta_per_m + basal_per_m`: the measured counterpart of eq (1).
-    pub measured_per_m: f64,
-    /// Mechanical cost of transport, work / (m g distance), dimensionless.
-    pub cost_of_transport: f64,
-    /// The least energy of eq (1), `2 sqrt(K1 K2)`, the same in every gait.
-    pub min_per_m: f64,
-    /// The switching threshold E_sw.
-    pub switch_per_m: f64,
-    /// K1 = 4 b / Y_d^2, J s/m^2.
-    pub k1: f64,
-    /// K2, J/s.
-    pub k2: f64,
-    /// Theta0, the amplitude of least energy (eq 16), rad.
-    pub optimal_amplitude: f64,
-}
-
-impl EnergySummary {
-    /// The energies per metre of the integrals `e` (J/m, measured over `e.distance`) beside
-    /// the closed forms of `model`. Shared by [`run`]'s summary and the Python binding's.
-    pub fn new(model: &Model, e: &EnergyTotals) -> Self {
-        let b = &model.params().body;
-        Self {
-            model_per_m: e.model_per_distance(),
-            muscle_hip_per_m: e.muscle_hip_per_distance(),
-            muscle_theta_per_m: e.muscle_theta_per_distance(),
-            basal_per_m: e.basal_per_distance(),
-            measured_per_m: e.muscle_theta_per_distance() + e.basal_per_distance(),
-            cost_of_transport: e.cost_of_transport(b.mass, b.gravity),
-            min_per_m: model.energy.min_energy(),
-            switch_per_m: model.switch_energy,
-            k1: model.energy.k1,
-            k2: model.energy.k2,
-            optimal_amplitude: model.optimal_amplitude,
-        }
-    }
-}
-
-/// Every scalar result of a run, the full parameter set and the scenario itself, so that
-/// the run can be repeated from `summary.json` alone.
+/// Every scalar result of a run and the scenario itself (with every parameter, once), so
+/// that the run can be repeated from `summary.json` alone.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
     /// Scenario name.
     pub name: String,
-    /// Simulated time, s (shorter than the scenario's duration if the run halted).
-    pub duration: f64,
-    /// Steps taken.
-    pub steps: u64,
-    /// `null`, or why the run stopped early.
-    pub halted: Option<HaltRecord>,
-    /// Number of falls (0 or 1: a fall ends the run).
-    pub falls: u32,
-    /// Name of the gait at the end.
-    pub final_gait: String,
-    /// Every gait switch, in order.
-    pub switches: Vec<SwitchRecord>,
-    /// Mean forward speed over the run, m/s.
-    pub mean_speed: f64,
-    /// Mean forward speed over the last 25 % of the scenario's duration, m/s (`null` if the
-    /// run halted before that window began).
-    pub mean_speed_last_quarter: f64,
-    /// Forward distance travelled, m.
-    pub distance: f64,
-    /// Energies per distance.
-    pub energy: EnergySummary,
-    /// The ladder with each gait's speed of least energy.
-    pub gaits: Vec<GaitSummary>,
-    /// The switch speeds SPEC section 8 predicts between adjacent rungs.
-    pub predicted_switch_speeds: Vec<PredictedSwitch>,
-    /// The full parameter set used.
-    pub params: Params,
-    /// The scenario as read.
+    /// The run's results (serialized in place: `duration`, `steps`, `switches`, ...).
+    #[serde(flatten)]
+    pub run: RunSummary,
+    /// The scenario as read, parameters included.
     pub scenario: Scenario,
 }
 
@@ -351,228 +27,46 @@ pub struct RunOutput {
     pub trace: Trace,
     /// Every touch-down, lift-off, switch and halt, with its time.
     pub events: Vec<EventRecord>,
-    /// Scalar results, parameters and scenario.
+    /// Scalar results and the scenario.
     pub summary: Summary,
 }
 
 /// Runs `scenario` (validating it first). The same scenario always gives bit-identical
 /// results. A fall is a result, not an error: it ends the run and shows in
-/// `summary.halted` and `summary.falls`.
+/// `summary.run.halted` and `summary.run.falls`.
 pub fn run(scenario: &Scenario) -> Result<RunOutput, ScenarioError> {
     scenario.validate()?;
     let model = Model::new(scenario.params()).map_err(param_error)?;
     let mut data = Data::new(&model, scenario.initial_gait(), scenario.initial_speed())
         .map_err(param_error)?;
-    let dt = scenario.dt;
-    let n = scenario.steps();
-    let every = scenario.output.every;
-    let rows = (n / every + 1) as usize;
-    let mut trace = Trace::with_capacity(rows);
-    let mut events = Vec::new();
-    let mut switches = Vec::new();
-    // Steps done when the last quarter of the duration begins.
-    let k_quarter = n - n / 4;
-    let mut x_quarter = (k_quarter == 0).then_some(0.0);
-    let mut halted = None;
-    let names: Vec<String> = model.params().gaits.names().map(String::from).collect();
-
-    for k in 0..n {
-        // Times as multiples of dt, so profile steps land exactly on their step.
-        let t = k as f64 * dt;
-        let v = scenario.speed.at(t);
-        let report =
-            step(&model, &mut data, v).map_err(|source| ScenarioError::Step { time: t, source })?;
-        let done = k + 1;
-        let t_end = done as f64 * dt;
-        for e in &report.events {
-            events.push(EventRecord {
-                time: t_end,
-                step: done,
-                event: *e,
-            });
-            match e {
-                Event::Switch(s) => {
-                    let (from, to) = (s.from as usize, s.to as usize);
-                    let (up, down) = model.predicted_switch_speeds(from);
-                    switches.push(SwitchRecord {
-                        time: t_end,
-                        from,
-                        to,
-                        from_name: names[from].clone(),
-                        to_name: names[to].clone(),
-                        speed: s.speed,
-                        speed_command: v,
-                        energy: s.energy,
-                        amplitude: s.amplitude,
-                        predicted_speed: if to > from { up } else { down },
-                    });
-                }
-                Event::Halt(h) => {
-                    halted = Some(HaltRecord {
-                        time: t_end,
-                        reason: h.to_string(),
-                        code: *h,
-                        fall: h.is_fall(),
-                    })
-                }
-                _ => {}
-            }
-        }
-        let stop = halted.is_some();
-        if done % every == 0 || done == n || stop {
-            trace.push(&trace_row(&model, &data, &report, t_end));
-        }
-        if done == k_quarter {
-            x_quarter = Some(data.plant.position[0]);
-        }
-        if stop {
-            break;
-        }
-    }
-
-    let steps = data.steps;
-    let duration = steps as f64 * dt;
-    let e = &data.energy;
-    let mean_speed_last_quarter = match x_quarter {
-        Some(x0) if steps > k_quarter => {
-            (data.plant.position[0] - x0) / ((steps - k_quarter) as f64 * dt)
-        }
-        _ => f64::NAN,
-    };
-    let (gaits, predicted) = ladder_summary(&model, &names);
-    let summary = Summary {
-        name: scenario.name.clone(),
-        duration,
-        steps,
-        falls: u32::from(halted.as_ref().is_some_and(|h| h.fall)),
-        halted,
-        final_gait: names[data.gait()].clone(),
-        switches,
-        mean_speed: e.mean_speed(),
-        mean_speed_last_quarter,
-        distance: e.distance,
-        energy: EnergySummary::new(&model, e),
-        gaits,
-        predicted_switch_speeds: predicted,
-        params: model.params().clone(),
-        scenario: scenario.clone(),
-    };
-    Ok(RunOutput {
-        trace,
-        events,
-        summary,
+    let every = Some(scenario.output.every);
+    let rec = record_run(&model, &mut data, scenario.steps(), every, |t| {
+        Ok::<f64, core::convert::Infallible>(scenario.speed.at(t))
     })
-}
-
-/// The gait ladder of `model` as the summary lists it: each gait (name, duty factor,
-/// optimal speed v0 in m/s, period in s) and the switch speeds SPEC section 8 predicts
-/// (m/s) from each gait to its neighbours (per gait: up, then down). `names` are the
-/// ladder's gait names, slowest first. Shared by [`run`]'s summary and the Python binding's run summaries.
-pub fn ladder_summary(model: &Model, names: &[String]) -> (Vec<GaitSummary>, Vec<PredictedSwitch>) {
-    let mut gaits = Vec::with_capacity(names.len());
-    let mut predicted = Vec::with_capacity(2 * names.len().saturating_sub(1));
-    for (i, name) in names.iter().enumerate() {
-        let g = model.gait(i);
-        gaits.push(GaitSummary {
-            name: name.clone(),
-            beta: g.beta,
-            optimal_speed: model.optimal_speed(i),
-            period: g.period,
-        });
-        let (up, down) = model.predicted_switch_speeds(i);
-        if i + 1 < names.len() {
-            predicted.push(PredictedSwitch {
-                from: i,
-                to: i + 1,
-                from_name: name.clone(),
-                to_name: names[i + 1].clone(),
-                speed: up,
-            });
-        }
-        if i > 0 {
-            predicted.push(PredictedSwitch {
-                from: i,
-                to: i - 1,
-                from_name: name.clone(),
-                to_name: names[i - 1].clone(),
-                speed: down,
-            });
-        }
-    }
-    (gaits, predicted)
-}
-
-/// One trace row, in the order of [`trace_columns`], after the step that ended at `time`
-/// (s): `data` as it is after the step, `report` what the step returned. The one row
-/// builder of the project: [`run`] and the Python binding's `Simulator.run` both record
-/// with it, so their traces agree bit for bit.
-#[inline]
-pub fn trace_row(
-    model: &Model,
-    data: &Data,
-    report: &StepReport,
-    time: f64,
-) -> [f64; TRACE_COLUMNS] {
-    let mut r = [0.0; TRACE_COLUMNS];
-    let d = &report.diagnostics;
-    let p = &data.plant;
-    let cpg = &data.controller.cpg;
-    let gait = d.gait as usize;
-    let base = [
-        time,
-        p.position[0],
-        p.position[1],
-        p.position[2],
-        p.velocity[0],
-        p.velocity[1],
-        p.velocity[2],
-        d.speed_command,
-        gait as f64,
-        model.gait(gait).beta,
-        cpg.d1,
-        cpg.d2,
-    ];
-    r[..BASE.len()].copy_from_slice(&base);
-    let mut j = BASE.len();
-    let b = |x: bool| if x { 1.0 } else { 0.0 };
-    for group in 0..PER_LEG.len() {
-        for i in 0..LEG_NAMES.len() {
-            let leg = &d.legs[i];
-            r[j] = match group {
-                0 => cpg.phase[i],
-                1 => p.legs[i].theta,
-                2 => p.legs[i].length,
-                3 => b(p.legs[i].contact),
-                4 => b(leg.active),
-                5 => leg.tau[0],
-                6 => leg.tau[1],
-                7 => leg.tau[2],
-                8 => leg.force[0],
-                9 => leg.force[1],
-                10 => leg.friction_ratio,
-                _ => leg.hip_target,
-            };
-            j += 1;
-        }
-    }
-    let e = &data.energy;
-    let body = &model.params().body;
-    let tail = [
-        d.energy,
-        d.amplitude,
-        e.muscle_hip_per_distance(),
-        e.muscle_theta_per_distance(),
-        e.basal_per_distance(),
-        e.cost_of_transport(body.mass, body.gravity),
-    ];
-    r[j..].copy_from_slice(&tail);
-    r
+    .map_err(|e| match e {
+        RunError::Step(source) => ScenarioError::Step {
+            time: data.time,
+            source,
+        },
+        RunError::Speed(never) => match never {},
+    })?;
+    Ok(RunOutput {
+        trace: rec.trace,
+        events: rec.events,
+        summary: Summary {
+            name: scenario.name.clone(),
+            run: rec.summary,
+            scenario: scenario.clone(),
+        },
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::profile::{SpeedPoint, SpeedProfile};
+    use crate::record::{trace_columns, TRACE_COLUMNS};
+    use quadgait_core::{Event, HaltReason};
 
     /// `x` wrapped to [-pi, pi).
     fn wrap_pi(x: f64) -> f64 {
@@ -623,16 +117,17 @@ mod tests {
         assert_eq!(ja, serde_json::to_string(&b.summary).unwrap());
 
         assert_eq!(a.trace.len(), 1500 / 10);
-        assert!(a.trace.data.iter().all(|c| c.len() == a.trace.len()));
+        assert_eq!(a.trace.values().len(), a.trace.len() * TRACE_COLUMNS);
         let mut csv = Vec::new();
         a.trace.write_csv(&mut csv).unwrap();
         let text = String::from_utf8(csv).unwrap();
         let mut lines = text.lines();
-        assert_eq!(lines.next().unwrap(), a.trace.columns.join(","));
+        assert_eq!(lines.next().unwrap(), trace_columns().join(","));
         for (r, line) in lines.enumerate() {
+            let row = a.trace.row(r).unwrap();
             for (j, cell) in line.split(',').enumerate() {
                 let v: f64 = cell.parse().unwrap();
-                assert_eq!(v.to_bits(), a.trace.data[j][r].to_bits(), "row {r} col {j}");
+                assert_eq!(v.to_bits(), row[j].to_bits(), "row {r} col {j}");
             }
         }
     }
@@ -663,9 +158,9 @@ mod tests {
         }
         let mut got = Vec::new();
         t.write_csv(&mut got).unwrap();
-        let mut want = t.columns.join(",") + "\n";
-        for r in 0..t.len() {
-            let cells: Vec<String> = t.data.iter().map(|c| format!("{}", c[r])).collect();
+        let mut want = trace_columns().join(",") + "\n";
+        for row in t.rows() {
+            let cells: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
             want += &cells.join(",");
             want.push('\n');
         }
@@ -722,7 +217,7 @@ mod tests {
             8.0,
         );
         let out = run(&s).unwrap();
-        assert!(out.summary.switches.is_empty());
+        assert!(out.summary.run.switches.is_empty());
         let k = s.control.b_x * s.dt / s.body.mass;
         let (mut x, mut x_q, mut v) = (0.0, 0.0, 1.0);
         for j in 1..=8000 {
@@ -735,13 +230,16 @@ mod tests {
         }
         let want_quarter = (x - x_q) / 2.0;
         let want_mean = x / 8.0;
-        let got = (out.summary.mean_speed_last_quarter, out.summary.mean_speed);
+        let got = (
+            out.summary.run.mean_speed_last_quarter,
+            out.summary.run.mean_speed,
+        );
         assert!(
             (got.0 - want_quarter).abs() < 1e-12,
             "{got:?} vs {want_quarter}"
         );
         assert!((got.1 - want_mean).abs() < 1e-12, "{got:?} vs {want_mean}");
-        assert!((out.summary.distance - x).abs() < 1e-12);
+        assert!((out.summary.run.distance - x).abs() < 1e-12);
     }
 
     #[test]
@@ -762,8 +260,8 @@ mod tests {
                 4.0,
             );
             let out = run(&s).unwrap();
-            assert_eq!(out.summary.switches.len(), 1, "{gait}");
-            let sw = &out.summary.switches[0];
+            assert_eq!(out.summary.run.switches.len(), 1, "{gait}");
+            let sw = &out.summary.run.switches[0];
             assert!(
                 (sw.predicted_speed - want).abs() < 1e-12,
                 "{gait}: {}",
@@ -795,9 +293,9 @@ mod tests {
         assert_eq!(v[249], 1.0);
         assert_eq!(v[250], 1.5);
         assert!((t[0] - 0.001).abs() < 1e-15 && (t[499] - 0.5).abs() < 1e-12);
-        assert_eq!(out.summary.steps, 500);
-        assert_eq!(out.summary.falls, 0);
-        assert!(out.summary.halted.is_none());
+        assert_eq!(out.summary.run.steps, 500);
+        assert_eq!(out.summary.run.falls, 0);
+        assert!(out.summary.run.halted.is_none());
     }
 
     #[test]
@@ -813,7 +311,12 @@ mod tests {
         s.switching.enabled = false;
         s.output.every = 7;
         let out = run(&s).unwrap();
-        let h = out.summary.halted.as_ref().expect("the run should fall");
+        let h = out
+            .summary
+            .run
+            .halted
+            .as_ref()
+            .expect("the run should fall");
         let omega = 2.0 * std::f64::consts::PI * 0.75 / s.cpg.swing_time;
         let quarter = std::f64::consts::FRAC_PI_4;
         let in_stance = |phi: f64| wrap_pi(phi).abs() <= quarter;
@@ -832,18 +335,18 @@ mod tests {
             "fell at {} s, the schedule says {t} s",
             h.time
         );
-        assert_eq!(out.summary.falls, 1);
-        assert_eq!(out.summary.steps, (h.time / s.dt).round() as u64);
-        assert!((out.summary.duration - h.time).abs() < 1e-12);
+        assert_eq!(out.summary.run.falls, 1);
+        assert_eq!(out.summary.run.steps, (h.time / s.dt).round() as u64);
+        assert!((out.summary.run.duration - h.time).abs() < 1e-12);
         // The last trace row is the halting step, even off the every-7 grid.
         let t = out.trace.column("time").unwrap();
         assert!((t[t.len() - 1] - h.time).abs() < 1e-12);
         // Rows at steps 7, 14, ... and the halting step.
-        assert_eq!(t.len() as u64, out.summary.steps.div_ceil(7));
+        assert_eq!(t.len() as u64, out.summary.run.steps.div_ceil(7));
         let last = out.events.last().unwrap();
         assert!(matches!(last.event, Event::Halt(_)));
-        assert_eq!(last.step, out.summary.steps);
-        assert!(out.summary.mean_speed_last_quarter.is_nan());
+        assert_eq!(last.step, out.summary.run.steps);
+        assert!(out.summary.run.mean_speed_last_quarter.is_nan());
     }
 
     #[test]
@@ -856,6 +359,7 @@ mod tests {
         for (from, to, v) in want {
             let p = out
                 .summary
+                .run
                 .predicted_switch_speeds
                 .iter()
                 .find(|p| p.from == from && p.to == to)
@@ -871,9 +375,9 @@ mod tests {
                 (names[from], names[to])
             );
         }
-        assert_eq!(out.summary.predicted_switch_speeds.len(), 4);
+        assert_eq!(out.summary.run.predicted_switch_speeds.len(), 4);
         // Per gait: beta, v0 = 3 (1 - beta) / beta, T = T_sw / (1 - beta).
-        let gaits = &out.summary.gaits;
+        let gaits = &out.summary.run.gaits;
         assert_eq!(gaits.len(), 3);
         for (g, (name, beta)) in gaits
             .iter()

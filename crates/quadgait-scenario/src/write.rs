@@ -3,7 +3,8 @@
 //! leaves a half file under the final name.
 
 use crate::error::ScenarioError;
-use crate::run::{EventRecord, RunOutput};
+use crate::record::EventRecord;
+use crate::run::RunOutput;
 use quadgait_core::{Event, HaltReason, LEG_NAMES};
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
@@ -142,7 +143,7 @@ impl RunOutput {
     /// m/s, `energy` J/m and `amplitude` rad of a switch; `reason` a halt's code. Cells that
     /// do not apply are empty.
     pub fn write_events_csv(&self, w: &mut impl Write) -> io::Result<()> {
-        let gaits = self.summary.params.gaits.gaits();
+        let gaits = self.summary.scenario.gaits.gaits();
         let gname = |i: u8| gaits.get(i as usize).map_or("?", |g| g.name.as_str());
         let leg = |i: u8| LEG_NAMES.get(i as usize).copied().unwrap_or("?");
         writeln!(w, "{EVENT_COLUMNS}")?;
@@ -280,6 +281,7 @@ mod tests {
         let rec = |time: f64, event: Event| crate::EventRecord {
             time,
             step: 0,
+            speed_command: 1.0,
             event,
         };
         out.events = vec![

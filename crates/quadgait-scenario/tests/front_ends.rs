@@ -43,7 +43,7 @@ every = 1
     assert_eq!(last("Xdot").to_bits(), p.velocity[0].to_bits());
     assert_eq!(last("theta_RH").to_bits(), p.legs[3].theta.to_bits());
     assert_eq!(last("time").to_bits(), sim.data.time.to_bits());
-    let runner: Vec<f64> = out.summary.switches.iter().map(|w| w.time).collect();
+    let runner: Vec<f64> = out.summary.run.switches.iter().map(|w| w.time).collect();
     assert_eq!(switch_times, runner);
     assert_eq!(runner.len(), 1);
 }
@@ -66,7 +66,7 @@ every = 1
 "#;
     let s = Scenario::from_toml_str(text).unwrap();
     let out = run(&s).unwrap();
-    assert_eq!(out.summary.switches.len(), 1);
+    assert_eq!(out.summary.run.switches.len(), 1);
     let col = |name: &str| {
         out.trace
             .column(name)
@@ -144,4 +144,55 @@ every = 1
         }
     }
     assert_eq!(checked, 2500 * 66);
+}
+
+#[test]
+fn a_recorded_run_continued_in_pieces_equals_one_run_bit_for_bit() {
+    // The one recorder keyed on the state's own step count: three pieces (0.7 s, 1.3 s in
+    // two chunks as Python releases the GIL, then the rest) give the rows, events and
+    // state of one recorded run, and every row's time is steps * dt.
+    use quadgait_core::{run as run_loop, Data, Model};
+    use quadgait_scenario::{record_run, Recorder, SpeedPoint, SpeedProfile};
+    let prof = SpeedProfile::Steps {
+        initial: 1.0,
+        steps: vec![SpeedPoint {
+            time: 1279.0 * 0.001,
+            speed: 3.0,
+        }],
+    };
+    let speed = |t: f64| Ok::<f64, core::convert::Infallible>(prof.at(t));
+    let model = Model::new(Params::default()).unwrap();
+    let mut one = Data::new(&model, 0, 1.0).unwrap();
+    let whole = record_run(&model, &mut one, 3000, Some(1), speed).unwrap();
+
+    let mut data = Data::new(&model, 0, 1.0).unwrap();
+    let first = record_run(&model, &mut data, 700, Some(1), speed).unwrap();
+    let mut rec = Recorder::new(&data, 2300, Some(1));
+    for chunk in [1000, 1300] {
+        run_loop(&model, &mut data, chunk, speed, |d, r| {
+            rec.record(&model, d, r)
+        })
+        .unwrap();
+    }
+    let rest = rec.finish(&model, &data);
+    assert_eq!(data, one);
+    let mut values = first.trace.values().to_vec();
+    values.extend_from_slice(rest.trace.values());
+    assert!(values
+        .iter()
+        .zip(whole.trace.values())
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert_eq!(values.len(), whole.trace.values().len());
+    let mut events = first.events.clone();
+    events.extend_from_slice(&rest.events);
+    assert_eq!(events, whole.events);
+    for (k, row) in rest.trace.rows().enumerate() {
+        assert_eq!(row[0].to_bits(), ((701 + k) as f64 * 0.001).to_bits());
+    }
+    // The step commanded at 1279 dt is the 1280th: its row has the new speed.
+    let command = whole.trace.column("speed_command").unwrap();
+    assert_eq!((command[1278], command[1279]), (1.0, 3.0));
+    assert_eq!(rest.summary.start_time, 700.0 * 0.001);
+    assert_eq!(rest.summary.steps, 2300);
+    assert_eq!(rest.summary.switches.len(), 1);
 }

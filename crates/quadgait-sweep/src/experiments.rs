@@ -3,7 +3,8 @@
 
 use crate::definition::{CostTable, TransitionMap};
 use crate::error::SweepError;
-use quadgait_core::{step, Data, Event, Model, Params};
+use quadgait_core::{Data, Event, Model, Params, RunError};
+use quadgait_scenario::record_run;
 use serde::{Deserialize, Serialize};
 
 /// The switches between one pair of adjacent rungs on the way up and on the way down.
@@ -55,31 +56,31 @@ pub fn transition_map(
     let rungs_n = model.num_gaits().saturating_sub(1);
     let mut up = vec![f64::NAN; rungs_n];
     let mut down = vec![f64::NAN; rungs_n];
-    let mut switches = 0;
+    let step_error = |e: RunError<core::convert::Infallible>| match e {
+        RunError::Step(source) => SweepError::Step { point, source },
+        RunError::Speed(never) => match never {},
+    };
+    let rec =
+        record_run(&model, &mut data, n, None, |t| Ok(map.speed_at(t))).map_err(step_error)?;
+    let dt = params.dt;
     let mut halted = None;
-    for k in 0..n {
-        let t = k as f64 * params.dt;
-        let report = step(&model, &mut data, map.speed_at(t))
-            .map_err(|source| SweepError::Step { point, source })?;
-        for e in &report.events {
-            match e {
-                Event::Switch(s) => {
-                    switches += 1;
-                    let (from, to) = (s.from as usize, s.to as usize);
-                    if to == from + 1 && t < peak_end && up[from].is_nan() {
-                        up[from] = s.speed;
-                    } else if from == to + 1 && t >= peak_end && down[to].is_nan() {
-                        down[to] = s.speed;
-                    }
+    for r in &rec.events {
+        // The step's start time, as the speed was read: (steps after it - 1) dt.
+        let t = (r.step - 1) as f64 * dt;
+        match r.event {
+            Event::Switch(s) => {
+                let (from, to) = (s.from as usize, s.to as usize);
+                if to == from + 1 && t < peak_end && up[from].is_nan() {
+                    up[from] = s.speed;
+                } else if from == to + 1 && t >= peak_end && down[to].is_nan() {
+                    down[to] = s.speed;
                 }
-                Event::Halt(h) => halted = Some(h.to_string()),
-                _ => {}
             }
-        }
-        if halted.is_some() {
-            break;
+            Event::Halt(h) => halted = Some(h.to_string()),
+            _ => {}
         }
     }
+    let switches = rec.summary.switches.len();
     let names = params.gaits.gaits();
     let rungs = (0..rungs_n)
         .map(|i| RungTransition {
@@ -149,24 +150,31 @@ pub fn cost_run(
     let dt = params.dt;
     let n = (table.duration / dt).round() as u64;
     let start = n - ((table.measure / dt).round() as u64).min(n);
-    let (mut peak, mut friction, mut fell) = (0.0f64, 0.0f64, false);
-    for k in 0..n {
-        if k == start {
-            data.energy.reset();
-        }
-        let report =
-            step(&model, &mut data, speed).map_err(|source| SweepError::Step { point, source })?;
-        if k >= start {
-            for l in &report.diagnostics.legs {
-                peak = peak.max(l.force[1]);
-                friction = friction.max(l.friction_ratio);
-            }
-        }
-        if report.halt().is_some() {
-            fell = true;
-            break;
-        }
+    let step_error = |e: RunError<core::convert::Infallible>| match e {
+        RunError::Step(source) => SweepError::Step { point, source },
+        RunError::Speed(never) => match never {},
+    };
+    let (mut peak, mut friction) = (0.0f64, 0.0f64);
+    // Settle, then measure the window from zeroed integrals.
+    let mut halt = quadgait_core::run(&model, &mut data, start, |_| Ok(speed), |_, _| {})
+        .map_err(step_error)?;
+    if halt.is_none() {
+        data.energy.reset();
+        halt = quadgait_core::run(
+            &model,
+            &mut data,
+            n - start,
+            |_| Ok(speed),
+            |_, report| {
+                for l in &report.diagnostics.legs {
+                    peak = peak.max(l.force[1]);
+                    friction = friction.max(l.friction_ratio);
+                }
+            },
+        )
+        .map_err(step_error)?;
     }
+    let fell = halt.is_some();
     let beta = params.gaits.gaits()[gait].beta;
     let e = &data.energy;
     let nan_if = |x: f64| if fell { f64::NAN } else { x };
