@@ -161,15 +161,22 @@ def test_speed_profile_errors_name_the_key() -> None:
 def test_restoring_a_state_from_another_ladder_is_refused() -> None:
     big = qg.Simulator(gait="gallop", speed=9.0)
     small = qg.Simulator(qg.Params(gaits=[("walk", 0.75), ("trot", 0.5)], beta0=0.6))
-    with pytest.raises(qg.ParamError, match="state.gait"):
+    # The core's Data::validate names the field by its path in State.to_dict().
+    with pytest.raises(qg.ParamError, match=r"state\.controller\.gait must be an index below 2, got 2") as e:
         small.state = big.state
+    assert e.value.field == "state.controller.gait"
     d = big.state.to_dict()
     d["plant"]["position"][1] = -1.0  # trunk below the ground
-    with pytest.raises(qg.ParamError, match="state.plant"):
+    with pytest.raises(qg.ParamError, match="state.plant is not a state the model can step from"):
         big.state = qg.State.from_dict(d)
     d = big.state.to_dict()
     d["controller"]["cpg"]["phase"][0] = math.nan
-    with pytest.raises(qg.ParamError, match="state.controller"):
+    with pytest.raises(qg.ParamError, match=r"state\.controller\.cpg\.phase\[0\] must be finite") as e:
+        big.state = qg.State.from_dict(d)
+    assert e.value.field == "state.controller.cpg.phase[0]"
+    d = big.state.to_dict()
+    d["time"] = d["time"] + 1e-3  # off the one clock: time must be steps * dt
+    with pytest.raises(qg.ParamError, match=r"state\.time must be steps \* dt"):
         big.state = qg.State.from_dict(d)
 
 

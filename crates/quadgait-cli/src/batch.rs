@@ -2,7 +2,7 @@
 
 use crate::{panic_message, CliError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use quadgait_scenario::{run, write::create_dir, Scenario, ScenarioError};
+use quadgait_scenario::{run_plan, write::create_dir, Plan, ScenarioError};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::io::{self, IsTerminal, Write};
@@ -43,7 +43,7 @@ struct Entry {
 }
 
 enum Outcome {
-    Pending(Box<Scenario>),
+    Pending(Box<Plan>),
     Done(Done),
     Failed(String),
 }
@@ -114,12 +114,12 @@ fn message(file: &Path, e: &ScenarioError) -> String {
 }
 
 /// Runs one parsed scenario into `root/<name>/`.
-fn run_one(file: &Path, s: &Scenario, root: &Path) -> Outcome {
+fn run_one(file: &Path, plan: &Plan, root: &Path) -> Outcome {
     let start = Instant::now();
-    let dir = root.join(&s.name);
+    let dir = root.join(&plan.scenario().name);
     let work = || -> Result<Done, ScenarioError> {
         create_dir(&dir)?;
-        let out = run(s)?;
+        let out = run_plan(plan)?;
         out.write_to(&dir)?;
         let sum = &out.summary;
         Ok(Done {
@@ -175,7 +175,7 @@ pub(crate) fn cmd_batch(
             .par_iter()
             .map(|f| Entry {
                 file: f.clone(),
-                outcome: match catch_unwind(AssertUnwindSafe(|| Scenario::from_path(f))) {
+                outcome: match catch_unwind(AssertUnwindSafe(|| Plan::from_path(f))) {
                     Ok(Ok(s)) => Outcome::Pending(Box::new(s)),
                     Ok(Err(e)) => Outcome::Failed(message(f, &e)),
                     Err(p) => Outcome::Failed(format!(
@@ -191,16 +191,16 @@ pub(crate) fn cmd_batch(
     let mut owner: HashMap<String, PathBuf> = HashMap::new();
     for e in &mut parsed {
         if let Outcome::Pending(s) = &e.outcome {
-            if let Some(first) = owner.get(&s.name) {
+            if let Some(first) = owner.get(&s.scenario().name) {
                 e.outcome = Outcome::Failed(format!(
                     "{}: scenario name \"{}\" is also used by {} (both would write {})",
                     e.file.display(),
-                    s.name,
+                    s.scenario().name,
                     first.display(),
-                    root.join(&s.name).display()
+                    root.join(&s.scenario().name).display()
                 ));
             } else {
-                owner.insert(s.name.clone(), e.file.clone());
+                owner.insert(s.scenario().name.clone(), e.file.clone());
             }
         }
     }
@@ -222,9 +222,8 @@ pub(crate) fn cmd_batch(
     }
     pool.install(|| {
         parsed.par_iter_mut().for_each(|e| {
-            if let Outcome::Pending(s) = &e.outcome {
-                let s = s.clone();
-                e.outcome = run_one(&e.file, &s, root);
+            if let Outcome::Pending(plan) = &e.outcome {
+                e.outcome = run_one(&e.file, plan, root);
                 bar.inc(1);
             }
         })

@@ -19,7 +19,7 @@ mod report;
 mod sweep;
 
 use clap::{Parser, Subcommand};
-use quadgait_scenario::{run, write::create_dir, Scenario, ScenarioError};
+use quadgait_scenario::{run_plan, write::create_dir, Plan, Scenario, ScenarioError};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -224,15 +224,16 @@ fn cmd_run(
     output: Option<PathBuf>,
     out: &mut impl Write,
 ) -> Result<ExitCode, CliError> {
-    let scenario = match file {
-        Some(p) => Scenario::from_path(p)?,
-        None => Scenario::default_ramp(),
+    // Parsed and validated once, into the plan the run steps from.
+    let plan = match file {
+        Some(p) => Plan::from_path(p)?,
+        None => Plan::new(Scenario::default_ramp())?,
     };
-    let dir = output.unwrap_or_else(|| Path::new("out").join(&scenario.name));
+    let dir = output.unwrap_or_else(|| Path::new("out").join(&plan.scenario().name));
     // Fail before simulating if the folder cannot be made.
     create_dir(&dir)?;
     let start = Instant::now();
-    let result = run(&scenario)?;
+    let result = run_plan(&plan)?;
     let simulated = start.elapsed();
     let files = result.write_files(&dir)?;
     let total = start.elapsed();

@@ -39,7 +39,7 @@ fn scenario(c: &mut Criterion) {
                 let v = if k < 2000 { 1.0 } else { 3.0 };
                 black_box(step(&model, &mut d, v).unwrap());
             }
-            assert_eq!(d.controller.gait, 1);
+            assert_eq!(d.controller.gait(), 1);
             d
         })
     });

@@ -26,8 +26,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     println!(
                         "  t = {:.3} s: {} -> {} at {:.4} m/s (E = {:.1} J/m, Theta = {:.2} deg)",
                         data.time,
-                        names[s.from as usize],
-                        names[s.to as usize],
+                        names[s.from.index()],
+                        names[s.to.index()],
                         s.speed,
                         s.energy,
                         s.amplitude.to_degrees()
@@ -44,7 +44,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!(
         "  final gait {}, speed {:.4} m/s",
-        names[d.gait()],
+        names[d.gait().index()],
         d.plant.velocity[0]
     );
     println!(

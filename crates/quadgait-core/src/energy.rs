@@ -162,6 +162,53 @@ impl EnergyTotals {
         *self = Self::default();
     }
 
+    /// Adds one step of `model.params().dt` to the integrals: muscle viscosity at the hip
+    /// and leg-angle rates (stance legs from the joint rates `J_i qdot`, swing legs from
+    /// their angle rate `swing_rate`, rad/s, and the trunk's pitch rate), the mechanical
+    /// work of the active legs, the basal term and eq (1), in the gait of duty factor
+    /// `beta` in force during the step; `obs` is the observation at the step's start and
+    /// `dx` (m) the forward distance it covered.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn accumulate(
+        &mut self,
+        model: &crate::Model,
+        beta: f64,
+        obs: &crate::Observation,
+        cmd: &crate::Command,
+        tel: &crate::Telemetry,
+        swing_rate: &[f64; crate::NUM_LEGS],
+        dx: f64,
+    ) {
+        let p = model.params();
+        let dt = p.dt;
+        let b = p.energy.viscosity;
+        let psi_rate = obs.velocity[2];
+        for i in 0..crate::NUM_LEGS {
+            let (hip, theta) = if obs.legs[i].contact {
+                (tel.joint_rate[i][0], tel.joint_rate[i][2])
+            } else {
+                (swing_rate[i] + psi_rate, swing_rate[i])
+            };
+            self.muscle_hip += b * hip * hip * dt;
+            self.muscle_theta += b * theta * theta * dt;
+            if tel.active[i] {
+                let (t, r) = (&cmd.tau[i], &tel.joint_rate[i]);
+                self.mechanical +=
+                    (libm::fabs(t[0] * r[0]) + libm::fabs(t[1] * r[1]) + libm::fabs(t[2] * r[2]))
+                        * dt;
+            }
+        }
+        let r = rho(beta);
+        let v = obs.velocity[0];
+        let k = model.energy();
+        self.basal += k.k2 / r * dt;
+        self.model += (k.k1 * r * v * v + k.k2 / r) * dt;
+        self.distance += dx;
+        self.steps = self.steps.saturating_add(1);
+        self.time = self.steps as f64 * dt;
+    }
+
     /// The integrals gathered since `start` (an earlier copy of the same totals): every
     /// integral minus its value then, and the time as the steps since then times `dt` (s),
     /// on the one clock of `Data::time`.

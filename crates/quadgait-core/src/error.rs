@@ -58,6 +58,13 @@ pub enum Rule {
         /// The bound (included).
         bound: f64,
     },
+    /// A state's time must be its step count times `dt` (the one clock).
+    Clock {
+        /// The state's step count.
+        steps: u64,
+    },
+    /// A plant the model cannot step from: it has fallen or holds non-finite values.
+    Halted(crate::events::HaltReason),
 }
 
 /// An invalid parameter: which field, the value it had, and the rule it broke.
@@ -77,7 +84,8 @@ pub struct ParamError {
 }
 
 impl ParamError {
-    pub(crate) const fn new(field: &'static str, value: f64, rule: Rule) -> Self {
+    /// An error for `field` (a dotted path of the core's own names) with `value`.
+    pub const fn new(field: &'static str, value: f64, rule: Rule) -> Self {
         Self {
             field,
             index: None,
@@ -86,7 +94,8 @@ impl ParamError {
         }
     }
 
-    pub(crate) const fn at(mut self, index: usize) -> Self {
+    /// The same error for element `index` of an array field.
+    pub const fn at(mut self, index: usize) -> Self {
         self.index = Some(index);
         self
     }
@@ -106,11 +115,21 @@ pub struct FieldPath<'a>(&'a ParamError);
 impl fmt::Display for FieldPath<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let e = self.0;
-        match (e.index, e.field.split_once('.')) {
-            (Some(i), Some(("gaits", rest))) => write!(f, "gaits[{i}].{rest}"),
-            (Some(i), _) => write!(f, "{}[{i}]", e.field),
-            (None, _) => f.write_str(e.field),
+        let Some(i) = e.index else {
+            return f.write_str(e.field);
+        };
+        // The element index goes after the array segment (`gaits`, `legs`) wherever it is
+        // in the path, else at the end: `gaits[1].beta`, `plant.legs[2].length`,
+        // `body.hip_offset[2]`.
+        let mut start = 0;
+        for segment in e.field.split('.') {
+            let end = start + segment.len();
+            if matches!(segment, "gaits" | "legs") {
+                return write!(f, "{}[{i}]{}", &e.field[..end], &e.field[end..]);
+            }
+            start = end + 1;
         }
+        write!(f, "{}[{i}]", e.field)
     }
 }
 
@@ -137,6 +156,10 @@ impl fmt::Display for ParamError {
             Rule::AtMost { bound } => write!(f, " must be <= {bound}, got {v}"),
             Rule::UnknownGait => f.write_str(" must name a gait of the ladder"),
             Rule::AtLeast { bound } => write!(f, " must be >= {bound}, got {v}"),
+            Rule::Clock { steps } => {
+                write!(f, " must be steps * dt (steps = {steps}), got {v}")
+            }
+            Rule::Halted(h) => write!(f, " is not a state the model can step from: {h}"),
         }
     }
 }
@@ -153,7 +176,10 @@ pub enum StepError {
     Halted(crate::events::HaltReason),
     /// The state holds a gait index that is not on the model's ladder (a state restored
     /// from another model, or edited by hand).
-    GaitOutOfRange(u8),
+    GaitOutOfRange(crate::gait::GaitIndex),
+    /// The controller was given an observation it cannot act on (see
+    /// `Observation::validate`): the field and its value.
+    InvalidObservation(ParamError),
 }
 
 impl fmt::Display for StepError {
@@ -164,8 +190,9 @@ impl fmt::Display for StepError {
             }
             Self::Halted(why) => write!(f, "the simulation has stopped ({why}); reset it first"),
             Self::GaitOutOfRange(g) => {
-                write!(f, "state.controller.gait {g} is not on the model's ladder")
+                write!(f, "controller.gait {g} is not on the model's ladder")
             }
+            Self::InvalidObservation(e) => write!(f, "observation: {e}"),
         }
     }
 }

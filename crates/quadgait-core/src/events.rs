@@ -1,5 +1,6 @@
 //! Events a step reports: contacts, gait switches, and the reasons a run stops.
 
+use crate::gait::GaitIndex;
 use crate::NUM_LEGS;
 use core::fmt;
 
@@ -54,9 +55,9 @@ impl fmt::Display for HaltReason {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GaitSwitch {
     /// Ladder index of the gait left.
-    pub from: u8,
+    pub from: GaitIndex,
     /// Ladder index of the gait entered.
-    pub to: u8,
+    pub to: GaitIndex,
     /// Speed the rule read, m/s.
     pub speed: f64,
     /// Energy per distance of eq (1) at that speed in the gait left, J/m.

@@ -13,6 +13,65 @@ pub const MAX_GAITS: usize = 8;
 /// Longest gait name, in bytes.
 pub const MAX_GAIT_NAME: usize = 16;
 
+/// A rung of the ladder: the one gait-index type of the project (states, events,
+/// diagnostics, errors). Serialized as a plain integer. [`crate::Model::gait_index`]
+/// gives one checked against a ladder; a deserialized one is checked where it enters
+/// (`Data::validate`, `step`, `Controller::update`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(transparent))]
+pub struct GaitIndex(u8);
+
+impl GaitIndex {
+    /// The rung as a `usize`, for indexing.
+    #[inline]
+    pub const fn index(self) -> usize {
+        self.0 as usize
+    }
+
+    /// The rung `i` if it is below [`MAX_GAITS`] (not checked against any ladder).
+    #[inline]
+    pub const fn new(i: usize) -> Option<Self> {
+        if i < MAX_GAITS {
+            Some(Self(i as u8))
+        } else {
+            None
+        }
+    }
+
+    /// The next rung up (a faster gait), unchecked against any ladder.
+    #[inline]
+    pub(crate) const fn up(self) -> Self {
+        Self(self.0 + 1)
+    }
+
+    /// The next rung down; `self` must not be rung 0.
+    #[inline]
+    pub(crate) const fn down(self) -> Self {
+        Self(self.0 - 1)
+    }
+}
+
+impl core::fmt::Display for GaitIndex {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl PartialEq<usize> for GaitIndex {
+    #[inline]
+    fn eq(&self, other: &usize) -> bool {
+        self.index() == *other
+    }
+}
+
+impl From<GaitIndex> for usize {
+    #[inline]
+    fn from(g: GaitIndex) -> usize {
+        g.index()
+    }
+}
+
 /// A gait name, stored inline (at most [`MAX_GAIT_NAME`] bytes of UTF-8).
 pub type GaitName = heapless::String<MAX_GAIT_NAME>;
 

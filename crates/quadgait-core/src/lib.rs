@@ -25,13 +25,13 @@
 //!     for e in &report.events {
 //!         if let Event::Switch(s) = e {
 //!             switches += 1;
-//!             assert_eq!((s.from, s.to), (0, 1)); // walk -> trot
+//!             assert_eq!((s.from.index(), s.to.index()), (0, 1)); // walk -> trot
 //!             assert!(data.time > 2.0 && s.speed > 1.8);
 //!         }
 //!     }
 //! }).unwrap();
 //! assert_eq!(switches, 1);
-//! assert_eq!(sim.data.gait(), 1);
+//! assert_eq!(sim.data.gait().index(), 1);
 //! ```
 #![no_std]
 #![forbid(unsafe_code)]
@@ -51,11 +51,13 @@ pub mod sim;
 pub mod switching;
 pub mod trunk_control;
 
-pub use controller::{Command, Controller, LegObservation, Observation};
+pub use controller::{
+    efforts, Command, ControlOutput, Controller, Efforts, LegObservation, Observation, Telemetry,
+};
 pub use energy::{EnergyModel, EnergyTotals};
 pub use error::{ParamError, Rule, StepError};
 pub use events::{Event, Events, GaitSwitch, HaltReason};
-pub use gait::{Gait, GaitLadder, MAX_GAITS};
+pub use gait::{Gait, GaitIndex, GaitLadder, MAX_GAITS};
 pub use model::Model;
 pub use params::{Body, Control, Cpg, Energy, Params, SpeedSource, Switching};
 pub use plant::{LegState, Plant};

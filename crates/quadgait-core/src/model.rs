@@ -2,8 +2,8 @@
 
 use crate::cpg::GaitConstants;
 use crate::energy::{switch_speed_ratios, EnergyModel};
-use crate::error::ParamError;
-use crate::gait::MAX_GAITS;
+use crate::error::{ParamError, Rule};
+use crate::gait::{GaitIndex, MAX_GAITS};
 use crate::params::Params;
 use crate::NUM_LEGS;
 
@@ -12,18 +12,12 @@ use crate::NUM_LEGS;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
     params: Params,
-    /// Energy coefficients K1, K2 of eq (1).
-    pub energy: EnergyModel,
-    /// Switching threshold E_sw = ratio * 2 sqrt(K1 K2), J/m.
-    pub switch_energy: f64,
-    /// Theta0 of eq (16), rad.
-    pub optimal_amplitude: f64,
-    /// Nominal hip heights h_i = Y_d - l_i cos psi_d, m.
-    pub hip_height: [f64; NUM_LEGS],
-    /// Swing leg length, m.
-    pub swing_length: f64,
-    /// exp(-dt / tau_sw): the swing lag's exact one-step decay.
-    pub lag_decay: f64,
+    energy: EnergyModel,
+    switch_energy: f64,
+    optimal_amplitude: f64,
+    hip_height: [f64; NUM_LEGS],
+    swing_length: f64,
+    lag_decay: f64,
     gaits: [GaitConstants; MAX_GAITS],
 }
 
@@ -65,29 +59,85 @@ impl Model {
         &self.params
     }
 
+    /// Energy coefficients K1, K2 of eq (1).
+    #[inline]
+    pub fn energy(&self) -> &EnergyModel {
+        &self.energy
+    }
+
+    /// Switching threshold E_sw = ratio * 2 sqrt(K1 K2), J/m.
+    #[inline]
+    pub fn switch_energy(&self) -> f64 {
+        self.switch_energy
+    }
+
+    /// Theta0 of eq (16), rad.
+    #[inline]
+    pub fn optimal_amplitude(&self) -> f64 {
+        self.optimal_amplitude
+    }
+
+    /// Nominal hip heights h_i = Y_d - l_i cos psi_d, m.
+    #[inline]
+    pub fn hip_height(&self) -> &[f64; NUM_LEGS] {
+        &self.hip_height
+    }
+
+    /// Swing leg length, m.
+    #[inline]
+    pub fn swing_length(&self) -> f64 {
+        self.swing_length
+    }
+
+    /// exp(-dt / tau_sw): the swing lag's exact one-step decay.
+    #[inline]
+    pub fn lag_decay(&self) -> f64 {
+        self.lag_decay
+    }
+
+    /// Ladder index `i` checked against this ladder (field `gait`).
+    pub fn gait_index(&self, i: usize) -> Result<GaitIndex, ParamError> {
+        match GaitIndex::new(i) {
+            Some(g) if i < self.num_gaits() => Ok(g),
+            _ => Err(ParamError::new(
+                "gait",
+                i as f64,
+                Rule::Index {
+                    len: self.num_gaits(),
+                },
+            )),
+        }
+    }
+
     /// Number of gaits on the ladder.
     #[inline]
     pub fn num_gaits(&self) -> usize {
         self.params.gaits.len()
     }
 
-    /// Constants of ladder gait `index`. Panics if `index >= num_gaits()` (an internal
-    /// invariant: the state only ever holds valid indices).
+    /// Constants of ladder gait `g`. Panics if `g` is off this ladder (an internal
+    /// invariant: indices come from [`Model::gait_index`] or are checked where a state
+    /// enters: `Data::validate`, `step`, `Controller::update`).
     #[inline]
-    pub fn gait(&self, index: usize) -> &GaitConstants {
-        &self.gaits[..self.num_gaits()][index]
+    pub fn gait(&self, g: GaitIndex) -> &GaitConstants {
+        &self.gaits[..self.num_gaits()][g.index()]
     }
 
-    /// Speed of least energy v0 of ladder gait `index`, m/s (eq 2).
-    pub fn optimal_speed(&self, index: usize) -> f64 {
-        self.energy.optimal_speed(self.gait(index).beta)
+    /// Speed of least energy v0 of ladder gait `g`, m/s (eq 2).
+    pub fn optimal_speed(&self, g: GaitIndex) -> f64 {
+        self.energy.optimal_speed(self.gait(g).beta)
     }
 
-    /// Predicted switch speeds of the rule, m/s, for leaving gait `index` upward (to
-    /// `index + 1`) and downward (to `index - 1`): `x_up v0` and `v0 / x_up` (SPEC 8).
-    pub fn predicted_switch_speeds(&self, index: usize) -> (f64, f64) {
+    /// The ladder's indices, slowest gait first.
+    pub fn gait_indices(&self) -> impl Iterator<Item = GaitIndex> {
+        (0..self.num_gaits()).filter_map(GaitIndex::new)
+    }
+
+    /// Predicted switch speeds of the rule, m/s, for leaving gait `g` upward (to the next
+    /// rung) and downward (to the previous): `x_up v0` and `v0 / x_up`.
+    pub fn predicted_switch_speeds(&self, g: GaitIndex) -> (f64, f64) {
         let (up, down) = switch_speed_ratios(self.params.switching.ratio);
-        let v0 = self.optimal_speed(index);
+        let v0 = self.optimal_speed(g);
         (up * v0, down * v0)
     }
 }

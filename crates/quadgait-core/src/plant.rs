@@ -59,7 +59,7 @@ impl Plant {
         for i in 0..NUM_LEGS {
             plant.legs[i] = LegState {
                 theta: theta[i],
-                length: model.swing_length,
+                length: model.swing_length(),
                 foot_x: 0.0,
                 contact: false,
             };
@@ -103,7 +103,8 @@ impl Plant {
         [h[0] - l.length * s, h[1] - l.length * c]
     }
 
-    /// Advances the plant by one step of `model.params().dt` under `cmd`: trunk dynamics
+    /// Advances the plant by one step of `model.params().dt` under `cmd`, whose efforts
+    /// produce `wrench` (`sum J_i^T tau_i`: N, N, N m) on the trunk: trunk dynamics
     /// (semi-implicit Euler), the swing lag, contact events, stance geometry; then checks for
     /// falls and non-finite values. Returns each leg's angle rate in swing (rad/s; 0 in
     /// stance). Events are appended to `events`; a halt reason is returned in `Err`.
@@ -111,6 +112,7 @@ impl Plant {
         &mut self,
         model: &Model,
         cmd: &Command,
+        wrench: &[f64; 3],
         events: &mut Events,
     ) -> Result<[f64; NUM_LEGS], HaltReason> {
         let p = model.params();
@@ -119,9 +121,9 @@ impl Plant {
 
         // M qdd = sum J_i^T tau_i + G.
         let acc = [
-            cmd.wrench[0] / b.mass,
-            cmd.wrench[1] / b.mass - b.gravity,
-            cmd.wrench[2] / b.inertia,
+            wrench[0] / b.mass,
+            wrench[1] / b.mass - b.gravity,
+            wrench[2] / b.inertia,
         ];
         for k in 0..3 {
             self.velocity[k] += acc[k] * dt;
@@ -134,7 +136,7 @@ impl Plant {
             let leg = &mut self.legs[i];
             if !leg.contact {
                 let target = cmd.hip_target[i];
-                let new = target + (leg.theta - target) * model.lag_decay;
+                let new = target + (leg.theta - target) * model.lag_decay();
                 swing_rate[i] = (new - leg.theta) / dt;
                 leg.theta = new;
             }
@@ -146,7 +148,7 @@ impl Plant {
                 (true, false) => {
                     let leg = &mut self.legs[i];
                     leg.contact = false;
-                    leg.length = model.swing_length;
+                    leg.length = model.swing_length();
                     let _ = events.push(Event::LiftOff { leg: i as u8 });
                 }
                 (false, true) => {

@@ -7,10 +7,11 @@
 //! contact events and recomputes the stance geometry; then the energy integrals and the
 //! diagnostics. The switching rule reads the speed observed at the start of the step.
 
-use crate::controller::{Command, Controller};
-use crate::energy::{rho, EnergyTotals};
+use crate::controller::{ControlOutput, Controller};
+use crate::energy::EnergyTotals;
 use crate::error::{ParamError, Rule, StepError};
 use crate::events::{Event, Events, HaltReason};
+use crate::gait::GaitIndex;
 use crate::model::Model;
 use crate::plant::Plant;
 use crate::NUM_LEGS;
@@ -40,28 +41,20 @@ impl Data {
     /// locked, trunk at the target height and attitude, legs at their hip targets, feet
     /// placed for the legs the schedule puts in stance.
     pub fn new(model: &Model, gait: usize, speed: f64) -> Result<Self, ParamError> {
-        if gait >= model.num_gaits() {
-            return Err(ParamError::new(
-                "initial.gait",
-                gait as f64,
-                Rule::Index {
-                    len: model.num_gaits(),
-                },
-            ));
-        }
+        let gait = model.gait_index(gait)?;
         if !speed.is_finite() {
-            return Err(ParamError::new("initial.speed", speed, Rule::Finite));
+            return Err(ParamError::new("speed", speed, Rule::Finite));
         }
         if speed < 0.0 {
-            return Err(ParamError::new("initial.speed", speed, Rule::NonNegative));
+            return Err(ParamError::new("speed", speed, Rule::NonNegative));
         }
-        let controller = Controller::new(model, gait);
+        let controller = Controller::locked(model, gait);
         let g = model.gait(gait);
         let mut theta = [0.0; NUM_LEGS];
         let mut contact = [false; NUM_LEGS];
         for i in 0..NUM_LEGS {
-            let tc = crate::cpg::TargetConstants::new(speed, g, model.hip_height[i]);
-            let phi = controller.cpg.phase[i];
+            let tc = crate::cpg::TargetConstants::new(speed, g, model.hip_height()[i]);
+            let phi = controller.cpg().phase[i];
             theta[i] = crate::cpg::hip_target(phi, g, &tc);
             contact[i] = g.in_stance(phi);
         }
@@ -78,8 +71,39 @@ impl Data {
 
     /// The ladder index of the current gait.
     #[inline]
-    pub fn gait(&self) -> usize {
-        self.controller.gait as usize
+    pub fn gait(&self) -> GaitIndex {
+        self.controller.gait()
+    }
+
+    /// Checks a state that did not come from [`Data::new`] and [`step`] (deserialized, or
+    /// edited) before it is stepped with `model`: the clock (`time == steps * dt`, field
+    /// `time`), the controller ([`Controller::validate`]), and, unless halted, a plant the
+    /// model can step from (no fall, finite values, positive stance lengths: fields
+    /// `plant` and `plant.legs[i].length`). The error names the field and its value.
+    pub fn validate(&self, model: &Model) -> Result<(), ParamError> {
+        let clock = self.steps as f64 * model.params().dt;
+        if self.time.to_bits() != clock.to_bits() {
+            return Err(ParamError::new(
+                "time",
+                self.time,
+                Rule::Clock { steps: self.steps },
+            ));
+        }
+        self.controller.validate(model)?;
+        if self.halted.is_none() {
+            if let Err(h) = self.plant.check(model) {
+                return Err(ParamError::new("plant", f64::NAN, Rule::Halted(h)));
+            }
+            for (i, l) in self.plant.legs.iter().enumerate() {
+                let positive = l.length > 0.0;
+                if l.contact && !positive {
+                    return Err(
+                        ParamError::new("plant.legs.length", l.length, Rule::Positive).at(i),
+                    );
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -121,7 +145,7 @@ pub struct Diagnostics {
     /// Eq (15) at that speed, rad.
     pub amplitude: f64,
     /// Ladder index of the gait after the step.
-    pub gait: u8,
+    pub gait: GaitIndex,
     /// Legs LF, RF, LH, RH.
     pub legs: [LegDiagnostics; NUM_LEGS],
 }
@@ -157,71 +181,58 @@ pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, St
     if !(speed.is_finite() && speed >= 0.0) {
         return Err(StepError::InvalidSpeed(speed));
     }
-    if data.gait() >= model.num_gaits() {
-        return Err(StepError::GaitOutOfRange(data.controller.gait));
+    if data.gait().index() >= model.num_gaits() {
+        return Err(StepError::GaitOutOfRange(data.gait()));
     }
-    let p = model.params();
-    let dt = p.dt;
     let obs = data.plant.observe();
-    let cmd: Command = data.controller.update(model, &obs, speed);
+    let ControlOutput {
+        command: cmd,
+        telemetry: tel,
+    } = data.controller.update_valid(model, &obs, speed);
 
     let mut report = StepReport::default();
-    if let Some(sw) = cmd.switch {
+    if let Some(sw) = tel.switch {
         let _ = report.events.push(Event::Switch(sw));
     }
     let x_before = data.plant.position[0];
-    let outcome = data.plant.advance(model, &cmd, &mut report.events);
-    data.steps += 1;
-    // A multiple of dt, not a running sum: the k-th step ends at exactly k dt, as the
-    // scenario runner and the Python front end count time, so a speed profile read at
-    // `data.time` switches on the same step from every front end.
-    data.time = data.steps as f64 * dt;
+    let outcome = data
+        .plant
+        .advance(model, &cmd, &tel.wrench, &mut report.events);
+    data.steps = data.steps.saturating_add(1);
+    // A multiple of dt, not a running sum: the k-th step ends at exactly k dt, the one
+    // clock every front end reads (a speed profile switches on the same step everywhere).
+    data.time = data.steps as f64 * model.params().dt;
 
     // Energy integrals, with the rates and efforts of this step, in the gait in force at
     // its start (the one left if the step switched).
-    let gait = cmd.switch.map_or(data.gait(), |s| s.from as usize);
-    let beta = model.gait(gait).beta;
-    let b = p.energy.viscosity;
-    let psi_rate = obs.velocity[2];
-    let e = &mut data.energy;
+    let gait = tel.switch.map_or(data.gait(), |s| s.from);
     let swing_rate = outcome.unwrap_or([0.0; NUM_LEGS]);
-    for i in 0..NUM_LEGS {
-        let (hip, theta) = if obs.legs[i].contact {
-            (cmd.joint_rate[i][0], cmd.joint_rate[i][2])
-        } else {
-            (swing_rate[i] + psi_rate, swing_rate[i])
-        };
-        e.muscle_hip += b * hip * hip * dt;
-        e.muscle_theta += b * theta * theta * dt;
-        if cmd.active[i] {
-            let (t, r) = (&cmd.tau[i], &cmd.joint_rate[i]);
-            e.mechanical +=
-                (libm::fabs(t[0] * r[0]) + libm::fabs(t[1] * r[1]) + libm::fabs(t[2] * r[2])) * dt;
-        }
-    }
-    let r = rho(beta);
-    let v = obs.velocity[0];
-    e.basal += model.energy.k2 / r * dt;
-    e.model += (model.energy.k1 * r * v * v + model.energy.k2 / r) * dt;
-    e.distance += data.plant.position[0] - x_before;
-    e.steps = e.steps.saturating_add(1);
-    e.time = e.steps as f64 * dt;
+    let dx = data.plant.position[0] - x_before;
+    data.energy.accumulate(
+        model,
+        model.gait(gait).beta,
+        &obs,
+        &cmd,
+        &tel,
+        &swing_rate,
+        dx,
+    );
 
     let d = &mut report.diagnostics;
     d.time = data.time;
     d.speed_command = speed;
-    d.speed_read = cmd.speed_read;
-    d.energy = cmd.energy;
-    d.amplitude = cmd.amplitude;
-    d.gait = cmd.gait;
+    d.speed_read = tel.speed_read;
+    d.energy = tel.energy;
+    d.amplitude = tel.amplitude;
+    d.gait = tel.gait;
     for i in 0..NUM_LEGS {
-        let f = cmd.force[i];
+        let f = tel.force[i];
         d.legs[i] = LegDiagnostics {
             contact: obs.legs[i].contact,
-            active: cmd.active[i],
+            active: tel.active[i],
             tau: cmd.tau[i],
             force: f,
-            friction_ratio: if cmd.active[i] && f[1] > 0.0 {
+            friction_ratio: if tel.active[i] && f[1] > 0.0 {
                 libm::fabs(f[0]) / f[1]
             } else {
                 0.0
@@ -253,7 +264,7 @@ impl Simulator {
     pub fn new(params: crate::Params, gait: &str, speed: f64) -> Result<Self, ParamError> {
         let model = Model::new(params)?;
         let index = model.params().gaits.index_of(gait).ok_or(ParamError::new(
-            "initial.gait",
+            "gait",
             f64::NAN,
             Rule::UnknownGait,
         ))?;

@@ -10,6 +10,7 @@
 //! `Theta > Theta0` is the same as `v > v0(beta)`, so the rule leaves a gait upward at
 //! `v = x_up v0` and downward at `v = v0 / x_up`, `x_up + 1/x_up = 2 ratio` (hysteresis).
 
+use crate::gait::GaitIndex;
 use crate::model::Model;
 
 /// What the rule decided for one reading.
@@ -20,22 +21,22 @@ pub struct Verdict {
     /// Eq (15) at the speed read, rad.
     pub amplitude: f64,
     /// The ladder index to move to, if the rule fires.
-    pub next: Option<usize>,
+    pub next: Option<GaitIndex>,
 }
 
 /// Applies the rule for gait `gait` (ladder index) at speed `v` (m/s), ignoring dwell.
-pub fn evaluate(model: &Model, gait: usize, v: f64) -> Verdict {
+pub fn evaluate(model: &Model, gait: GaitIndex, v: f64) -> Verdict {
     let beta = model.gait(gait).beta;
-    let energy = model.energy.energy(v, beta);
-    let amplitude = model.energy.amplitude(v, beta);
+    let energy = model.energy().energy(v, beta);
+    let amplitude = model.energy().amplitude(v, beta);
     let mut next = None;
-    if energy > model.switch_energy {
-        if amplitude > model.optimal_amplitude {
-            if gait + 1 < model.num_gaits() {
-                next = Some(gait + 1);
+    if energy > model.switch_energy() {
+        if amplitude > model.optimal_amplitude() {
+            if gait.index() + 1 < model.num_gaits() {
+                next = Some(gait.up());
             }
-        } else if gait > 0 {
-            next = Some(gait - 1);
+        } else if gait.index() > 0 {
+            next = Some(gait.down());
         }
     }
     Verdict {

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 use quadgait_core::kinematics::LegFrame;
 use quadgait_core::{
-    step, Controller, Data, Events, LegObservation, Model, Observation, Params, Plant,
+    step, Controller, Data, Events, LegObservation, Model, Observation, Params, Plant, StepError,
 };
 
 #[test]
@@ -17,20 +17,22 @@ fn controller_plus_plant_by_hand_equals_the_simulator() {
         let v = if k < 2000 { 1.0 } else { 3.0 };
         step(&model, &mut sim, v).unwrap();
         let obs = plant.observe();
-        let cmd = ctrl.update(&model, &obs, v);
+        let out = ctrl.update(&model, &obs, v).unwrap();
         let mut events = Events::new();
-        plant.advance(&model, &cmd, &mut events).unwrap();
+        plant
+            .advance(&model, &out.command, &out.telemetry.wrench, &mut events)
+            .unwrap();
         assert_eq!(plant, sim.plant, "step {k}");
         assert_eq!(ctrl, sim.controller, "step {k}");
     }
-    assert_eq!(ctrl.gait, 1, "the hand-driven loop switched to trot too");
+    assert_eq!(ctrl.gait(), 1, "the hand-driven loop switched to trot too");
 }
 
 #[test]
 fn commands_produce_the_pd_wrench_through_the_observed_stance_legs() {
     let p = Params::default();
     let model = Model::new(p.clone()).unwrap();
-    let mut ctrl = Controller::new(&model, 1);
+    let mut ctrl = Controller::new(&model, 1).unwrap();
     // A robot's observation: level trunk slightly low and slow, diagonal pair LF+RH down.
     let (y, vx) = (1.15, 2.5);
     let legs = [
@@ -60,11 +62,12 @@ fn commands_produce_the_pd_wrench_through_the_observed_stance_legs() {
         velocity: [vx, 0.0, 0.0],
         legs,
     };
-    let cmd = ctrl.update(&model, &obs, 3.0);
+    let out = ctrl.update(&model, &obs, 3.0).unwrap();
+    let (cmd, tel) = (out.command, out.telemetry);
     // Swing legs get no effort; stance legs push.
     assert_eq!(cmd.tau[1], [0.0; 3]);
     assert_eq!(cmd.tau[2], [0.0; 3]);
-    assert!(cmd.active[0] && cmd.active[3]);
+    assert!(tel.active[0] && tel.active[3]);
     // The legs together produce the PD wrench of (B.1)-(B.3) plus weight support.
     let want = Vector3::new(
         p.control.b_x * (3.0 - vx),
@@ -79,16 +82,18 @@ fn commands_produce_the_pd_wrench_through_the_observed_stance_legs() {
     }
     assert!((got - want).norm() < 1e-6 * want.norm(), "{got} vs {want}");
     // The contact schedule comes from the phases, not from the observation.
-    let g = model.gait(cmd.gait as usize);
+    let g = model.gait(tel.gait);
     for i in 0..4 {
-        assert_eq!(cmd.stance[i], g.in_stance(ctrl.cpg.phase[i]));
+        assert_eq!(cmd.stance[i], g.in_stance(ctrl.cpg().phase[i]));
     }
 }
 
 #[test]
-fn a_garbage_observation_never_hangs_or_panics() {
+fn a_garbage_observation_is_refused_and_an_accepted_one_gives_finite_efforts() {
+    // Every combination of nasty values: refused with the field named (and the controller
+    // untouched), or accepted, and then every effort and force is finite and no leg pulls.
     let model = Model::new(Params::default()).unwrap();
-    let mut ctrl = Controller::new(&model, 0);
+    let mut ctrl = Controller::new(&model, 0).unwrap();
     let nasty = [
         f64::NAN,
         f64::INFINITY,
@@ -97,7 +102,10 @@ fn a_garbage_observation_never_hangs_or_panics() {
         -1e308,
         5e-324,
         0.0,
+        0.3,
+        1.2,
     ];
+    let (mut refused, mut accepted) = (0, 0);
     for &x in &nasty {
         for &y in &nasty {
             let leg = LegObservation {
@@ -110,14 +118,62 @@ fn a_garbage_observation_never_hangs_or_panics() {
                 velocity: [y, x, y],
                 legs: [leg; 4],
             };
-            let cmd = ctrl.update(&model, &obs, 1.0);
-            // Whatever came out, no leg pulls on the ground.
-            for i in 0..4 {
-                let fy = cmd.force[i][1];
-                assert!(fy >= 0.0 || fy.is_nan(), "{x} {y}: {:?}", cmd.force[i]);
+            let before = ctrl;
+            match ctrl.update(&model, &obs, 1.0) {
+                Err(StepError::InvalidObservation(e)) => {
+                    refused += 1;
+                    assert_eq!(ctrl, before);
+                    let bad = [obs.position[0], obs.position[1], obs.position[2]];
+                    let named = ["position", "velocity", "legs.theta", "legs.length"];
+                    assert!(named.contains(&e.field), "{e}");
+                    assert!(
+                        e.value.to_bits() == x.to_bits() || e.value.to_bits() == y.to_bits(),
+                        "{e} for {bad:?}"
+                    );
+                }
+                Err(e) => panic!("{x} {y}: {e}"),
+                Ok(out) => {
+                    accepted += 1;
+                    let t = &out.telemetry;
+                    for i in 0..4 {
+                        assert!(out.command.tau[i].iter().all(|v| v.is_finite()), "{x} {y}");
+                        assert!(t.force[i].iter().all(|v| v.is_finite()), "{x} {y}");
+                        assert!(t.force[i][1] >= 0.0, "{x} {y}: {:?}", t.force[i]);
+                    }
+                }
             }
         }
     }
+    // Only (x, y) both in {0, 0.3} or {0.3, 1.2}-like pairs pass every bound.
+    assert!(
+        accepted > 0 && refused > accepted,
+        "{accepted} accepted, {refused} refused"
+    );
+    // A bad speed and a gait off the ladder are refused too.
+    let obs = Data::new(&model, 0, 1.0).unwrap().plant.observe();
+    for v in [f64::NAN, -1.0, f64::INFINITY] {
+        assert!(matches!(
+            ctrl.update(&model, &obs, v),
+            Err(StepError::InvalidSpeed(_))
+        ));
+    }
+    let two = Model::new(Params {
+        gaits: quadgait_core::GaitLadder::from_gaits(&[
+            quadgait_core::Gait::new("trot", 0.5),
+            quadgait_core::Gait::new("gallop", 0.25),
+        ])
+        .unwrap(),
+        ..Params::default()
+    })
+    .unwrap();
+    let gallop = Controller::new(&model, 2).unwrap();
+    let mut moved = gallop;
+    assert!(matches!(
+        moved.update(&two, &obs, 1.0),
+        Err(StepError::GaitOutOfRange(g)) if g == 2
+    ));
+    assert_eq!(moved, gallop);
+    assert_eq!(Controller::new(&model, 3).unwrap_err().field, "gait");
 }
 
 /// Leg Jacobian of SPEC section 1, rows (hip, knee, ankle), written out from the spec.
@@ -144,7 +200,7 @@ fn four_stance_legs_with_distinct_hips_share_the_pd_wrench_by_minimum_norm() {
     let mut p = Params::default();
     p.body.hip_offset = [0.7, 0.55, -0.45, -0.8];
     let model = Model::new(p.clone()).unwrap();
-    let mut ctrl = Controller::new(&model, 1);
+    let mut ctrl = Controller::new(&model, 1).unwrap();
     let (y, psi) = (1.17, p.control.pitch + 0.03);
     let vel = [2.6, -0.1, 0.05];
     let thetas = [-0.25, 0.1, -0.05, 0.3];
@@ -162,7 +218,8 @@ fn four_stance_legs_with_distinct_hips_share_the_pd_wrench_by_minimum_norm() {
         velocity: vel,
         legs,
     };
-    let cmd = ctrl.update(&model, &obs, 3.0);
+    let out = ctrl.update(&model, &obs, 3.0).unwrap();
+    let (cmd, tel) = (out.command, out.telemetry);
     let c = &p.control;
     let want = [
         c.b_x * (3.0 - vel[0]),
@@ -175,14 +232,14 @@ fn four_stance_legs_with_distinct_hips_share_the_pd_wrench_by_minimum_norm() {
     let j0 = spec_jacobian(thetas[0], legs[0].length, psi, p.body.hip_offset[0]);
     let y_common = j0.try_inverse().unwrap() * Vector3::from(cmd.tau[0]);
     for i in 0..4 {
-        assert!(cmd.active[i], "leg {i} dropped: {:?}", cmd.force);
+        assert!(tel.active[i], "leg {i} dropped: {:?}", tel.force);
         let (th, r, l) = (thetas[i], legs[i].length, p.body.hip_offset[i]);
         let [th_h, t_k, t_a] = cmd.tau[i];
         let fx = t_k * th.sin() + (th_h + t_a) * th.cos() / r;
         let fy = t_k * th.cos() - (th_h + t_a) * th.sin() / r;
         let m = l * (psi.sin() * fy + psi.cos() * fx) + th_h;
         assert!(fy >= 0.0, "leg {i} pulls: {fy}");
-        for (got, want) in cmd.force[i].iter().zip([fx, fy]) {
+        for (got, want) in tel.force[i].iter().zip([fx, fy]) {
             assert!(
                 (got - want).abs() <= 1e-9 * want.abs().max(1.0),
                 "leg {i}: {got} vs {want}"
@@ -206,7 +263,7 @@ fn four_stance_legs_with_distinct_hips_share_the_pd_wrench_by_minimum_norm() {
         let rate = j * Vector3::from(vel);
         for k in 0..3 {
             assert!(
-                (rate[k] - cmd.joint_rate[i][k]).abs() < 1e-12,
+                (rate[k] - tel.joint_rate[i][k]).abs() < 1e-12,
                 "leg {i} rate {k}"
             );
         }
@@ -217,9 +274,9 @@ fn four_stance_legs_with_distinct_hips_share_the_pd_wrench_by_minimum_norm() {
             "component {k}: {total:?} vs {want:?}"
         );
         assert!(
-            (cmd.wrench[k] - want[k]).abs() <= 1e-9 * want[1],
+            (tel.wrench[k] - want[k]).abs() <= 1e-9 * want[1],
             "wrench {k}: {:?}",
-            cmd.wrench
+            tel.wrench
         );
     }
 }
@@ -240,11 +297,14 @@ fn hip_targets_follow_eqs_20_and_21_with_each_legs_own_hip_height() {
         let speed = 2.5;
         let mut stance_seen = 0;
         for _ in 0..400 {
-            let cmd = ctrl.update(&model, &data.plant.observe(), speed);
+            let cmd = ctrl
+                .update(&model, &data.plant.observe(), speed)
+                .unwrap()
+                .command;
             let period = p.cpg.swing_time / (1.0 - beta);
             for i in 0..4 {
                 let h = p.control.height - p.body.hip_offset[i] * p.control.pitch.cos();
-                let phi = ctrl.cpg.phase[i];
+                let phi = ctrl.cpg().phase[i];
                 let stance = phi <= PI * beta || phi >= (2.0 - beta) * PI;
                 let want = if stance {
                     let tilde = if phi <= PI * beta {
@@ -272,4 +332,54 @@ fn hip_targets_follow_eqs_20_and_21_with_each_legs_own_hip_height() {
             "gait {gait}: stance share {share}"
         );
     }
+}
+
+#[test]
+fn efforts_then_advance_equal_one_update_bit_for_bit() {
+    // The split a robot uses (apply efforts, then advance the pattern generator) is the
+    // same computation as one update, over a walk-to-trot switch.
+    let model = Model::new(Params::default()).unwrap();
+    let mut data = Data::new(&model, 0, 1.0).unwrap();
+    let mut split = data.controller;
+    for k in 0..4000 {
+        let v = if k < 1000 { 1.0 } else { 3.0 };
+        let obs = data.plant.observe();
+        let e = quadgait_core::efforts(&model, &obs, v);
+        let (cmd, tel) = split.advance(&model, &obs, v);
+        let report = step(&model, &mut data, v).unwrap();
+        assert_eq!(split, data.controller, "step {k}");
+        assert_eq!(
+            cmd.tau, [[0.0; 3]; 4],
+            "advance leaves the efforts to stage 1"
+        );
+        let d = &report.diagnostics;
+        for i in 0..4 {
+            assert_eq!(d.legs[i].tau, e.tau[i], "step {k}");
+            assert_eq!(d.legs[i].force, e.force[i], "step {k}");
+            assert_eq!(d.legs[i].hip_target, cmd.hip_target[i], "step {k}");
+        }
+        assert_eq!(
+            (d.gait, d.energy.to_bits()),
+            (tel.gait, tel.energy.to_bits())
+        );
+    }
+    assert_eq!(split.gait(), 1);
+
+    // Outputs: one update against the two stages from one state.
+    let mut a = data.controller;
+    let mut b = a;
+    let obs = data.plant.observe();
+    let out = a.update(&model, &obs, 3.0).unwrap();
+    let e = quadgait_core::efforts(&model, &obs, 3.0);
+    let (cmd, tel) = b.advance(&model, &obs, 3.0);
+    assert_eq!(a, b);
+    assert_eq!(out.command.tau, e.tau);
+    assert_eq!(out.command.hip_target, cmd.hip_target);
+    assert_eq!(out.command.stance, cmd.stance);
+    assert_eq!(out.telemetry.force, e.force);
+    assert_eq!(out.telemetry.wrench, e.wrench);
+    assert_eq!(out.telemetry.joint_rate, e.joint_rate);
+    assert_eq!(out.telemetry.active, e.active);
+    assert_eq!(out.telemetry.gait, tel.gait);
+    assert_eq!(out.telemetry.energy.to_bits(), tel.energy.to_bits());
 }

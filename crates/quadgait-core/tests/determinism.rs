@@ -35,11 +35,11 @@ fn bits(d: &Data) -> Vec<u64> {
             l.contact as u64,
         ]);
     }
-    v.extend(d.controller.cpg.phase.iter().map(|x| x.to_bits()));
+    v.extend(d.controller.cpg().phase.iter().map(|x| x.to_bits()));
     v.extend([
-        d.controller.cpg.d1.to_bits(),
-        d.controller.cpg.d2.to_bits(),
-        d.controller.gait as u64,
+        d.controller.cpg().d1.to_bits(),
+        d.controller.cpg().d2.to_bits(),
+        d.controller.gait().index() as u64,
     ]);
     let e = &d.energy;
     v.extend(
@@ -61,7 +61,7 @@ fn two_runs_are_bit_identical() {
     let model = Model::new(Params::default()).unwrap();
     let a = run(&model, 9_000);
     let b = run(&model, 9_000);
-    assert_eq!(a.controller.gait, 2, "the ramp should reach the gallop");
+    assert_eq!(a.controller.gait(), 2, "the ramp should reach the gallop");
     assert_eq!(bits(&a), bits(&b));
     assert_eq!(a, b);
 }

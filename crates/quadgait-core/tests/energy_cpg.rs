@@ -303,7 +303,7 @@ fn a_custom_ladder_is_data() {
     let m = Model::new(p).unwrap();
     assert_eq!(m.num_gaits(), 2);
     // v0 = 3 / rho for each rung.
-    assert!((m.optimal_speed(0) - 3.0 * 0.3 / 0.7).abs() < 1e-12);
+    assert!((m.optimal_speed(m.gait_index(0).unwrap()) - 3.0 * 0.3 / 0.7).abs() < 1e-12);
 }
 
 #[test]

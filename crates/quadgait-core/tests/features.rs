@@ -12,7 +12,13 @@ use std::f64::consts::PI;
 fn switch_times(log: &common::RunLog) -> Vec<(f64, u8, u8)> {
     log.switches
         .iter()
-        .map(|s| (s.time, s.switch.from, s.switch.to))
+        .map(|s| {
+            (
+                s.time,
+                (s.switch.from.index() as u8),
+                (s.switch.to.index() as u8),
+            )
+        })
         .collect()
 }
 
@@ -96,11 +102,11 @@ fn the_kick_moves_d1_off_the_unstable_fixed_point_and_the_potential_takes_it_hom
                     switch_at = Some(d.time);
                     // At the switching step: exactly one kick (and one Euler step at the
                     // trot's gain, which is zero at the fixed point).
-                    let w = d.controller.cpg.d1 - PI;
+                    let w = d.controller.cpg().d1 - PI;
                     assert!((w - d_kick).abs() < 1e-12, "D1 = pi + {w} after the switch");
                 }
                 if let Some(t0) = switch_at {
-                    samples.push((d.time - t0, d.controller.cpg.d1, d.controller.cpg.d2));
+                    samples.push((d.time - t0, d.controller.cpg().d1, d.controller.cpg().d2));
                 }
             },
         )
@@ -130,7 +136,7 @@ fn the_kick_moves_d1_off_the_unstable_fixed_point_and_the_potential_takes_it_hom
 /// Phase errors against the locked pattern `c` of the current targets, with their mean
 /// removed (the mean is conserved: the coupling is antisymmetric).
 fn phase_deviation(d: &Data) -> [f64; 4] {
-    let s = &d.controller.cpg;
+    let s = &d.controller.cpg();
     let c = cpg::offsets(s.d1, s.d2);
     let e: Vec<f64> = (0..4)
         .map(|i| cpg::wrap_signed(s.phase[i] - s.phase[0] - c[i]))
@@ -155,7 +161,9 @@ fn phase_perturbations_decay_at_the_rates_of_the_coupling_graph() {
         let kc = p.cpg.coupling_gain;
         let dt = p.dt;
         let mut sim = Simulator::new(p, "trot", 3.0).unwrap();
-        sim.data.controller.cpg.phase[1] = cpg::wrap(sim.data.controller.cpg.phase[1] + eps);
+        let mut pushed = *sim.data.controller.cpg();
+        pushed.phase[1] = cpg::wrap(pushed.phase[1] + eps);
+        sim.data.controller.set_cpg(pushed).unwrap();
         let mut worst = 0.0f64;
         for n in 1..=600 {
             sim.step(3.0).unwrap();
@@ -190,7 +198,7 @@ fn diagonal_coupling_trots_and_gallops_steadily() {
         let log = run(p.clone(), gait, v, 8.0, 4.0, |_| v);
         assert_eq!(log.halt, None, "{gait} fell with diagonal coupling");
         assert!(log.switches.is_empty(), "{gait}: {:?}", log.switches);
-        let err = log.sim.data.controller.cpg.locking_error(true);
+        let err = log.sim.data.controller.cpg().locking_error(true);
         assert!(err < 1e-9, "{gait}: locking error {err}");
         // Steady gaits hold the command: measured within 3.4e-13 relative.
         let m = log.mean_speed_last(4.0);
@@ -209,7 +217,7 @@ fn the_rule_stops_at_the_ends_of_the_ladder() {
         let mut sim = Simulator::new(p.clone(), gait, start).unwrap();
         for _ in 0..50 {
             let r = sim.step(cmd).unwrap();
-            assert!(r.diagnostics.energy > sim.model.switch_energy);
+            assert!(r.diagnostics.energy > sim.model.switch_energy());
             assert!(
                 !r.events.iter().any(|e| matches!(e, Event::Switch(_))),
                 "{gait}"
@@ -279,7 +287,7 @@ fn measured_energies_agree_with_finite_differences_and_the_closed_forms() {
             }
         }
         let e = sim.data.energy;
-        let em = &sim.model.energy;
+        let em = &sim.model.energy();
         let vm = e.distance / e.time;
         let rel = |a: f64, b: f64| (a / b - 1.0).abs();
         assert!(
@@ -328,7 +336,7 @@ fn the_kick_also_frees_d2_when_a_switch_lands_it_near_the_unstable_maximum() {
     p.switching.ratio = 1.8; // the chatter bound of this ladder is 1.64
     p.switching.speed_source = SpeedSource::Commanded;
     let mut sim = Simulator::new(p.clone(), "walk", 1.0).unwrap();
-    let d2_before = sim.data.controller.cpg.d2;
+    let d2_before = sim.data.controller.cpg().d2;
     assert!((d2_before - 1.5 * PI).abs() < 1e-12);
     let r = sim.step(5.0).unwrap();
     assert!(
@@ -338,7 +346,7 @@ fn the_kick_also_frees_d2_when_a_switch_lands_it_near_the_unstable_maximum() {
     let target = 2.0 * PI * 0.258;
     let z0 = d2_before + p.cpg.d_kick - target;
     assert!(
-        (sim.data.controller.cpg.d2 - (target + z0)).abs() < 1e-12,
+        (sim.data.controller.cpg().d2 - (target + z0)).abs() < 1e-12,
         "kicked once"
     );
     let mut worst = 0.0f64;
@@ -346,7 +354,7 @@ fn the_kick_also_frees_d2_when_a_switch_lands_it_near_the_unstable_maximum() {
         sim.step(5.0).unwrap();
         let t = n as f64 * p.dt;
         let z = 2.0 * ((z0 / 2.0).tan() * (-p.cpg.k_d * t).exp()).atan();
-        worst = worst.max(cpg::wrap_signed(sim.data.controller.cpg.d2 - (target + z)).abs());
+        worst = worst.max(cpg::wrap_signed(sim.data.controller.cpg().d2 - (target + z)).abs());
     }
     // Explicit Euler against the exact flow over 0.3 s: measured 1.6e-4 rad; 3x.
     assert!(worst < 5e-4, "D2 off the closed form by {worst} rad");
@@ -442,5 +450,5 @@ fn the_dwell_is_counted_in_steps_however_long_the_run() {
         );
     }
     assert_eq!(at, vec![100_001, 100_701]);
-    assert_eq!(sim.data.controller.dwell_steps, 0);
+    assert_eq!(sim.data.controller.dwell_steps(), 0);
 }

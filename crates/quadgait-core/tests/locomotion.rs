@@ -81,7 +81,11 @@ fn paper_speed_steps_switch_once_at_the_predicted_speed() {
         assert_eq!(log.halt, None, "{gait} {a}->{b} fell");
         assert_eq!(log.switches.len(), 1, "{gait} {a}->{b}: {:?}", log.switches);
         let s = log.switches[0];
-        assert_eq!((s.switch.from, s.switch.to), (from, to), "{gait} {a}->{b}");
+        assert_eq!(
+            ((s.switch.from.index() as u8), (s.switch.to.index() as u8)),
+            (from, to),
+            "{gait} {a}->{b}"
+        );
         assert!(s.time > t_step);
         let want = predicted(&p, from, to);
         assert!(
@@ -133,7 +137,7 @@ fn slow_ramp_shows_all_four_switches_with_hysteresis() {
     let seq: Vec<(u8, u8)> = log
         .switches
         .iter()
-        .map(|s| (s.switch.from, s.switch.to))
+        .map(|s| ((s.switch.from.index() as u8), (s.switch.to.index() as u8)))
         .collect();
     assert_eq!(
         seq,
@@ -145,7 +149,7 @@ fn slow_ramp_shows_all_four_switches_with_hysteresis() {
     // Up-switch (walk->trot) above down-switch (trot->walk); same for trot/gallop.
     assert!(speed[0] > speed[3] && speed[1] > speed[2], "{speed:?}");
     for s in &log.switches {
-        let want = predicted(&p, s.switch.from, s.switch.to);
+        let want = predicted(&p, s.switch.from.index() as u8, s.switch.to.index() as u8);
         assert!(
             (s.switch.speed / want - 1.0).abs() < 7e-4,
             "{:?}: predicted {want}",

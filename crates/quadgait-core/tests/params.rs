@@ -119,20 +119,12 @@ fn too_many_gaits_is_an_error_not_a_panic() {
 #[test]
 fn bad_initial_conditions_are_errors() {
     let model = Model::new(Params::default()).unwrap();
-    assert_eq!(Data::new(&model, 3, 1.0).unwrap_err().field, "initial.gait");
-    assert_eq!(
-        Data::new(&model, 0, f64::NAN).unwrap_err().field,
-        "initial.speed"
-    );
-    assert_eq!(
-        Data::new(&model, 0, -1.0).unwrap_err().field,
-        "initial.speed"
-    );
+    // The core names its own arguments; front ends add their prefix (`initial.`).
+    assert_eq!(Data::new(&model, 3, 1.0).unwrap_err().field, "gait");
+    assert_eq!(Data::new(&model, 0, f64::NAN).unwrap_err().field, "speed");
+    assert_eq!(Data::new(&model, 0, -1.0).unwrap_err().field, "speed");
     let err = Simulator::new(Params::default(), "canter", 1.0).unwrap_err();
-    assert_eq!(
-        err.to_string(),
-        "initial.gait must name a gait of the ladder"
-    );
+    assert_eq!(err.to_string(), "gait must name a gait of the ladder");
 }
 
 #[test]
@@ -148,10 +140,24 @@ fn bad_speed_commands_are_refused_and_leave_the_state_alone() {
 
 #[test]
 fn a_state_with_a_gait_off_the_ladder_is_refused() {
-    let mut sim = Simulator::new(Params::default(), "walk", 1.0).unwrap();
-    sim.data.controller.gait = 7;
+    // A gallop state restored into a model whose ladder has two gaits.
+    let gallop = Simulator::new(Params::default(), "gallop", 9.0).unwrap();
+    let mut p = Params::default();
+    p.gaits = quadgait_core::GaitLadder::from_gaits(&p.gaits.gaits()[1..]).unwrap();
+    let mut sim = Simulator::new(p, "trot", 3.0).unwrap();
+    sim.data = gallop.data;
     let err = sim.step(1.0).unwrap_err();
-    assert_eq!(err, quadgait_core::StepError::GaitOutOfRange(7));
+    assert!(matches!(err, quadgait_core::StepError::GaitOutOfRange(g) if g == 2));
+    assert_eq!(
+        err.to_string(),
+        "controller.gait 2 is not on the model's ladder"
+    );
+    assert_eq!(sim.data, gallop.data);
+    let e = sim.data.validate(&sim.model).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "controller.gait must be an index below 2, got 2"
+    );
 }
 
 #[test]
@@ -200,12 +206,13 @@ fn predicted_switch_speeds_are_x_up_v0_and_v0_over_x_up() {
     let x: f64 = 1.3 + (1.3f64 * 1.3 - 1.0).sqrt();
     for (i, beta) in [0.75, 0.5, 0.25].into_iter().enumerate() {
         let v0 = 3.0 * (1.0 - beta) / beta;
-        let (up, down) = model.predicted_switch_speeds(i);
+        let g = model.gait_index(i).unwrap();
+        let (up, down) = model.predicted_switch_speeds(g);
         assert!(
             (up - x * v0).abs() < 1e-12 * v0 && (down - v0 / x).abs() < 1e-12 * v0,
             "gait {i}"
         );
-        assert!((model.optimal_speed(i) - v0).abs() < 1e-12 * v0);
+        assert!((model.optimal_speed(g) - v0).abs() < 1e-12 * v0);
     }
 }
 
@@ -272,4 +279,36 @@ fn the_feet_of_the_plant_are_where_its_legs_end() {
             }
         }
     }
+}
+
+#[test]
+fn data_validate_names_what_breaks_a_deserialized_state() {
+    let model = Model::new(Params::default()).unwrap();
+    let mut sim = Simulator::new(Params::default(), "trot", 3.0).unwrap();
+    for _ in 0..777 {
+        sim.step(3.0).unwrap();
+    }
+    assert_eq!(sim.data.validate(&model), Ok(()));
+    // Off the one clock.
+    let mut d = sim.data;
+    d.time += 1e-9;
+    let e = d.validate(&model).unwrap_err();
+    assert_eq!(e.field, "time");
+    assert!(
+        e.to_string()
+            .starts_with("time must be steps * dt (steps = 777)"),
+        "{e}"
+    );
+    // A trunk below the ground, unless the state says it halted.
+    let mut d = sim.data;
+    d.plant.position[1] = -0.5;
+    assert_eq!(d.validate(&model).unwrap_err().field, "plant");
+    d.halted = Some(quadgait_core::HaltReason::TrunkOnGround);
+    assert_eq!(d.validate(&model), Ok(()));
+    // A stance leg of zero length.
+    let mut d = sim.data;
+    let i = (0..4).find(|&i| d.plant.legs[i].contact).unwrap();
+    d.plant.legs[i].length = 0.0;
+    let e = d.validate(&model).unwrap_err();
+    assert_eq!(e.path().to_string(), format!("plant.legs[{i}].length"));
 }

@@ -55,21 +55,21 @@ pub fn energy_speed(model: &Model, v_max: f64, n: usize) -> EnergySpeed {
     for (i, g) in model.params().gaits.gaits().iter().enumerate() {
         let points = speeds
             .iter()
-            .map(|&v| (v, model.energy.energy(v, g.beta)))
+            .map(|&v| (v, model.energy().energy(v, g.beta)))
             .collect();
         curves.push(GaitCurve {
             name: g.name.to_string(),
             beta: g.beta,
             points,
         });
-        let v0 = model.optimal_speed(i);
-        minima.push((v0, model.energy.energy(v0, g.beta)));
+        let v0 = optimal_speed(model, i);
+        minima.push((v0, model.energy().energy(v0, g.beta)));
     }
     EnergySpeed {
         curves,
         minima,
-        min_energy: model.energy.min_energy(),
-        switch_energy: model.switch_energy,
+        min_energy: model.energy().min_energy(),
+        switch_energy: model.switch_energy(),
     }
 }
 
@@ -121,17 +121,17 @@ pub fn equal_energy(model: &Model, v_max: f64, n: usize) -> EqualEnergy {
     let gaits = model.params().gaits.gaits();
     let mut crossings = Vec::new();
     for (i, g) in gaits.iter().enumerate().take(gaits.len().saturating_sub(1)) {
-        let v = (model.optimal_speed(i) * model.optimal_speed(i + 1)).sqrt();
+        let v = (optimal_speed(model, i) * optimal_speed(model, i + 1)).sqrt();
         crossings.push(Crossing {
             lower: i,
             speed: v,
-            energy: model.energy.energy(v, g.beta),
+            energy: model.energy().energy(v, g.beta),
         });
     }
     let (up, down) = switch_speed_ratios(model.params().switching.ratio);
     let bands = (0..gaits.len())
         .map(|i| {
-            let v0 = model.optimal_speed(i);
+            let v0 = optimal_speed(model, i);
             SwitchBand {
                 gait: i,
                 optimal_speed: v0,
@@ -171,16 +171,16 @@ pub fn amplitude_speed(model: &Model, v_max: f64, n: usize) -> AmplitudeSpeed {
             beta: g.beta,
             points: speeds
                 .iter()
-                .map(|&v| (v, model.energy.amplitude(v, g.beta).to_degrees()))
+                .map(|&v| (v, model.energy().amplitude(v, g.beta).to_degrees()))
                 .collect(),
         });
-        let v0 = model.optimal_speed(i);
-        optimal_points.push((v0, model.energy.amplitude(v0, g.beta).to_degrees()));
+        let v0 = optimal_speed(model, i);
+        optimal_points.push((v0, model.energy().amplitude(v0, g.beta).to_degrees()));
     }
     AmplitudeSpeed {
         curves,
         optimal_points,
-        optimal_amplitude_deg: model.optimal_amplitude.to_degrees(),
+        optimal_amplitude_deg: model.optimal_amplitude().to_degrees(),
     }
 }
 
@@ -211,7 +211,7 @@ pub fn energy_amplitude(
     n: usize,
     per_gait: usize,
 ) -> EnergyAmplitude {
-    let e = &model.energy;
+    let e = &model.energy();
     let thetas = grid(theta_max_deg / n.max(1) as f64, theta_max_deg, n);
     let curve = thetas
         .iter()
@@ -238,12 +238,12 @@ pub fn energy_amplitude(
     // tan(Theta) = T_sw / (2 Y_d) * x sqrt(K2/K1) with x + 1/x = 2 ratio.
     let (up, down) = switch_speed_ratios(model.params().switching.ratio);
     let scale = e.swing_time / (2.0 * e.height) * (e.k2 / e.k1).sqrt();
-    let t0 = model.optimal_amplitude;
+    let t0 = model.optimal_amplitude();
     EnergyAmplitude {
         curve,
         gait_points,
         minimum: (t0.to_degrees(), e.energy_from_amplitude(t0)),
-        switch_energy: model.switch_energy,
+        switch_energy: model.switch_energy(),
         switch_amplitudes_deg: (
             (scale * down).atan().to_degrees(),
             (scale * up).atan().to_degrees(),
@@ -298,4 +298,11 @@ pub fn potential_slices(model: &Model, n: usize) -> Vec<PotentialSlices> {
             }
         })
         .collect()
+}
+
+/// Speed of least energy v0 of ladder gait `i`, m/s (NaN off the ladder).
+pub(crate) fn optimal_speed(model: &Model, i: usize) -> f64 {
+    model
+        .gait_index(i)
+        .map_or(f64::NAN, |g| model.optimal_speed(g))
 }

@@ -396,7 +396,7 @@ fn gait_label(c: &GaitCurve) -> String {
 }
 
 fn params_note(model: &Model) -> String {
-    let e = &model.energy;
+    let e = &model.energy();
     format!(
         "Ito, Yuasa & Ito (1996); quadgait defaults: K1 = 4b/Y_d² = {:.1} J s/m², K2 = {} J/s, Y_d = {} m, T_sw = {} s, E_sw = {} × 2√(K1K2) = {:.0} J/m",
         e.k1,
@@ -404,7 +404,7 @@ fn params_note(model: &Model) -> String {
         trim(e.height),
         trim(e.swing_time),
         trim(model.params().switching.ratio),
-        model.switch_energy
+        model.switch_energy()
     )
 }
 
@@ -516,7 +516,7 @@ pub fn fig04(model: &Model, steps: &[(StepSpec, Trace)]) -> DrawResult<String> {
         for b in &d.bands {
             let col = gait_color(b.gait);
             if b.has_faster {
-                let next = model.energy.energy(b.up_speed, gaits[b.gait + 1].beta);
+                let next = model.energy().energy(b.up_speed, gaits[b.gait + 1].beta);
                 line(
                     &mut ch,
                     &[(b.up_speed, e_sw), (b.up_speed, next)],
@@ -535,7 +535,7 @@ pub fn fig04(model: &Model, steps: &[(StepSpec, Trace)]) -> DrawResult<String> {
                 )?;
             }
             if b.has_slower {
-                let prev = model.energy.energy(b.down_speed, gaits[b.gait - 1].beta);
+                let prev = model.energy().energy(b.down_speed, gaits[b.gait - 1].beta);
                 line(
                     &mut ch,
                     &[(b.down_speed, e_sw), (b.down_speed, prev)],
@@ -994,7 +994,9 @@ pub fn fig_step(model: &Model, spec: &StepSpec, tr: &Trace) -> DrawResult<String
             Some("measured Xdot".into()),
         )?;
         for s in &tr.switches {
-            let (up, down) = model.predicted_switch_speeds(s.from);
+            let (up, down) = model
+                .gait_index(s.from)
+                .map_or((f64::NAN, f64::NAN), |g| model.predicted_switch_speeds(g));
             let predicted = if s.to > s.from { up } else { down };
             line(
                 &mut ch,

@@ -8,15 +8,15 @@ use crate::params::PyParams;
 use crate::sim::gait_names;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use quadgait_core::{Command, Controller, LegObservation, Model, Observation, NUM_LEGS};
+use quadgait_core::{ControlOutput, Controller, LegObservation, Model, Observation, NUM_LEGS};
 
 /// Largest |value| accepted for a trunk coordinate or rate in an observation: far beyond
 /// anything physical, small enough that the torque solve stays finite.
-pub const MAX_OBSERVED: f64 = 1e6;
+pub const MAX_OBSERVED: f64 = quadgait_core::controller::MAX_OBSERVED;
 /// Shortest accepted leg length of a stance leg, m (the Jacobian divides by it).
-pub const MIN_LEG_LENGTH: f64 = 1e-3;
+pub const MIN_LEG_LENGTH: f64 = quadgait_core::controller::MIN_LEG_LENGTH;
 /// Longest accepted leg length, m.
-pub const MAX_LEG_LENGTH: f64 = 1e3;
+pub const MAX_LEG_LENGTH: f64 = quadgait_core::controller::MAX_LEG_LENGTH;
 
 fn floats<const N: usize>(obj: &Bound<'_, PyAny>, field: &str) -> Result<[f64; N]> {
     if obj.is_instance_of::<pyo3::types::PyString>() {
@@ -90,61 +90,24 @@ fn bools(obj: &Bound<'_, PyAny>, field: &str) -> Result<[bool; NUM_LEGS]> {
     Ok(out)
 }
 
-fn check_range(field: String, v: f64, lo: f64, hi: f64, what: &str) -> Result<()> {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(())
-    } else {
-        Err(Error::value(
-            field.clone(),
-            v,
-            format!("{field} must be {what}, got {v}"),
-        ))
-    }
+/// Checks an observation before the controller sees it, by the core's rules
+/// ([`Observation::validate`]), naming the field as the Python constructor does:
+/// `position[1]`, `velocity[0]`, `theta[2]`, `length[1]`.
+pub fn validate_observation(o: &Observation) -> Result<()> {
+    o.validate().map_err(observation_error)
 }
 
-/// Checks an observation before the controller sees it: every value finite, |trunk
-/// values| <= [`MAX_OBSERVED`], |theta| < pi/2, leg lengths in [[`MIN_LEG_LENGTH`],
-/// [`MAX_LEG_LENGTH`]] m. Within these bounds the torque solve stays finite (its
-/// eigen-decomposition fallback is never handed a NaN).
-pub fn validate_observation(o: &Observation) -> Result<()> {
-    for i in 0..3 {
-        let what = "finite with |value| <= 1e6";
-        check_range(
-            format!("position[{i}]"),
-            o.position[i],
-            -MAX_OBSERVED,
-            MAX_OBSERVED,
-            what,
-        )?;
-        check_range(
-            format!("velocity[{i}]"),
-            o.velocity[i],
-            -MAX_OBSERVED,
-            MAX_OBSERVED,
-            what,
-        )?;
-    }
-    let half = std::f64::consts::FRAC_PI_2;
-    for (i, leg) in o.legs.iter().enumerate() {
-        if !(leg.theta.is_finite() && leg.theta.abs() < half) {
-            return Err(Error::value(
-                format!("theta[{i}]"),
-                leg.theta,
-                format!(
-                    "theta[{i}] must be finite with |theta| < pi/2 rad, got {}",
-                    leg.theta
-                ),
-            ));
-        }
-        check_range(
-            format!("length[{i}]"),
-            leg.length,
-            MIN_LEG_LENGTH,
-            MAX_LEG_LENGTH,
-            "in [0.001, 1000] m",
-        )?;
-    }
-    Ok(())
+/// A core observation error with the Python argument's name (`legs[2].theta` is
+/// `theta[2]` here).
+pub fn observation_error(e: quadgait_core::ParamError) -> Error {
+    let core_path = e.path().to_string();
+    let field = match (e.field, e.index) {
+        ("legs.theta", Some(i)) => format!("theta[{i}]"),
+        ("legs.length", Some(i)) => format!("length[{i}]"),
+        _ => core_path.clone(),
+    };
+    let message = e.to_string().replacen(&core_path, &field, 1);
+    Error::value(field, e.value, message)
 }
 
 /// What the controller is told each step: trunk pose and rates, leg angles, lengths and
@@ -242,7 +205,7 @@ impl PyObservation {
 /// What the controller commands for one step.
 #[pyclass(frozen, name = "Command", module = "quadgait._core")]
 pub struct PyCommand {
-    inner: Command,
+    inner: ControlOutput,
     names: std::sync::Arc<[String]>,
 }
 
@@ -256,57 +219,57 @@ impl PyCommand {
     /// eq (20) for stance legs (a reference).
     #[getter]
     fn hip_target(&self) -> (f64, f64, f64, f64) {
-        t4(self.inner.hip_target)
+        t4(self.inner.command.hip_target)
     }
 
     /// Contact schedule from the new phases: True = the leg should be in stance.
     #[getter]
     fn stance(&self) -> (bool, bool, bool, bool) {
-        t4(self.inner.stance)
+        t4(self.inner.command.stance)
     }
 
     /// Actuator efforts per leg, 4 tuples (T_h, T_k, T_a): N m, N, N m (zero in swing).
     #[getter]
     fn tau(&self) -> [(f64, f64, f64); NUM_LEGS] {
-        self.inner.tau.map(|t| (t[0], t[1], t[2]))
+        self.inner.command.tau.map(|t| (t[0], t[1], t[2]))
     }
 
     /// Force on the trunk (= ground reaction) per leg, 4 tuples (F_X, F_Y), N.
     #[getter]
     fn force(&self) -> [(f64, f64); NUM_LEGS] {
-        self.inner.force.map(|f| (f[0], f[1]))
+        self.inner.telemetry.force.map(|f| (f[0], f[1]))
     }
 
     /// Legs in contact kept by the unilateral active set.
     #[getter]
     fn active(&self) -> (bool, bool, bool, bool) {
-        t4(self.inner.active)
+        t4(self.inner.telemetry.active)
     }
 
     /// Joint rates of legs in contact, 4 tuples (hip, knee, ankle): rad/s, m/s, rad/s.
     #[getter]
     fn joint_rate(&self) -> [(f64, f64, f64); NUM_LEGS] {
-        self.inner.joint_rate.map(|r| (r[0], r[1], r[2]))
+        self.inner.telemetry.joint_rate.map(|r| (r[0], r[1], r[2]))
     }
 
     /// Wrench the legs produce on the trunk (F_X, F_Y, M_psi): N, N, N m (gravity excluded).
     #[getter]
     fn wrench(&self) -> (f64, f64, f64) {
-        let w = self.inner.wrench;
+        let w = self.inner.telemetry.wrench;
         (w[0], w[1], w[2])
     }
 
     /// Ladder index of the gait in force after this step.
     #[getter]
-    fn gait(&self) -> u8 {
-        self.inner.gait
+    fn gait(&self) -> usize {
+        self.inner.telemetry.gait.index()
     }
 
     /// Name of the gait in force after this step.
     #[getter]
     fn gait_name(&self) -> String {
         self.names
-            .get(self.inner.gait as usize)
+            .get(self.inner.telemetry.gait.index())
             .cloned()
             .unwrap_or_default()
     }
@@ -315,14 +278,14 @@ impl PyCommand {
     /// speed m/s, energy J/m, amplitude rad), or None.
     #[getter]
     fn switch<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some(s) = self.inner.switch else {
+        let Some(s) = self.inner.telemetry.switch else {
             return Ok(None);
         };
         let d = PyDict::new(py);
-        d.set_item("from_gait", s.from)?;
-        d.set_item("to_gait", s.to)?;
-        d.set_item("from_name", self.names.get(s.from as usize).cloned())?;
-        d.set_item("to_name", self.names.get(s.to as usize).cloned())?;
+        d.set_item("from_gait", s.from.index())?;
+        d.set_item("to_gait", s.to.index())?;
+        d.set_item("from_name", self.names.get(s.from.index()).cloned())?;
+        d.set_item("to_name", self.names.get(s.to.index()).cloned())?;
         d.set_item("speed", s.speed)?;
         d.set_item("energy", s.energy)?;
         d.set_item("amplitude", s.amplitude)?;
@@ -332,19 +295,19 @@ impl PyCommand {
     /// Speed the switching rule read, m/s.
     #[getter]
     fn speed_read(&self) -> f64 {
-        self.inner.speed_read
+        self.inner.telemetry.speed_read
     }
 
     /// Eq (1) at that speed in the gait that was in force, J/m.
     #[getter]
     fn energy(&self) -> f64 {
-        self.inner.energy
+        self.inner.telemetry.energy
     }
 
     /// Eq (15) amplitude at that speed in the gait that was in force, rad.
     #[getter]
     fn amplitude(&self) -> f64 {
-        self.inner.amplitude
+        self.inner.telemetry.amplitude
     }
 
     fn __repr__(&self) -> String {
@@ -353,7 +316,7 @@ impl PyCommand {
             self.gait_name(),
             self.hip_target(),
             self.stance(),
-            self.inner.switch.is_some()
+            self.inner.telemetry.switch.is_some()
         )
     }
 }
@@ -404,8 +367,8 @@ impl PyController {
         let ctrl = Controller::new(&model, g);
         Ok(Self {
             model,
-            ctrl,
-            initial: ctrl,
+            ctrl: ctrl?,
+            initial: ctrl?,
             steps: 0,
             names,
         })
@@ -437,9 +400,14 @@ impl PyController {
             ));
         }
         // Observations built by `Observation(...)` are checked already; those taken from a
-        // `State` (perhaps from `State.from_dict`) are checked here.
-        validate_observation(&obs.get().inner)?;
-        let cmd = self.ctrl.update(&self.model, &obs.get().inner, v);
+        // `State` (perhaps from `State.from_dict`) are checked by the core's update.
+        let cmd = self
+            .ctrl
+            .update(&self.model, &obs.get().inner, v)
+            .map_err(|e| match e {
+                quadgait_core::StepError::InvalidObservation(e) => observation_error(e),
+                other => Error::Step(other),
+            })?;
         self.steps += 1;
         Ok(PyCommand {
             inner: cmd,
@@ -474,15 +442,15 @@ impl PyController {
 
     /// Ladder index of the current gait.
     #[getter]
-    fn gait(&self) -> u8 {
-        self.ctrl.gait
+    fn gait(&self) -> usize {
+        self.ctrl.gait().index()
     }
 
     /// Name of the current gait.
     #[getter]
     fn gait_name(&self) -> String {
         self.names
-            .get(self.ctrl.gait as usize)
+            .get(self.ctrl.gait().index())
             .cloned()
             .unwrap_or_default()
     }
@@ -504,19 +472,19 @@ impl PyController {
     /// switch, `round(dwell_cycles * T / dt)` of the new gait).
     #[getter]
     fn dwell_steps(&self) -> u64 {
-        self.ctrl.dwell_steps
+        self.ctrl.dwell_steps()
     }
 
     /// Oscillator phases (LF, RF, LH, RH), rad.
     #[getter]
     fn phase(&self) -> (f64, f64, f64, f64) {
-        t4(self.ctrl.cpg.phase)
+        t4(self.ctrl.cpg().phase)
     }
 
     /// Phase-difference targets (D1, D2), rad.
     #[getter]
     fn targets(&self) -> (f64, f64) {
-        (self.ctrl.cpg.d1, self.ctrl.cpg.d2)
+        (self.ctrl.cpg().d1, self.ctrl.cpg().d2)
     }
 
     /// The parameters (`Params`).

@@ -22,8 +22,8 @@ impl PyEvent {
     pub fn new(e: &EventRecord, gait_names: &[String]) -> Self {
         let names = match e.event {
             Event::Switch(s) => Some((
-                gait_names.get(s.from as usize).cloned().unwrap_or_default(),
-                gait_names.get(s.to as usize).cloned().unwrap_or_default(),
+                gait_names.get(s.from.index()).cloned().unwrap_or_default(),
+                gait_names.get(s.to.index()).cloned().unwrap_or_default(),
             )),
             _ => None,
         };
@@ -84,7 +84,7 @@ impl PyEvent {
     #[getter]
     fn from_gait(&self) -> Option<u8> {
         match self.event {
-            Event::Switch(s) => Some(s.from),
+            Event::Switch(s) => Some(s.from.index() as u8),
             _ => None,
         }
     }
@@ -93,7 +93,7 @@ impl PyEvent {
     #[getter]
     fn to_gait(&self) -> Option<u8> {
         match self.event {
-            Event::Switch(s) => Some(s.to),
+            Event::Switch(s) => Some(s.to.index() as u8),
             _ => None,
         }
     }
@@ -162,8 +162,8 @@ impl PyEvent {
                 d.set_item("leg_name", self.leg_name())?;
             }
             Event::Switch(s) => {
-                d.set_item("from_gait", s.from)?;
-                d.set_item("to_gait", s.to)?;
+                d.set_item("from_gait", s.from.index())?;
+                d.set_item("to_gait", s.to.index())?;
                 d.set_item("from_name", self.from_name())?;
                 d.set_item("to_name", self.to_name())?;
                 d.set_item("speed", s.speed)?;

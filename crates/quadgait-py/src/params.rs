@@ -660,31 +660,31 @@ impl PyModel {
     /// K1 = 4 b / Y_d^2, J s/m^2 (eqs 11, 12).
     #[getter]
     fn k1(&self) -> f64 {
-        self.model.energy.k1
+        self.model.energy().k1
     }
 
     /// K2, J/s (eq 14).
     #[getter]
     fn k2(&self) -> f64 {
-        self.model.energy.k2
+        self.model.energy().k2
     }
 
     /// Least energy per distance 2 sqrt(K1 K2), J/m, the same for every duty factor.
     #[getter]
     fn min_energy(&self) -> f64 {
-        self.model.energy.min_energy()
+        self.model.energy().min_energy()
     }
 
     /// Switching threshold E_sw = ratio * 2 sqrt(K1 K2), J/m.
     #[getter]
     fn switch_energy(&self) -> f64 {
-        self.model.switch_energy
+        self.model.switch_energy()
     }
 
     /// Theta0 of eq (16), rad: the amplitude of least energy.
     #[getter]
     fn optimal_amplitude(&self) -> f64 {
-        self.model.optimal_amplitude
+        self.model.optimal_amplitude()
     }
 
     /// Gait names, slowest first.
@@ -701,24 +701,27 @@ impl PyModel {
     /// Duty factors beta of the ladder, slowest first.
     #[getter]
     fn betas(&self) -> Vec<f64> {
-        (0..self.model.num_gaits())
-            .map(|i| self.model.gait(i).beta)
+        self.model
+            .gait_indices()
+            .map(|g| self.model.gait(g).beta)
             .collect()
     }
 
     /// Gait periods T = T_sw / (1 - beta), s.
     #[getter]
     fn periods(&self) -> Vec<f64> {
-        (0..self.model.num_gaits())
-            .map(|i| self.model.gait(i).period)
+        self.model
+            .gait_indices()
+            .map(|g| self.model.gait(g).period)
             .collect()
     }
 
     /// Speeds of least energy v0 of each gait, m/s (eq 2).
     #[getter]
     fn optimal_speeds(&self) -> Vec<f64> {
-        (0..self.model.num_gaits())
-            .map(|i| self.model.optimal_speed(i))
+        self.model
+            .gait_indices()
+            .map(|g| self.model.optimal_speed(g))
             .collect()
     }
 
@@ -735,9 +738,11 @@ impl PyModel {
     #[getter]
     fn predicted_switch_speeds(&self) -> Vec<(Option<f64>, Option<f64>)> {
         let n = self.model.num_gaits();
-        (0..n)
-            .map(|i| {
-                let (up, down) = self.model.predicted_switch_speeds(i);
+        self.model
+            .gait_indices()
+            .enumerate()
+            .map(|(i, g)| {
+                let (up, down) = self.model.predicted_switch_speeds(g);
                 ((i + 1 < n).then_some(up), (i > 0).then_some(down))
             })
             .collect()
@@ -745,13 +750,13 @@ impl PyModel {
 
     /// Eq (1): energy per unit distance E(v, beta), J/m, elementwise over `v` (m/s).
     fn energy<'py>(&self, v: &Bound<'py, PyAny>, beta: f64) -> Result<Bound<'py, PyAny>> {
-        let e = self.model.energy;
+        let e = self.model.energy();
         map_array(v, "v", |x| e.energy(x, beta))
     }
 
     /// Eq (15) solved for the amplitude Theta(v, beta), rad, elementwise over `v` (m/s).
     fn amplitude<'py>(&self, v: &Bound<'py, PyAny>, beta: f64) -> Result<Bound<'py, PyAny>> {
-        let e = self.model.energy;
+        let e = self.model.energy();
         map_array(v, "v", |x| e.amplitude(x, beta))
     }
 
@@ -761,13 +766,13 @@ impl PyModel {
         theta: &Bound<'py, PyAny>,
         beta: f64,
     ) -> Result<Bound<'py, PyAny>> {
-        let e = self.model.energy;
+        let e = self.model.energy();
         map_array(theta, "theta", |x| e.speed_from_amplitude(x, beta))
     }
 
     /// Eq (16): energy per unit distance from the amplitude `theta` (rad) alone, J/m.
     fn energy_from_amplitude<'py>(&self, theta: &Bound<'py, PyAny>) -> Result<Bound<'py, PyAny>> {
-        let e = self.model.energy;
+        let e = self.model.energy();
         map_array(theta, "theta", |x| e.energy_from_amplitude(x))
     }
 
@@ -782,9 +787,9 @@ impl PyModel {
     fn __repr__(&self) -> String {
         format!(
             "Model(k1={}, k2={}, switch_energy={}, optimal_speeds={:?})",
-            self.model.energy.k1,
-            self.model.energy.k2,
-            self.model.switch_energy,
+            self.model.energy().k1,
+            self.model.energy().k2,
+            self.model.switch_energy(),
             self.optimal_speeds()
         )
     }

@@ -7,7 +7,7 @@ use crate::events::PyEvent;
 use crate::sim::serde_to_py;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use quadgait_scenario::{Scenario, ScenarioError};
+use quadgait_scenario::{Plan, Scenario, ScenarioError};
 
 impl From<ScenarioError> for Error {
     fn from(e: ScenarioError) -> Self {
@@ -31,6 +31,11 @@ impl From<ScenarioError> for Error {
 /// A validated scenario from a path (str or os.PathLike: TOML, or JSON when it ends in
 /// `.json`) or a dict of the same schema.
 pub fn load(source: &Bound<'_, PyAny>) -> Result<Scenario> {
+    Ok(plan(source)?.into_scenario())
+}
+
+/// A scenario (see `load`) validated once into the plan a run steps from.
+pub fn plan(source: &Bound<'_, PyAny>) -> Result<Plan> {
     if source.is_instance_of::<PyDict>() {
         // Through a TOML value rather than JSON: NaN and infinities reach the validation
         // and are reported as out of range, naming the key.
@@ -38,8 +43,7 @@ pub fn load(source: &Bound<'_, PyAny>) -> Result<Scenario> {
             Error::Value { field, message, .. } => Error::Scenario { field, message },
             other => other,
         })?;
-        s.validate()?;
-        return Ok(s);
+        return Ok(Plan::new(s)?);
     }
     let path: std::path::PathBuf = source.extract().map_err(|_| {
         Error::type_error(
@@ -50,7 +54,7 @@ pub fn load(source: &Bound<'_, PyAny>) -> Result<Scenario> {
             ),
         )
     })?;
-    Ok(Scenario::from_path(&path)?)
+    Ok(Plan::from_path(&path)?)
 }
 
 /// Runs a scenario (see `load`) and returns `(trace, events, summary)`, the trace an
@@ -64,9 +68,9 @@ pub fn _run_scenario<'py>(
     source: &Bound<'py, PyAny>,
     output_dir: Option<std::path::PathBuf>,
 ) -> Result<(Bound<'py, PyAny>, Bound<'py, PyList>, Bound<'py, PyAny>)> {
-    let scenario = load(source)?;
+    let plan = plan(source)?;
     let out = py.detach(|| -> Result<_> {
-        let out = quadgait_scenario::run(&scenario)?;
+        let out = quadgait_scenario::run_plan(&plan)?;
         if let Some(dir) = &output_dir {
             out.write_to(dir)?;
         }

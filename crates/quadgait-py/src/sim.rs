@@ -81,32 +81,32 @@ impl PyState {
     /// Ladder index of the current gait.
     #[getter]
     fn gait(&self) -> usize {
-        self.data.gait()
+        self.data.gait().index()
     }
 
     /// Oscillator phases (LF, RF, LH, RH), rad in [0, 2 pi).
     #[getter]
     fn phase(&self) -> (f64, f64, f64, f64) {
-        tuple4(|i| self.data.controller.cpg.phase[i])
+        tuple4(|i| self.data.controller.cpg().phase[i])
     }
 
     /// Phase-difference target D1 (right minus left), rad.
     #[getter]
     fn d1(&self) -> f64 {
-        self.data.controller.cpg.d1
+        self.data.controller.cpg().d1
     }
 
     /// Phase-difference target D2 (fore minus ipsilateral hind), rad.
     #[getter]
     fn d2(&self) -> f64 {
-        self.data.controller.cpg.d2
+        self.data.controller.cpg().d2
     }
 
     /// Steps still to come before the switching rule may switch again (the dwell after a
     /// switch, counted in steps: there is one clock, `steps * dt`).
     #[getter]
     fn dwell_steps(&self) -> u64 {
-        self.data.controller.dwell_steps
+        self.data.controller.dwell_steps()
     }
 
     /// Leg angles theta (LF, RF, LH, RH), rad from the downward vertical, positive with the
@@ -204,7 +204,7 @@ impl PyState {
         format!(
             "State(time={}, gait={}, X={}, Y={}, psi={}, halted={:?})",
             self.data.time,
-            self.data.gait(),
+            self.data.gait().index(),
             p[0],
             p[1],
             p[2],
@@ -230,52 +230,13 @@ fn bits_eq(a: &toml::Value, b: &toml::Value) -> bool {
     }
 }
 
-/// Checks that `data` can be stepped with `model` without breaking an invariant of the
-/// core (a gait index on the ladder, a physically checked plant, finite oscillators).
+/// Checks that `data` can be stepped with `model`: the core's [`Data::validate`], its
+/// field named under `state.` as Python users address it.
 fn check_state(model: &Model, data: &Data) -> Result<()> {
-    let g = data.controller.gait as usize;
-    if g >= model.num_gaits() {
-        return Err(Error::value(
-            "state.gait",
-            g as f64,
-            format!(
-                "state.gait must be an index below {} (the ladder of this simulator), got {g}",
-                model.num_gaits()
-            ),
-        ));
-    }
-    let c = &data.controller;
-    let finite = c.cpg.phase.iter().all(|p| p.is_finite())
-        && c.cpg.d1.is_finite()
-        && c.cpg.d2.is_finite()
-        && data.time.is_finite();
-    if !finite {
-        return Err(Error::invalid(
-            "state.controller",
-            "state.controller: phases and targets must be finite",
-        ));
-    }
-    if data.halted.is_none() {
-        if let Err(h) = data.plant.check(model) {
-            return Err(Error::invalid(
-                "state.plant",
-                format!("state.plant is not a state the simulator can step from: {h}"),
-            ));
-        }
-        for (i, l) in data.plant.legs.iter().enumerate() {
-            if l.contact && !(l.length > 0.0) {
-                return Err(Error::value(
-                    format!("state.plant.legs[{i}].length"),
-                    l.length,
-                    format!(
-                        "state.plant.legs[{i}].length must be > 0 in stance, got {}",
-                        l.length
-                    ),
-                ));
-            }
-        }
-    }
-    Ok(())
+    data.validate(model).map_err(|e| {
+        let field = format!("state.{}", e.path());
+        Error::value(field.clone(), e.value, format!("state.{e}"))
+    })
 }
 
 // ---------------------------------------------------------------------------------------
@@ -323,15 +284,15 @@ impl PyStepResult {
 
     /// Ladder index of the gait after the step.
     #[getter]
-    fn gait(&self) -> u8 {
-        self.d.gait
+    fn gait(&self) -> usize {
+        self.d.gait.index()
     }
 
     /// Name of the gait after the step.
     #[getter]
     fn gait_name(&self) -> String {
         self.names
-            .get(self.d.gait as usize)
+            .get(self.d.gait.index())
             .cloned()
             .unwrap_or_default()
     }
@@ -957,13 +918,13 @@ impl PySimulator {
     /// Ladder index of the current gait.
     #[getter]
     fn gait(&self) -> usize {
-        self.data.gait()
+        self.data.gait().index()
     }
 
     /// Name of the current gait.
     #[getter]
     fn gait_name(&self) -> String {
-        self.names[self.data.gait()].clone()
+        self.names[self.data.gait().index()].clone()
     }
 
     /// Names of the ladder's gaits, slowest first.
@@ -1000,7 +961,7 @@ impl PySimulator {
         format!(
             "Simulator(time={}, gait='{}', speed={}, halted={:?})",
             self.data.time,
-            self.names[self.data.gait()],
+            self.names[self.data.gait().index()],
             self.speed,
             self.halted()
         )

@@ -33,6 +33,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod plan;
 pub mod profile;
 pub mod record;
 pub mod run;
@@ -40,13 +41,14 @@ pub mod scenario;
 pub mod write;
 
 pub use error::{Located, ScenarioError};
+pub use plan::Plan;
 pub use profile::{ProfileError, Ramp, SpeedPoint, SpeedProfile};
 pub use record::{
     ladder_summary, record_run, trace_columns, trace_row, EnergySummary, EventRecord, GaitSummary,
     HaltRecord, PredictedSwitch, Recorder, Recording, RunSummary, SwitchRecord, Trace,
     TRACE_COLUMNS,
 };
-pub use run::{run, RunOutput, Summary};
+pub use run::{run, run_plan, RunOutput, Summary};
 pub use scenario::{Initial, Output, Scenario, MAX_STEPS, MAX_TRACE_ROWS};
 pub use write::{
     write_atomic, EVENTS_FILE, EVENT_COLUMNS, SCENARIO_FILE, SUMMARY_FILE, TRACE_FILE,

@@ -336,11 +336,11 @@ impl EnergySummary {
             basal_per_m: e.basal_per_distance(),
             measured_per_m: e.muscle_theta_per_distance() + e.basal_per_distance(),
             cost_of_transport: e.cost_of_transport(b.mass, b.gravity),
-            min_per_m: model.energy.min_energy(),
-            switch_per_m: model.switch_energy,
-            k1: model.energy.k1,
-            k2: model.energy.k2,
-            optimal_amplitude: model.optimal_amplitude,
+            min_per_m: model.energy().min_energy(),
+            switch_per_m: model.switch_energy(),
+            k1: model.energy().k1,
+            k2: model.energy().k2,
+            optimal_amplitude: model.optimal_amplitude(),
         }
     }
 }
@@ -464,8 +464,8 @@ impl Recorder {
         for r in &self.events {
             match r.event {
                 Event::Switch(s) => {
-                    let (from, to) = (s.from as usize, s.to as usize);
-                    let (up, down) = model.predicted_switch_speeds(from);
+                    let (from, to) = (s.from.index(), s.to.index());
+                    let (up, down) = model.predicted_switch_speeds(s.from);
                     switches.push(SwitchRecord {
                         time: r.time,
                         from,
@@ -505,8 +505,8 @@ impl Recorder {
             start_time: self.start.time,
             falls: u32::from(halted.as_ref().is_some_and(|h: &HaltRecord| h.fall)),
             halted,
-            initial_gait: names[self.start.gait()].clone(),
-            final_gait: names[data.gait()].clone(),
+            initial_gait: names[self.start.gait().index()].clone(),
+            final_gait: names[data.gait().index()].clone(),
             switches,
             mean_speed: e.mean_speed(),
             mean_speed_last_quarter,
@@ -546,15 +546,15 @@ pub fn record_run<E>(
 pub fn ladder_summary(model: &Model, names: &[String]) -> (Vec<GaitSummary>, Vec<PredictedSwitch>) {
     let mut gaits = Vec::with_capacity(names.len());
     let mut predicted = Vec::with_capacity(2 * names.len().saturating_sub(1));
-    for (i, name) in names.iter().enumerate() {
-        let g = model.gait(i);
+    for ((i, name), index) in names.iter().enumerate().zip(model.gait_indices()) {
+        let g = model.gait(index);
         gaits.push(GaitSummary {
             name: name.clone(),
             beta: g.beta,
-            optimal_speed: model.optimal_speed(i),
+            optimal_speed: model.optimal_speed(index),
             period: g.period,
         });
-        let (up, down) = model.predicted_switch_speeds(i);
+        let (up, down) = model.predicted_switch_speeds(index);
         if i + 1 < names.len() {
             predicted.push(PredictedSwitch {
                 from: i,
@@ -585,8 +585,8 @@ pub fn trace_row(model: &Model, data: &Data, report: &StepReport) -> [f64; TRACE
     let mut r = [0.0; TRACE_COLUMNS];
     let d = &report.diagnostics;
     let p = &data.plant;
-    let cpg = &data.controller.cpg;
-    let gait = d.gait as usize;
+    let cpg = data.controller.cpg();
+    let gait = d.gait;
     let base = [
         data.time,
         p.position[0],
@@ -596,7 +596,7 @@ pub fn trace_row(model: &Model, data: &Data, report: &StepReport) -> [f64; TRACE
         p.velocity[1],
         p.velocity[2],
         d.speed_command,
-        gait as f64,
+        gait.index() as f64,
         model.gait(gait).beta,
         cpg.d1,
         cpg.d2,

@@ -2,9 +2,10 @@
 //! summary with the scenario beside it.
 
 use crate::error::ScenarioError;
+use crate::plan::Plan;
 use crate::record::{record_run, EventRecord, RunSummary, Trace};
-use crate::scenario::{param_error, Scenario};
-use quadgait_core::{Data, Model, RunError};
+use crate::scenario::Scenario;
+use quadgait_core::RunError;
 use serde::Serialize;
 
 /// Every scalar result of a run and the scenario itself (with every parameter, once), so
@@ -35,12 +36,15 @@ pub struct RunOutput {
 /// results. A fall is a result, not an error: it ends the run and shows in
 /// `summary.run.halted` and `summary.run.falls`.
 pub fn run(scenario: &Scenario) -> Result<RunOutput, ScenarioError> {
-    scenario.validate()?;
-    let model = Model::new(scenario.params()).map_err(param_error)?;
-    let mut data = Data::new(&model, scenario.initial_gait(), scenario.initial_speed())
-        .map_err(param_error)?;
+    run_plan(&Plan::new(scenario.clone())?)
+}
+
+/// Runs a validated plan (nothing is checked again).
+pub fn run_plan(plan: &Plan) -> Result<RunOutput, ScenarioError> {
+    let (scenario, model) = (plan.scenario(), plan.model());
+    let mut data = *plan.initial_state();
     let every = Some(scenario.output.every);
-    let rec = record_run(&model, &mut data, scenario.steps(), every, |t| {
+    let rec = record_run(model, &mut data, plan.steps(), every, |t| {
         Ok::<f64, core::convert::Infallible>(scenario.speed.at(t))
     })
     .map_err(|e| match e {

@@ -1,8 +1,9 @@
 //! The scenario schema, its parsers (TOML, JSON) and its validation.
 
 use crate::error::{one_line, Located, ScenarioError};
+use crate::plan::Plan;
 use crate::profile::{Ramp, SpeedProfile};
-use quadgait_core::{Body, Control, Cpg, Energy, GaitLadder, Model, ParamError, Params, Switching};
+use quadgait_core::{Body, Control, Cpg, Energy, GaitLadder, ParamError, Params, Switching};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -189,6 +190,11 @@ impl Scenario {
 
     /// Parses and validates a TOML scenario. Errors name the key path and the line.
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
+        Plan::from_toml_str(text).map(Plan::into_scenario)
+    }
+
+    /// Parses a TOML scenario without validating its values.
+    pub(crate) fn parse_toml(text: &str) -> Result<Self, ScenarioError> {
         let de = toml::de::Deserializer::parse(text)
             .map_err(|e| ScenarioError::Syntax(locate_toml(text, "", e.message(), e.span())))?;
         let s: Self = serde_path_to_error::deserialize(de).map_err(|e| {
@@ -201,12 +207,16 @@ impl Scenario {
             };
             ScenarioError::Syntax(locate_toml(text, &key, &msg, inner.span()))
         })?;
-        s.validate().map_err(|e| with_toml_line(e, text))?;
         Ok(s)
     }
 
     /// Parses and validates a JSON scenario (same schema as TOML).
     pub fn from_json_str(text: &str) -> Result<Self, ScenarioError> {
+        Plan::from_json_str(text).map(Plan::into_scenario)
+    }
+
+    /// Parses a JSON scenario without validating its values.
+    pub(crate) fn parse_json(text: &str) -> Result<Self, ScenarioError> {
         let mut de = serde_json::Deserializer::from_str(text);
         let s: Self = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let key = path_key(e.path());
@@ -231,13 +241,17 @@ impl Scenario {
                 message,
             })
         })?;
-        s.validate()?;
         Ok(s)
     }
 
     /// Reads, parses and validates a scenario file: JSON if its name ends in `.json`, else
     /// TOML. Errors start with the file name.
     pub fn from_path(path: &Path) -> Result<Self, ScenarioError> {
+        Plan::from_path(path).map(Plan::into_scenario)
+    }
+
+    /// Reads and parses a scenario file without validating its values.
+    pub(crate) fn parse_path(path: &Path) -> Result<(Self, String, bool), ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
             path: path.to_path_buf(),
             source,
@@ -246,11 +260,12 @@ impl Scenario {
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("json"));
         let parsed = if is_json {
-            Self::from_json_str(&text)
+            Self::parse_json(&text)
         } else {
-            Self::from_toml_str(&text)
+            Self::parse_toml(&text)
         };
-        parsed.map_err(|e| e.in_file(path))
+        let s = parsed.map_err(|e| e.in_file(path))?;
+        Ok((s, text, is_json))
     }
 
     /// The scenario as TOML; [`Scenario::from_toml_str`] reads it back to an equal value
@@ -305,92 +320,14 @@ impl Scenario {
         self.initial.speed.unwrap_or_else(|| self.speed.at(0.0))
     }
 
-    /// Checks everything a run needs; the error names the key and the value.
+    /// Checks everything a run needs; the error names the key and the value. A run builds
+    /// its [`Plan`] instead, which checks the same once and keeps the result.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        validate_name(&self.name)?;
-        if !self.duration.is_finite() {
-            return Err(ScenarioError::invalid(
-                "duration",
-                format!("duration must be a finite time in s, got {}", self.duration),
-            ));
-        }
-        // Finite from here on.
-        if self.duration <= 0.0 {
-            return Err(ScenarioError::invalid(
-                "duration",
-                format!("duration must be > 0 s, got {}", self.duration),
-            ));
-        }
-        let params = self.params();
-        params.validate().map_err(param_error)?;
-        let n = self.steps();
-        if n == 0 {
-            return Err(ScenarioError::invalid(
-                "duration",
-                format!(
-                    "duration must be at least one step (dt = {} s), got {}",
-                    self.dt, self.duration
-                ),
-            ));
-        }
-        if n > MAX_STEPS {
-            return Err(ScenarioError::invalid(
-                "duration",
-                format!(
-                    "duration / dt must be at most {MAX_STEPS} steps, got {n} (duration = {} s, dt = {} s)",
-                    self.duration, self.dt
-                ),
-            ));
-        }
-        if let Some(name) = &self.initial.gait {
-            if self.gaits.index_of(name).is_none() {
-                let names: Vec<&str> = self.gaits.names().collect();
-                return Err(ScenarioError::invalid(
-                    "initial.gait",
-                    format!(
-                        "initial.gait must name a gait of the ladder ({}), got \"{name}\"",
-                        names.join(", ")
-                    ),
-                ));
-            }
-        }
-        if let Some(v) = self.initial.speed {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ScenarioError::invalid(
-                    "initial.speed",
-                    format!("initial.speed must be a finite speed >= 0 m/s, got {v}"),
-                ));
-            }
-        }
-        self.speed
-            .validate()
-            .map_err(|e| ScenarioError::invalid(e.key.clone(), e.to_string()))?;
-        let every = self.output.every;
-        if every == 0 {
-            return Err(ScenarioError::invalid(
-                "output.every",
-                "output.every must be >= 1 step, got 0",
-            ));
-        }
-        let rows = n / every + 1;
-        if rows > MAX_TRACE_ROWS {
-            return Err(ScenarioError::invalid(
-                "output.every",
-                format!(
-                    "output.every = {every} gives {rows} trace rows for {n} steps, more than {MAX_TRACE_ROWS}: raise output.every to at least {}",
-                    n.div_ceil(MAX_TRACE_ROWS - 1)
-                ),
-            ));
-        }
-        // The core's own checks of the initial state (belt and braces: the same rules).
-        let model = Model::new(params).map_err(param_error)?;
-        quadgait_core::Data::new(&model, self.initial_gait(), self.initial_speed())
-            .map_err(param_error)?;
-        Ok(())
+        Plan::new(self.clone()).map(|_| ())
     }
 }
 
-fn validate_name(name: &str) -> Result<(), ScenarioError> {
+pub(crate) fn validate_name(name: &str) -> Result<(), ScenarioError> {
     let ok_char = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
     let problem = if name.is_empty() {
         Some("must not be empty")
@@ -463,7 +400,7 @@ fn locate_toml(
 /// Adds the line of the offending key to a validation error, looking the key path up in
 /// the parsed document (the nearest enclosing key that is present, when the value itself
 /// is a default).
-fn with_toml_line(mut e: ScenarioError, text: &str) -> ScenarioError {
+pub(crate) fn with_toml_line(mut e: ScenarioError, text: &str) -> ScenarioError {
     let ScenarioError::Invalid(loc) = &mut e else {
         return e;
     };

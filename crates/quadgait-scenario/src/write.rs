@@ -144,7 +144,8 @@ impl RunOutput {
     /// do not apply are empty.
     pub fn write_events_csv(&self, w: &mut impl Write) -> io::Result<()> {
         let gaits = self.summary.scenario.gaits.gaits();
-        let gname = |i: u8| gaits.get(i as usize).map_or("?", |g| g.name.as_str());
+        let gname =
+            |i: quadgait_core::GaitIndex| gaits.get(i.index()).map_or("?", |g| g.name.as_str());
         let leg = |i: u8| LEG_NAMES.get(i as usize).copied().unwrap_or("?");
         writeln!(w, "{EVENT_COLUMNS}")?;
         for EventRecord { time, event, .. } in &self.events {
@@ -296,8 +297,8 @@ mod tests {
             rec(
                 1.0,
                 Event::Switch(GaitSwitch {
-                    from: 0,
-                    to: 1,
+                    from: quadgait_core::GaitIndex::new(0).unwrap(),
+                    to: quadgait_core::GaitIndex::new(1).unwrap(),
                     speed: 1.5,
                     energy: 1200.5,
                     amplitude: 0.125,

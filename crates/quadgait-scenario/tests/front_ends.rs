@@ -79,8 +79,8 @@ every = 1
     for k in 0..2500 {
         let v = s.speed.at(k as f64 * 0.001);
         let r = sim.step(v).unwrap();
-        let (d, p, cpg) = (&sim.data, &sim.data.plant, &sim.data.controller.cpg);
-        let g = r.diagnostics.gait as usize;
+        let (d, p, cpg) = (&sim.data, &sim.data.plant, &sim.data.controller.cpg());
+        let g = r.diagnostics.gait.index();
         let mut want: Vec<(String, f64)> = vec![
             ("time".into(), d.time),
             ("X".into(), p.position[0]),

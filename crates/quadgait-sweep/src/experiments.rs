@@ -69,7 +69,7 @@ pub fn transition_map(
         let t = (r.step - 1) as f64 * dt;
         match r.event {
             Event::Switch(s) => {
-                let (from, to) = (s.from as usize, s.to as usize);
+                let (from, to) = (s.from.index(), s.to.index());
                 if to == from + 1 && t < peak_end && up[from].is_nan() {
                     up[from] = s.speed;
                 } else if from == to + 1 && t >= peak_end && down[to].is_nan() {
@@ -82,6 +82,7 @@ pub fn transition_map(
     }
     let switches = rec.summary.switches.len();
     let names = params.gaits.gaits();
+    let ladder: Vec<_> = model.gait_indices().collect();
     let rungs = (0..rungs_n)
         .map(|i| RungTransition {
             lower: i,
@@ -90,8 +91,8 @@ pub fn transition_map(
             up_speed: up[i],
             down_speed: down[i],
             hysteresis: up[i] - down[i],
-            predicted_up: model.predicted_switch_speeds(i).0,
-            predicted_down: model.predicted_switch_speeds(i + 1).1,
+            predicted_up: model.predicted_switch_speeds(ladder[i]).0,
+            predicted_down: model.predicted_switch_speeds(ladder[i + 1]).1,
         })
         .collect();
     Ok(TransitionResult {
@@ -186,7 +187,7 @@ pub fn cost_run(
         beta,
         speed_command: speed,
         mean_speed,
-        model_energy: nan_if(model.energy.energy(mean_speed, beta)),
+        model_energy: nan_if(model.energy().energy(mean_speed, beta)),
         muscle_hip_per_m: nan_if(e.muscle_hip_per_distance()),
         muscle_theta_per_m: nan_if(e.muscle_theta_per_distance()),
         basal_per_m: nan_if(e.basal_per_distance()),

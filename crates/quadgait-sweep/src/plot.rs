@@ -142,8 +142,8 @@ fn energy_speed(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
         .iter()
         .filter(|c| !c.fell)
         .map(|c| c.measured_per_m.max(c.model_energy))
-        .fold(model.switch_energy, f64::max)
-        .min(4.0 * model.energy.min_energy())
+        .fold(model.switch_energy(), f64::max)
+        .min(4.0 * model.energy().min_energy())
         * 1.1;
     let mut svg = String::new();
     {
@@ -173,7 +173,7 @@ fn energy_speed(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
             let curve = (1..=300)
                 .map(|k| {
                     let v = vmax * k as f64 / 300.0;
-                    (v, model.energy.energy(v, beta))
+                    (v, model.energy().energy(v, beta))
                 })
                 .filter(|p| p.1 <= emax);
             chart
@@ -193,7 +193,7 @@ fn energy_speed(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
                 .map(|r| (r.speed_command, emax * 0.02));
             chart.draw_series(falls.map(|p| Cross::new(p, 5, c.stroke_width(2))))?;
         }
-        let esw = model.switch_energy;
+        let esw = model.switch_energy();
         chart
             .draw_series(DashedLineSeries::new(
                 vec![(0.0, esw), (vmax, esw)],
