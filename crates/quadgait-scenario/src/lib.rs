@@ -9,7 +9,9 @@
 //! [`run()`] steps the model and returns a [`RunOutput`]: the sampled [`Trace`], every event
 //! and a [`Summary`] (through the one run loop, [`quadgait_core::run`], and the one
 //! [`Recorder`]); [`RunOutput::write_to`] writes `trace.csv`, `events.csv`,
-//! `summary.json` and `scenario.toml` atomically.
+//! `summary.json` and `scenario.toml` atomically. [`PAPER_EXPERIMENTS`] embeds the
+//! paper's scenario files (`scenarios/`: the steady runs of Fig. 9, the speed steps of
+//! Figs. 10-13), the one definition of those runs for the figures and the Python package.
 //!
 //! ```
 //! use quadgait_scenario::{run, Scenario};
@@ -33,6 +35,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod paper;
 pub mod profile;
 pub mod record;
 pub mod run;
@@ -40,6 +43,7 @@ pub mod scenario;
 pub mod write;
 
 pub use error::{Located, ScenarioError};
+pub use paper::{PaperExperiment, PAPER_EXPERIMENTS};
 pub use profile::{ProfileError, Ramp, SpeedPoint, SpeedProfile};
 pub use record::{
     ladder_summary, record_run, trace_columns, trace_row, EnergySummary, EventRecord, GaitSummary,
