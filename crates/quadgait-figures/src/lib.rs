@@ -72,6 +72,13 @@ pub enum FigureError {
         /// The core's halt reason, for example `fall: the trunk reached the ground`.
         reason: String,
     },
+    /// A paper scenario file (`scenarios/*.toml`, embedded) cannot be read or drawn.
+    Scenario {
+        /// The file, for example `scenarios/walk-to-trot.toml`.
+        file: String,
+        /// What is wrong with it.
+        message: String,
+    },
     /// plotters failed to draw a figure.
     Draw {
         /// File name of the figure.
@@ -102,6 +109,7 @@ impl fmt::Display for FigureError {
             Self::Halted { run, time, reason } => {
                 write!(f, "{run}: the simulation halted at t = {time:.3} s: {reason}")
             }
+            Self::Scenario { file, message } => write!(f, "{file}: {message}"),
             Self::Draw { figure, message } => write!(f, "drawing {figure} failed: {message}"),
             Self::Io {
                 path,
@@ -129,8 +137,10 @@ pub struct Figure {
     pub svg: String,
 }
 
-/// File names of every figure [`write_all`] writes, in order.
-pub fn file_names() -> Vec<String> {
+/// File names of every figure [`write_all`] writes, in order. Fails only if a paper
+/// scenario file cannot be read ([`runs::paper_runs`]).
+pub fn file_names() -> Result<Vec<String>, FigureError> {
+    let runs = runs::paper_runs()?;
     let mut v: Vec<String> = [
         "fig03_energy_speed.svg",
         "fig04_equal_energy.svg",
@@ -142,14 +152,10 @@ pub fn file_names() -> Vec<String> {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    v.extend(runs::STEPS.iter().map(|s| s.file.to_string()));
-    v.extend(
-        runs::STEADY
-            .iter()
-            .map(|s| format!("footfall_{}.svg", s.gait)),
-    );
-    v.extend(runs::STEPS.iter().map(|s| s.footfall_file.to_string()));
-    v
+    v.extend(runs.steps.iter().map(|s| s.file()));
+    v.extend(runs.steady.iter().map(|s| s.footfall_file()));
+    v.extend(runs.steps.iter().map(|s| s.footfall_file()));
+    Ok(v)
 }
 
 fn drawn(file: &str, r: draw::DrawResult<String>) -> Result<Figure, FigureError> {
@@ -164,20 +170,23 @@ fn drawn(file: &str, r: draw::DrawResult<String>) -> Result<Figure, FigureError>
 }
 
 /// Runs the simulations and renders every figure in memory with `params`, in the order of
-/// [`file_names`]. The speeds are the paper's ([`runs::STEADY`], [`runs::STEPS`]); the
+/// [`file_names`]. The runs are the paper's scenario files ([`runs::paper_runs`]); the
 /// ladder must have gaits named walk, trot and gallop.
 pub fn render_all(params: &Params) -> Result<Vec<Figure>, FigureError> {
     let model = Model::new(params.clone()).map_err(|e| FigureError::Params {
         run: "figures".into(),
         message: e.to_string(),
     })?;
-    let steady = runs::STEADY
-        .iter()
-        .map(|s| runs::steady(params, s).map(|t| (*s, t)))
+    let paper = runs::paper_runs()?;
+    let steady = paper
+        .steady
+        .into_iter()
+        .map(|s| runs::steady(params, &s).map(|t| (s, t)))
         .collect::<Result<Vec<_>, _>>()?;
-    let steps = runs::STEPS
-        .iter()
-        .map(|s| runs::speed_step(params, s).map(|t| (*s, t)))
+    let steps = paper
+        .steps
+        .into_iter()
+        .map(|s| runs::speed_step(params, &s).map(|t| (s, t)))
         .collect::<Result<Vec<_>, _>>()?;
 
     let mut out = vec![
@@ -189,14 +198,14 @@ pub fn render_all(params: &Params) -> Result<Vec<Figure>, FigureError> {
         drawn("fig09_hip_angles_steady.svg", draw::fig09(&steady))?,
     ];
     for (spec, tr) in &steps {
-        out.push(drawn(spec.file, draw::fig_step(&model, spec, tr))?);
+        out.push(drawn(&spec.file(), draw::fig_step(&model, spec, tr))?);
     }
     for (spec, tr) in &steady {
-        let file = format!("footfall_{}.svg", spec.gait);
+        let file = spec.footfall_file();
         let beta = model
             .params()
             .gaits
-            .get(model.params().gaits.index_of(spec.gait).unwrap_or(0))
+            .get(model.params().gaits.index_of(&spec.gait).unwrap_or(0))
             .map(|g| g.beta)
             .unwrap_or(f64::NAN);
         let (d1, d2) = quadgait_core::cpg::target_minimum(beta, model.params().cpg.beta0);
@@ -220,7 +229,7 @@ pub fn render_all(params: &Params) -> Result<Vec<Figure>, FigureError> {
             spec.gait, spec.expected, spec.from_speed, spec.to_speed, spec.at, spec.figure
         );
         out.push(drawn(
-            spec.footfall_file,
+            &spec.footfall_file(),
             draw::footfall(&title, tr, tr.window_start, tr.window_end, false),
         )?);
     }

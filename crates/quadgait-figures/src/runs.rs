@@ -5,106 +5,165 @@
 //! and the speed command stepping once. Every step is recorded: time, measured and
 //! commanded forward speed, the gait, the four leg angles, and the stance intervals; the
 //! gait switches with their time and speed.
+//!
+//! What each run is (its gait, speed command and duration) is read from the paper's
+//! scenario files, `scenarios/*.toml`, embedded in
+//! [`quadgait_scenario::PAPER_EXPERIMENTS`]; the model parameters are the caller's (the
+//! files set none, so with the defaults each figure shows exactly its file's run).
 
 use crate::FigureError;
 use quadgait_core::{Params, Simulator, LEG_NAMES, NUM_LEGS};
-use quadgait_scenario::record_run;
+use quadgait_scenario::{record_run, PaperExperiment, Scenario, SpeedProfile, PAPER_EXPERIMENTS};
 
-/// A steady run of the paper: one gait at one constant speed.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A steady run of Fig. 9, read from its scenario file (`scenarios/steady-*.toml`): one
+/// gait at one constant speed. The figures run it with switching off, so that each panel
+/// shows its gait whatever the parameters (the file leaves the rule on; at the paper's
+/// speeds, the gaits' v0, it does not fire).
+#[derive(Clone, Debug, PartialEq)]
 pub struct SteadySpec {
+    /// The scenario's name, for example `steady-walk`.
+    pub name: String,
     /// Gait name on the ladder.
-    pub gait: &'static str,
-    /// Commanded (and initial) forward speed, m/s.
+    pub gait: String,
+    /// Commanded forward speed, m/s.
     pub speed: f64,
+    /// Forward speed at t = 0, m/s (the file's `initial.speed`, else the command).
+    pub initial_speed: f64,
+    /// Simulated time, s.
+    pub duration: f64,
 }
 
-/// The steady runs of Fig. 9: walk 1 m/s, trot 3 m/s, gallop 9 m/s (the paper's speeds;
-/// with the default parameters they are the gaits' speeds of least energy v0).
-pub const STEADY: [SteadySpec; 3] = [
-    SteadySpec {
-        gait: "walk",
-        speed: 1.0,
-    },
-    SteadySpec {
-        gait: "trot",
-        speed: 3.0,
-    },
-    SteadySpec {
-        gait: "gallop",
-        speed: 9.0,
-    },
-];
-
-/// A speed-step run of the paper.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A speed-step run of Figs. 10-13, read from its scenario file: the speed command steps
+/// once, with the switching rule as in the parameters.
+#[derive(Clone, Debug, PartialEq)]
 pub struct StepSpec {
+    /// The scenario's name, for example `walk-to-trot`.
+    pub name: String,
     /// Paper figure number.
     pub figure: u32,
     /// Initial gait name.
-    pub gait: &'static str,
+    pub gait: String,
     /// The gait the rule is expected to reach (for titles and checks).
-    pub expected: &'static str,
+    pub expected: String,
     /// Speed before the step, m/s.
     pub from_speed: f64,
     /// Speed after the step, m/s.
     pub to_speed: f64,
     /// Time of the step, s.
     pub at: f64,
-    /// File name of the figure.
-    pub file: &'static str,
-    /// File name of the run's footfall diagram.
-    pub footfall_file: &'static str,
+    /// Forward speed at t = 0, m/s (the file's `initial.speed`, else the command).
+    pub initial_speed: f64,
+    /// Simulated time, s.
+    pub duration: f64,
 }
 
-/// The speed steps of Figs. 10-13 (section 5.2): 1 -> 3 m/s at 2 s (walk to trot),
-/// 3 -> 9 at 2 s (trot to gallop), 9 -> 3 at 1 s (gallop to trot), 3 -> 1 at 2 s (trot to
-/// walk; the paper's Fig. 13 caption says "to gallop", a misprint, SPEC 11.5).
-pub const STEPS: [StepSpec; 4] = [
-    StepSpec {
-        figure: 10,
-        gait: "walk",
-        expected: "trot",
-        from_speed: 1.0,
-        to_speed: 3.0,
-        at: 2.0,
-        file: "fig10_walk_to_trot.svg",
-        footfall_file: "footfall_walk_to_trot.svg",
-    },
-    StepSpec {
-        figure: 11,
-        gait: "trot",
-        expected: "gallop",
-        from_speed: 3.0,
-        to_speed: 9.0,
-        at: 2.0,
-        file: "fig11_trot_to_gallop.svg",
-        footfall_file: "footfall_trot_to_gallop.svg",
-    },
-    StepSpec {
-        figure: 12,
-        gait: "gallop",
-        expected: "trot",
-        from_speed: 9.0,
-        to_speed: 3.0,
-        at: 1.0,
-        file: "fig12_gallop_to_trot.svg",
-        footfall_file: "footfall_gallop_to_trot.svg",
-    },
-    StepSpec {
-        figure: 13,
-        gait: "trot",
-        expected: "walk",
-        from_speed: 3.0,
-        to_speed: 1.0,
-        at: 2.0,
-        file: "fig13_trot_to_walk.svg",
-        footfall_file: "footfall_trot_to_walk.svg",
-    },
-];
+impl SteadySpec {
+    /// File name of the run's footfall diagram, for example `footfall_walk.svg`.
+    pub fn footfall_file(&self) -> String {
+        format!("footfall_{}.svg", self.gait)
+    }
+}
 
-/// Simulated duration of each speed-step run, s.
-pub const STEP_DURATION: f64 = 8.0;
+impl StepSpec {
+    /// File name of the figure, for example `fig10_walk_to_trot.svg`.
+    pub fn file(&self) -> String {
+        format!("fig{:02}_{}.svg", self.figure, self.name.replace('-', "_"))
+    }
+
+    /// File name of the run's footfall diagram, for example `footfall_walk_to_trot.svg`.
+    pub fn footfall_file(&self) -> String {
+        format!("footfall_{}.svg", self.name.replace('-', "_"))
+    }
+}
+
+/// The runs of Figs. 9-13: the steady runs and the speed steps, in figure order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PaperRuns {
+    /// Fig. 9: walk, trot, gallop.
+    pub steady: Vec<SteadySpec>,
+    /// Figs. 10-13.
+    pub steps: Vec<StepSpec>,
+}
+
+/// Why a paper scenario file cannot be drawn.
+fn unusable(e: &PaperExperiment, message: impl Into<String>) -> FigureError {
+    FigureError::Scenario {
+        file: e.file(),
+        message: message.into(),
+    }
+}
+
+/// The run of one paper experiment: steady for a constant speed, a speed step for a
+/// single step; anything else is an error naming the file.
+fn paper_run(e: &PaperExperiment, s: &Scenario) -> Result<Run, FigureError> {
+    let gait = s
+        .initial
+        .gait
+        .clone()
+        .ok_or_else(|| unusable(e, "initial.gait must name the starting gait"))?;
+    let (initial_speed, duration) = (s.initial_speed(), s.duration);
+    match (&s.speed, e.switches_to) {
+        (SpeedProfile::Constant { value }, None) => Ok(Run::Steady(SteadySpec {
+            name: s.name.clone(),
+            gait,
+            speed: *value,
+            initial_speed,
+            duration,
+        })),
+        (SpeedProfile::Steps { initial, steps }, Some(to)) if steps.len() == 1 => {
+            Ok(Run::Step(StepSpec {
+                name: s.name.clone(),
+                figure: e.figure,
+                gait,
+                expected: to.to_string(),
+                from_speed: *initial,
+                to_speed: steps[0].speed,
+                at: steps[0].time,
+                initial_speed,
+                duration,
+            }))
+        }
+        (p, None) => Err(unusable(
+            e,
+            format!(
+                "a steady run needs profile = \"constant\", got \"{}\"",
+                p.kind()
+            ),
+        )),
+        (p, Some(_)) => Err(unusable(
+            e,
+            format!(
+                "a speed step needs profile = \"steps\" with one step, got \"{}\"",
+                p.kind()
+            ),
+        )),
+    }
+}
+
+enum Run {
+    Steady(SteadySpec),
+    Step(StepSpec),
+}
+
+/// The paper's runs, read from the embedded scenario files
+/// ([`quadgait_scenario::PAPER_EXPERIMENTS`]): their gaits, speed commands and durations.
+pub fn paper_runs() -> Result<PaperRuns, FigureError> {
+    let mut runs = PaperRuns {
+        steady: Vec::new(),
+        steps: Vec::new(),
+    };
+    for e in &PAPER_EXPERIMENTS {
+        let s = e.scenario().map_err(|err| FigureError::Scenario {
+            file: e.file(),
+            message: err.to_string(),
+        })?;
+        match paper_run(e, &s)? {
+            Run::Steady(r) => runs.steady.push(r),
+            Run::Step(r) => runs.steps.push(r),
+        }
+    }
+    Ok(runs)
+}
 
 /// Time a steady run is simulated before its window starts, s.
 pub const STEADY_SETTLE: f64 = 2.0;
@@ -284,8 +343,9 @@ pub fn step_label(spec: &StepSpec) -> String {
     )
 }
 
-/// A steady run with switching off: [`STEADY_SETTLE`] s to settle, then a window of
-/// [`STEADY_CYCLES`] cycles of the gait.
+/// A steady run with switching off, `spec.duration` s long; the window shown starts
+/// after [`STEADY_SETTLE`] s and lasts [`STEADY_CYCLES`] cycles of the gait, and must end
+/// within the run.
 pub fn steady(params: &Params, spec: &SteadySpec) -> Result<Trace, FigureError> {
     let label = steady_label(spec);
     let mut p = params.clone();
@@ -298,39 +358,89 @@ pub fn steady(params: &Params, spec: &SteadySpec) -> Result<Trace, FigureError> 
         .map(|g| g.beta)
         .ok_or_else(|| FigureError::MissingGait {
             run: label.clone(),
-            gait: spec.gait.to_string(),
+            gait: spec.gait.clone(),
         })?;
     let period = quadgait_core::cpg::period(beta, p.cpg.swing_time);
-    let end = STEADY_SETTLE + STEADY_CYCLES * period;
+    let window_end = STEADY_SETTLE + STEADY_CYCLES * period;
+    if window_end > spec.duration {
+        return Err(FigureError::Scenario {
+            file: format!("scenarios/{}.toml", spec.name),
+            message: format!(
+                "duration = {} s ends before the figure's window ({STEADY_SETTLE} s and {STEADY_CYCLES} cycles of {period} s: {window_end} s)",
+                spec.duration
+            ),
+        });
+    }
     let v = spec.speed;
     record(
         &p,
         &label,
-        spec.gait,
-        v,
-        end,
+        &spec.gait,
+        spec.initial_speed,
+        spec.duration,
         move |_| v,
-        (STEADY_SETTLE, end),
+        (STEADY_SETTLE, window_end),
     )
 }
 
-/// A speed-step run with switching as in `params`, [`STEP_DURATION`] s long.
+/// A speed-step run with switching as in `params`, `spec.duration` s long, all of it shown.
 pub fn speed_step(params: &Params, spec: &StepSpec) -> Result<Trace, FigureError> {
     let label = step_label(spec);
-    if params.gaits.index_of(spec.gait).is_none() {
+    if params.gaits.index_of(&spec.gait).is_none() {
         return Err(FigureError::MissingGait {
             run: label,
-            gait: spec.gait.to_string(),
+            gait: spec.gait.clone(),
         });
     }
-    let s = *spec;
+    let (at, from, to) = (spec.at, spec.from_speed, spec.to_speed);
     record(
         params,
         &label,
-        spec.gait,
-        spec.from_speed,
-        STEP_DURATION,
-        move |t| if t < s.at { s.from_speed } else { s.to_speed },
-        (0.0, STEP_DURATION),
+        &spec.gait,
+        spec.initial_speed,
+        spec.duration,
+        // The file's profile: a step takes effect at its own time (SpeedProfile::at).
+        move |t| if t < at { from } else { to },
+        (0.0, spec.duration),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn attempt(toml: &'static str, switches_to: Option<&'static str>) -> String {
+        let e = PaperExperiment {
+            name: "odd",
+            figure: 10,
+            switches_to,
+            toml,
+        };
+        match paper_run(&e, &e.scenario().unwrap()) {
+            Ok(_) => String::new(),
+            Err(err) => err.to_string(),
+        }
+    }
+
+    #[test]
+    fn a_file_that_is_neither_a_steady_run_nor_one_speed_step_is_refused_by_name() {
+        let ramp = "name = \"odd\"\nduration = 8.0\n[initial]\ngait = \"walk\"\n[speed]\nprofile = \"ramps\"\ninitial = 1.0\nramps = [{ start = 1.0, end = 2.0, speed = 3.0 }]\n";
+        assert_eq!(
+            attempt(ramp, None),
+            "scenarios/odd.toml: a steady run needs profile = \"constant\", got \"ramps\""
+        );
+        let two = "name = \"odd\"\nduration = 8.0\n[initial]\ngait = \"walk\"\n[speed]\nprofile = \"steps\"\ninitial = 1.0\nsteps = [{ time = 1.0, speed = 3.0 }, { time = 2.0, speed = 1.0 }]\n";
+        assert_eq!(
+            attempt(two, Some("trot")),
+            "scenarios/odd.toml: a speed step needs profile = \"steps\" with one step, got \"steps\""
+        );
+        let no_gait =
+            "name = \"odd\"\nduration = 8.0\n[speed]\nprofile = \"constant\"\nvalue = 1.0\n";
+        assert_eq!(
+            attempt(no_gait, None),
+            "scenarios/odd.toml: initial.gait must name the starting gait"
+        );
+        let one = "name = \"odd\"\nduration = 8.0\n[initial]\ngait = \"walk\"\n[speed]\nprofile = \"steps\"\ninitial = 1.0\nsteps = [{ time = 2.0, speed = 3.0 }]\n";
+        assert_eq!(attempt(one, Some("trot")), "");
+    }
 }

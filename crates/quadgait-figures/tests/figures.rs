@@ -64,7 +64,7 @@ fn expected_labels(file: &str) -> Vec<&'static str> {
 fn write_all_writes_every_figure_as_valid_svg() {
     let dir = temp_dir("all");
     let paths = quadgait_figures::write_all(&dir).unwrap();
-    let names = quadgait_figures::file_names();
+    let names = quadgait_figures::file_names().unwrap();
     assert_eq!(paths.len(), names.len());
     assert_eq!(names.len(), 17);
     for fig in [3, 4, 5, 6, 8, 9, 10, 11, 12, 13] {
@@ -308,7 +308,9 @@ fn fig8_potential_minima() {
 fn fig9_steady_runs_hold_their_duty_factor_and_amplitude() {
     let p = Params::default();
     let theta0 = (TSW / (2.0 * YD) * 3.0).atan().to_degrees();
-    for (spec, beta) in runs::STEADY.iter().zip(BETAS) {
+    let steady = runs::paper_runs().unwrap().steady;
+    assert_eq!(steady.len(), BETAS.len());
+    for (spec, beta) in steady.iter().zip(BETAS) {
         let tr = runs::steady(&p, spec).unwrap();
         let period = TSW / (1.0 - beta);
         assert!((tr.window_end - tr.window_start - 3.0 * period).abs() < 1e-9);
@@ -350,7 +352,8 @@ fn fig9_steady_runs_hold_their_duty_factor_and_amplitude() {
 fn footfall_phase_relations() {
     let p = Params::default();
     // Trot: diagonal pairs LF-RH and RF-LH touch down together, half a cycle apart.
-    let tr = runs::steady(&p, &runs::STEADY[1]).unwrap();
+    let steady = runs::paper_runs().unwrap().steady;
+    let tr = runs::steady(&p, &steady[1]).unwrap();
     let starts = |leg: usize| -> Vec<f64> {
         tr.stance[leg]
             .iter()
@@ -373,7 +376,7 @@ fn footfall_phase_relations() {
     let dt = (rf[0] - lf[0]).rem_euclid(2.0 * t_half);
     assert!((dt - t_half).abs() < 0.003, "LF to RF {dt}");
     // Gallop (a bound with D1 = 0): the fore pair together, the hind pair together.
-    let tr = runs::steady(&p, &runs::STEADY[2]).unwrap();
+    let tr = runs::steady(&p, &steady[2]).unwrap();
     for (x, y) in [(0, 1), (2, 3)] {
         assert!(!tr.stance[x].is_empty() && tr.stance[x].len() == tr.stance[y].len());
         for (a, b) in tr.stance[x].iter().zip(&tr.stance[y]) {
@@ -391,7 +394,9 @@ fn speed_steps_switch_once_at_the_predicted_speed() {
     let p = Params::default();
     let x = x_up();
     let ladder = ["walk", "trot", "gallop"];
-    for spec in runs::STEPS {
+    let steps = runs::paper_runs().unwrap().steps;
+    assert_eq!(steps.len(), 4);
+    for spec in steps {
         let tr = runs::speed_step(&p, &spec).unwrap();
         assert_eq!(tr.switches.len(), 1, "{}", runs::step_label(&spec));
         let s = tr.switches[0];
@@ -406,7 +411,7 @@ fn speed_steps_switch_once_at_the_predicted_speed() {
             spec.figure,
             s.speed
         );
-        assert!(s.time > spec.at && s.time < runs::STEP_DURATION);
+        assert!(s.time > spec.at && s.time < spec.duration);
         // The gait trace agrees with the switch, and the bands cover the run.
         let seg = tr.gait_segments();
         assert_eq!(seg.len(), 2);
@@ -427,4 +432,130 @@ fn clipping_cuts_at_the_box() {
     assert_eq!(pieces[1], vec![(3.0, 1.0), (4.0, 0.0), (5.0, 1.0)]);
     let none = quadgait_figures::clip_polyline(&[(0.0, 5.0), (1.0, 6.0)], &(0.0..1.0), &(0.0..1.0));
     assert!(none.is_empty());
+}
+
+/// The scenario file `scenarios/NAME.toml` as a plain TOML table, read here without the
+/// scenario crate's schema.
+fn scenario_file(name: &str) -> toml::Table {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(format!("{name}.toml"));
+    std::fs::read_to_string(&path).unwrap().parse().unwrap()
+}
+
+fn number(t: &toml::Table, dotted: &str) -> f64 {
+    let mut v = toml::Value::Table(t.clone());
+    for k in dotted.split('.') {
+        v = v.get(k).unwrap_or_else(|| panic!("no {dotted}")).clone();
+    }
+    v.as_float()
+        .or_else(|| v.as_integer().map(|i| i as f64))
+        .unwrap()
+}
+
+fn text(t: &toml::Table, section: &str, key: &str) -> String {
+    t[section][key].as_str().unwrap().to_string()
+}
+
+#[test]
+fn the_steady_runs_are_the_steady_scenario_files() {
+    let steady = runs::paper_runs().unwrap().steady;
+    let names: Vec<&str> = steady.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names, ["steady-walk", "steady-trot", "steady-gallop"]);
+    for spec in &steady {
+        let f = scenario_file(&spec.name);
+        assert_eq!(text(&f, "speed", "profile"), "constant");
+        assert_eq!(spec.gait, text(&f, "initial", "gait"));
+        assert_eq!(spec.speed, number(&f, "speed.value"));
+        assert!(f["initial"].get("speed").is_none());
+        assert_eq!(spec.initial_speed, spec.speed);
+        assert_eq!(spec.duration, number(&f, "duration"));
+    }
+    // The paper's speeds (section 5.1; with the defaults, the gaits' v0).
+    let speeds: Vec<f64> = steady.iter().map(|s| s.speed).collect();
+    assert_eq!(speeds, [1.0, 3.0, 9.0]);
+}
+
+#[test]
+fn the_speed_steps_are_the_step_scenario_files() {
+    let steps = runs::paper_runs().unwrap().steps;
+    let expect = [
+        ("walk-to-trot", 10, "walk", "trot"),
+        ("trot-to-gallop", 11, "trot", "gallop"),
+        ("gallop-to-trot", 12, "gallop", "trot"),
+        ("trot-to-walk", 13, "trot", "walk"),
+    ];
+    assert_eq!(steps.len(), expect.len());
+    for (spec, (name, figure, from, to)) in steps.iter().zip(expect) {
+        assert_eq!(
+            (
+                spec.name.as_str(),
+                spec.figure,
+                spec.gait.as_str(),
+                spec.expected.as_str()
+            ),
+            (name, figure, from, to)
+        );
+        let f = scenario_file(name);
+        assert_eq!(text(&f, "speed", "profile"), "steps");
+        assert_eq!(spec.gait, text(&f, "initial", "gait"));
+        assert_eq!(spec.from_speed, number(&f, "speed.initial"));
+        let step = f["speed"]["steps"].as_array().unwrap();
+        assert_eq!(step.len(), 1);
+        let step = step[0].as_table().unwrap();
+        assert_eq!(spec.at, number(step, "time"));
+        assert_eq!(spec.to_speed, number(step, "speed"));
+        assert_eq!(spec.initial_speed, spec.from_speed);
+        assert_eq!(spec.duration, number(&f, "duration"));
+    }
+}
+
+#[test]
+fn the_paper_files_set_no_parameters_so_the_default_figures_are_their_runs() {
+    for e in quadgait_scenario::PAPER_EXPERIMENTS {
+        let s = e.scenario().unwrap();
+        assert_eq!(s.params(), Params::default(), "{}", e.name);
+    }
+}
+
+#[test]
+fn the_file_names_are_the_papers_figures_in_order() {
+    assert_eq!(
+        quadgait_figures::file_names().unwrap(),
+        [
+            "fig03_energy_speed.svg",
+            "fig04_equal_energy.svg",
+            "fig05_amplitude_speed.svg",
+            "fig06_energy_amplitude.svg",
+            "fig08_potential.svg",
+            "fig09_hip_angles_steady.svg",
+            "fig10_walk_to_trot.svg",
+            "fig11_trot_to_gallop.svg",
+            "fig12_gallop_to_trot.svg",
+            "fig13_trot_to_walk.svg",
+            "footfall_walk.svg",
+            "footfall_trot.svg",
+            "footfall_gallop.svg",
+            "footfall_walk_to_trot.svg",
+            "footfall_trot_to_gallop.svg",
+            "footfall_gallop_to_trot.svg",
+            "footfall_trot_to_walk.svg",
+        ]
+    );
+}
+
+#[test]
+fn a_steady_run_shorter_than_its_window_is_an_error_naming_the_file() {
+    let mut spec = runs::paper_runs().unwrap().steady[0].clone();
+    // The walk's window ends at 2 s + 3 cycles of 1.4 s = 6.2 s.
+    spec.duration = 6.0;
+    let err = runs::steady(&Params::default(), &spec).unwrap_err();
+    assert!(matches!(err, FigureError::Scenario { .. }), "{err:?}");
+    let msg = err.to_string();
+    assert!(
+        msg.starts_with("scenarios/steady-walk.toml: duration = 6 s"),
+        "{msg}"
+    );
+    spec.duration = 6.2 + 1e-9;
+    assert!(runs::steady(&Params::default(), &spec).is_ok());
 }
