@@ -4,27 +4,58 @@ steps as profiles."""
 from __future__ import annotations
 
 import math
+import tomllib
+from pathlib import Path
 
 import pytest
 
 import quadgait as qg
+from quadgait import _core
 
 
 def test_paper_speed_steps_are_figs_10_to_13() -> None:
     # SPEC section 12 and the README: 1 -> 3 m/s (walk to trot, Fig. 10, at 2 s), 3 -> 9
     # (trot to gallop, Fig. 11, at 2 s), 9 -> 3 (gallop to trot, Fig. 12, at 1 s), 3 -> 1
     # (trot to walk, Fig. 13, at 2 s); each starts at its gait's v0 (1, 3, 9 m/s).
+    # 8 s each.
     cases = qg.paper_speed_steps()
     assert [tuple(c) for c in cases] == [
-        ("walk-trot", "walk", 1.0, 3.0, 2.0, "trot"),
-        ("trot-gallop", "trot", 3.0, 9.0, 2.0, "gallop"),
-        ("gallop-trot", "gallop", 9.0, 3.0, 1.0, "trot"),
-        ("trot-walk", "trot", 3.0, 1.0, 2.0, "walk"),
+        ("walk-trot", "walk", 1.0, 3.0, 2.0, "trot", 8.0),
+        ("trot-gallop", "trot", 3.0, 9.0, 2.0, "gallop", 8.0),
+        ("gallop-trot", "gallop", 9.0, 3.0, 1.0, "trot", 8.0),
+        ("trot-walk", "trot", 3.0, 1.0, 2.0, "walk", 8.0),
     ]
     c = cases[2]
-    assert (c.name, c.gait, c.before, c.after, c.at, c.to) == ("gallop-trot", "gallop", 9.0,
-                                                               3.0, 1.0, "trot")
+    assert (c.name, c.gait, c.before, c.after, c.at, c.to, c.duration) == (
+        "gallop-trot", "gallop", 9.0, 3.0, 1.0, "trot", 8.0)
     assert qg.paper_speed_steps() == cases and qg.paper_speed_steps() is not cases
+
+
+def test_the_speed_steps_are_the_repository_s_scenario_files(scenarios: Path) -> None:
+    # Read here with the standard library's TOML parser, not the extension's.
+    files = {"walk-trot": "walk-to-trot", "trot-gallop": "trot-to-gallop",
+             "gallop-trot": "gallop-to-trot", "trot-walk": "trot-to-walk"}
+    cases = qg.paper_speed_steps()
+    assert [c.name for c in cases] == list(files)
+    for c in cases:
+        f = tomllib.loads((scenarios / f"{files[c.name]}.toml").read_text())
+        assert f["speed"]["profile"] == "steps" and len(f["speed"]["steps"]) == 1
+        step = f["speed"]["steps"][0]
+        assert (c.gait, c.before, c.after, c.at, c.duration) == (
+            f["initial"]["gait"], f["speed"]["initial"], step["speed"], step["time"],
+            f["duration"])
+
+
+def test_paper_experiments_are_the_seven_scenario_files_in_figure_order(scenarios: Path
+                                                                       ) -> None:
+    exps = _core.paper_experiments()
+    assert [(e["name"], e["figure"], e["switches_to"]) for e in exps] == [
+        ("steady-walk", 9, None), ("steady-trot", 9, None), ("steady-gallop", 9, None),
+        ("walk-to-trot", 10, "trot"), ("trot-to-gallop", 11, "gallop"),
+        ("gallop-to-trot", 12, "trot"), ("trot-to-walk", 13, "walk"),
+    ]
+    for e in exps:
+        assert e["scenario"] == qg.load_scenario(scenarios / f"{e['name']}.toml")
 
 
 def test_a_case_s_profile_is_its_speed_step() -> None:

@@ -101,7 +101,7 @@ def test_run_every_subsamples_and_keeps_the_last_step() -> None:
 @pytest.mark.parametrize("case", qg.paper_speed_steps(), ids=lambda c: c.name)
 def test_the_four_speed_steps_switch_once_at_the_predicted_speed(case) -> None:
     sim = qg.Simulator(gait=case.gait, speed=case.before)
-    res = sim.run(8.0, speed=case.profile())
+    res = sim.run(case.duration, speed=case.profile())
     assert not res.fell
     sw = res.switches
     assert len(sw) == 1, sw

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+from . import _core
 from ._core import SpeedProfile
 
 
@@ -24,10 +25,11 @@ def switch_speed_ratios(ratio: float = 1.2) -> tuple[float, float]:
 
 
 class SpeedStepCase(NamedTuple):
-    """One of the paper's speed-step experiments (Figs. 10-13)."""
+    """One of the paper's speed-step experiments (Figs. 10-13), as its scenario file
+    (``scenarios/*.toml``) defines it."""
 
     name: str
-    """Short name, for example ``"walk-trot"``."""
+    """Short name, for example ``"walk-trot"`` (the starting gait and the gait reached)."""
     gait: str
     """Gait the run starts in."""
     before: float
@@ -38,6 +40,8 @@ class SpeedStepCase(NamedTuple):
     """Time of the step, s."""
     to: str
     """Gait the rule should switch to."""
+    duration: float
+    """Simulated time of the paper's run, s."""
 
     def profile(self) -> SpeedProfile:
         """The speed command of this case."""
@@ -45,12 +49,21 @@ class SpeedStepCase(NamedTuple):
 
 
 def paper_speed_steps() -> list[SpeedStepCase]:
-    """The four speed steps of Figs. 10-13 with the default parameters (v0 = 1, 3, 9 m/s
-    for walk, trot, gallop): 1 -> 3 m/s at 2 s (walk to trot), 3 -> 9 at 2 s (trot to
-    gallop), 9 -> 3 at 1 s (gallop to trot), 3 -> 1 at 2 s (trot to walk)."""
-    return [
-        SpeedStepCase("walk-trot", "walk", 1.0, 3.0, 2.0, "trot"),
-        SpeedStepCase("trot-gallop", "trot", 3.0, 9.0, 2.0, "gallop"),
-        SpeedStepCase("gallop-trot", "gallop", 9.0, 3.0, 1.0, "trot"),
-        SpeedStepCase("trot-walk", "trot", 3.0, 1.0, 2.0, "walk"),
-    ]
+    """The four speed steps of Figs. 10-13, read from the scenario files embedded in the
+    extension (the repository's ``scenarios/*.toml``, the same runs as the CLI's and the
+    figures'): with the default parameters (v0 = 1, 3, 9 m/s for walk, trot, gallop),
+    1 -> 3 m/s at 2 s (walk to trot), 3 -> 9 at 2 s (trot to gallop), 9 -> 3 at 1 s
+    (gallop to trot), 3 -> 1 at 2 s (trot to walk), 8 s each."""
+    cases = []
+    for e in _core.paper_experiments():
+        to = e["switches_to"]
+        if to is None:
+            continue  # a steady run (Fig. 9)
+        s = e["scenario"]
+        speed = s["speed"]
+        (step,) = speed["steps"]
+        gait = s["initial"]["gait"]
+        cases.append(SpeedStepCase(f"{gait}-{to}", gait, float(speed["initial"]),
+                                   float(step["speed"]), float(step["time"]), to,
+                                   float(s["duration"])))
+    return cases

@@ -107,6 +107,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::_run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::default_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::paper_experiments, m)?)?;
     m.add_function(wrap_pyfunction!(_native_run_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(_native_scenario_seconds, m)?)?;
     m.add("TRACE_COLUMNS", quadgait_scenario::trace_columns())?;

@@ -109,3 +109,22 @@ pub fn load_scenario<'py>(
 pub fn default_scenario(py: Python<'_>) -> Result<Bound<'_, PyAny>> {
     serde_to_py(py, &Scenario::default_ramp())
 }
+
+/// The paper's experiments (Figs. 9-13), read from the scenario files embedded in the
+/// extension (`scenarios/*.toml`, [`quadgait_scenario::PAPER_EXPERIMENTS`]), in figure
+/// order: a list of dicts `{"name", "figure", "switches_to", "scenario"}`, `switches_to`
+/// the gait the rule should switch to (None for a steady run) and `scenario` the file as
+/// a dict of its full schema (as `load_scenario` returns it).
+#[pyfunction]
+pub fn paper_experiments(py: Python<'_>) -> Result<Bound<'_, PyList>> {
+    let list = PyList::empty(py);
+    for e in &quadgait_scenario::PAPER_EXPERIMENTS {
+        let d = PyDict::new(py);
+        d.set_item("name", e.name)?;
+        d.set_item("figure", e.figure)?;
+        d.set_item("switches_to", e.switches_to)?;
+        d.set_item("scenario", serde_to_py(py, &e.scenario()?)?)?;
+        list.append(d)?;
+    }
+    Ok(list)
+}
