@@ -42,17 +42,10 @@ const V_MAX: f64 = 12.0;
 const GREY: RGBColor = RGBColor(110, 110, 110);
 const BAR: RGBColor = RGBColor(40, 40, 40);
 
-/// Colour of ladder gait `i` (walk blue, trot green, gallop red, then more).
+/// Colour of ladder gait `i` ([`crate::palette::GAIT_COLORS`], cycling).
 fn gait_color(i: usize) -> RGBColor {
-    const C: [RGBColor; 6] = [
-        RGBColor(31, 100, 180),
-        RGBColor(30, 150, 50),
-        RGBColor(210, 40, 40),
-        RGBColor(150, 80, 170),
-        RGBColor(200, 130, 0),
-        RGBColor(0, 150, 150),
-    ];
-    C[i % C.len()]
+    let [r, g, b] = crate::palette::gait_color(i);
+    RGBColor(r, g, b)
 }
 
 /// Colour and dash of leg `i`: left legs solid, right legs dashed, so that legs moving

@@ -16,7 +16,9 @@
 //! | `footfall_walk_to_trot.svg` ... | (Hildebrand) | stance bars through each transition of Figs. 10-13 |
 //!
 //! The closed-form figures come from [`data`], the simulated ones from [`runs`]; both
-//! return plain numbers so that the figures' content can be tested without SVG.
+//! return plain numbers so that the figures' content can be tested without SVG. Every
+//! gait is drawn in its colour of [`palette::GAIT_COLORS`], the one gait palette of the
+//! project (the Python plots read it too).
 //!
 //! ```no_run
 //! let written = quadgait_figures::write_all(std::path::Path::new("figures")).unwrap();
@@ -27,6 +29,7 @@
 
 pub mod data;
 mod draw;
+pub mod palette;
 pub mod runs;
 
 pub use draw::{clip_polyline, AMPLITUDE, D1, D2, ENERGY, GAIT, HIP, LEG, POTENTIAL, SPEED, TIME};

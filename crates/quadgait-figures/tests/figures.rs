@@ -559,3 +559,20 @@ fn a_steady_run_shorter_than_its_window_is_an_error_naming_the_file() {
     spec.duration = 6.2 + 1e-9;
     assert!(runs::steady(&Params::default(), &spec).is_ok());
 }
+
+#[test]
+fn fig3_draws_each_gait_in_its_palette_colour() {
+    use quadgait_figures::palette::{hex, GAIT_COLORS};
+    let figs = quadgait_figures::render_all(&Params::default()).unwrap();
+    let fig3 = figs
+        .iter()
+        .find(|f| f.file == "fig03_energy_speed.svg")
+        .unwrap();
+    // walk, trot, gallop: one eq (1) curve each, in the gait's colour (plotters writes
+    // upper-case hex).
+    for c in &GAIT_COLORS[..3] {
+        let stroke = format!("stroke=\"{}\"", hex(*c).to_uppercase());
+        assert!(fig3.svg.contains(&stroke), "no {stroke}");
+    }
+    assert_eq!(hex(GAIT_COLORS[1]), "#1e9632", "trot is green");
+}
