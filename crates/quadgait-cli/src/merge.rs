@@ -87,7 +87,7 @@ fn merge_sweep(
     let n = shards.len();
     let result = ShardResults::merge(shards)?;
     create_dir(output)?;
-    let written = result.write_to(output)?;
+    let written = crate::sweep::write_sweep(&result, output)?;
     let tasks = result.sweep.tasks().len();
     crate::sweep::print_summary(out, &result, tasks, 0.0, 0)?;
     writeln!(

@@ -17,6 +17,20 @@ impl From<SweepError> for CliError {
     }
 }
 
+impl From<quadgait_figures::FigureError> for CliError {
+    fn from(e: quadgait_figures::FigureError) -> Self {
+        Self::Msg(e.to_string())
+    }
+}
+
+/// Writes a sweep's files into `dir`: the tables and `sweep.json` (the sweep crate), then
+/// its plots (`gait_map.svg`, `energy_speed.svg`: the figures crate). Returns the paths.
+pub(crate) fn write_sweep(result: &SweepResult, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let mut files = result.write_to(dir)?;
+    files.extend(quadgait_figures::sweep_plots::write(result, dir)?);
+    Ok(files)
+}
+
 /// File name of shard `k` of `n` in a sweep's output folder.
 pub(crate) fn shard_file(k: usize, n: usize) -> String {
     format!("sweep-shard-{k}-of-{n}.json")
@@ -79,7 +93,7 @@ pub(crate) fn cmd_sweep(
             let result = quadgait_sweep::run(&sweep, threads, || bar.inc(1))?;
             bar.finish_and_clear();
             let secs = start.elapsed().as_secs_f64();
-            let files = result.write_to(&dir)?;
+            let files = write_sweep(&result, &dir)?;
             print_summary(out, &result, tasks, secs, threads)?;
             for f in files {
                 writeln!(out, "  {}", f.display())?;

@@ -15,6 +15,9 @@
 //! | `footfall_walk.svg`, `footfall_trot.svg`, `footfall_gallop.svg` | (Hildebrand) | stance bars per leg in each steady gait |
 //! | `footfall_walk_to_trot.svg` ... | (Hildebrand) | stance bars through each transition of Figs. 10-13 |
 //!
+//! [`sweep_plots`] draws a sweep's results (`gait_map.svg`, `energy_speed.svg`) for the
+//! front ends that write a sweep's files.
+//!
 //! The closed-form figures come from [`data`], the simulated ones from [`runs`]; both
 //! return plain numbers so that the figures' content can be tested without SVG. Every
 //! gait is drawn in its colour of [`palette::GAIT_COLORS`], the one gait palette of the
@@ -31,6 +34,7 @@ pub mod data;
 mod draw;
 pub mod palette;
 pub mod runs;
+pub mod sweep_plots;
 
 pub use draw::{clip_polyline, AMPLITUDE, D1, D2, ENERGY, GAIT, HIP, LEG, POTENTIAL, SPEED, TIME};
 

@@ -168,6 +168,28 @@ impl From<quadgait_sweep::SweepError> for Error {
     }
 }
 
+impl From<quadgait_figures::FigureError> for Error {
+    /// A sweep plot that could not be drawn or written (`SweepResult.write`): a file that
+    /// cannot be written is an `OSError`, anything else a `SweepError`.
+    fn from(e: quadgait_figures::FigureError) -> Self {
+        use quadgait_figures::FigureError as F;
+        match e {
+            F::Io {
+                path,
+                action,
+                message,
+            } => Error::Io {
+                path: path.display().to_string(),
+                source: std::io::Error::other(format!("cannot {action}: {message}")),
+            },
+            other => Error::Sweep {
+                field: String::new(),
+                message: other.to_string(),
+            },
+        }
+    }
+}
+
 /// The key a sweep error is about; for an unknown or missing key at the top level (where
 /// the path is empty) that key itself, read from serde's message.
 fn sweep_field(e: &quadgait_sweep::SweepError) -> String {

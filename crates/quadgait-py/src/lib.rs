@@ -2,10 +2,11 @@
 //!
 //! The extension module `quadgait._core` of the Python package `quadgait` (built by
 //! maturin from the repository's `pyproject.toml`; the pure-Python part lives in
-//! `python/quadgait`). A thin face over `quadgait-core`, `quadgait-scenario` and
-//! `quadgait-sweep` ([`sweep`]: sweep definitions, tasks, assembled tables): no model
-//! code here, only conversions, the run loop's recording and the error mapping
-//! ([`errors`], the one place where Rust errors become Python exceptions).
+//! `python/quadgait`). A thin face over `quadgait-core`, `quadgait-scenario`,
+//! `quadgait-sweep` ([`sweep`]: sweep definitions, tasks, assembled tables) and
+//! `quadgait-figures` (a sweep's SVG plots): no model code here, only conversions, the run
+//! loop's recording and the error mapping ([`errors`], the one place where Rust errors
+//! become Python exceptions).
 //!
 //! Long loops stay in Rust: `Simulator._run` steps and records without touching Python
 //! (with the GIL released unless the speed is a Python callable) and hands whole numpy

@@ -482,7 +482,11 @@ impl PySweepResult {
     /// the experiments allow). Returns the paths written. GIL released.
     fn write(&self, py: Python<'_>, dir: PathBuf) -> Result<Vec<String>> {
         let r = Arc::clone(&self.inner);
-        let files = py.detach(move || r.write_to(&dir))?;
+        let files = py.detach(move || -> Result<Vec<PathBuf>> {
+            let mut files = r.write_to(&dir)?;
+            files.extend(quadgait_figures::sweep_plots::write(&r, &dir)?);
+            Ok(files)
+        })?;
         Ok(files.iter().map(|p| p.display().to_string()).collect())
     }
 

@@ -17,7 +17,6 @@
 pub mod definition;
 pub mod error;
 pub mod experiments;
-pub mod plot;
 pub mod results;
 
 pub use definition::{CostTable, GridPoint, Sweep, Task, TransitionMap, MAX_POINTS};

@@ -271,8 +271,9 @@ impl SweepResult {
         Ok(())
     }
 
-    /// Writes the tables, `sweep.json` and the plots into `dir` (created if needed), each
-    /// file atomically. Returns the paths written.
+    /// Writes the tables and `sweep.json` into `dir` (created if needed), each file
+    /// atomically. Returns the paths written. (The plots, `gait_map.svg` and
+    /// `energy_speed.svg`, are drawn by the figures crate, `quadgait_figures::sweep_plots`.)
     pub fn write_to(&self, dir: &Path) -> Result<Vec<PathBuf>, SweepError> {
         quadgait_scenario::write::create_dir(dir)?;
         let mut written = Vec::new();
@@ -297,7 +298,6 @@ impl SweepResult {
             writeln!(w)
         })?;
         written.push(p);
-        written.extend(crate::plot::write_plots(self, dir)?);
         Ok(written)
     }
 }

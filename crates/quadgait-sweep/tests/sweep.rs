@@ -121,17 +121,16 @@ fn outputs_are_written() {
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
         .collect();
-    for n in [
-        "transition_map.csv",
-        "cost_table.csv",
-        "sweep.json",
-        "gait_map.svg",
-        "energy_speed.svg",
-    ] {
-        assert!(names.contains(&n.to_string()), "{n} missing from {names:?}");
+    // The tables and sweep.json; the plots are the figures crate's (sweep_plots).
+    assert_eq!(
+        names,
+        ["transition_map.csv", "cost_table.csv", "sweep.json"]
+    );
+    for n in &names {
         let text = std::fs::read_to_string(dir.join(n)).unwrap();
         assert!(text.len() > 100, "{n} is nearly empty");
     }
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), names.len());
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap();
     let back = Sweep::from_json_str(&json["sweep"].to_string()).unwrap();

@@ -1,13 +1,15 @@
-//! Plots of a sweep (SVG, plotters): the gait map and energy against speed.
+//! The plots of a sweep (SVG, plotters): the gait map and energy against speed. The sweep
+//! crate computes the tables; the front ends that write a sweep's files (the CLI's
+//! `sweep` and `merge`, Python's `SweepResult.write`) draw these beside them.
 
-use crate::error::SweepError;
-use crate::results::SweepResult;
+use crate::{write_atomic, Figure, FigureError};
 use plotters::prelude::*;
+use quadgait_sweep::SweepResult;
 use std::path::{Path, PathBuf};
 
-/// The gait map.
+/// File name of the gait map.
 pub const GAIT_MAP_FILE: &str = "gait_map.svg";
-/// Energy against speed.
+/// File name of energy against speed.
 pub const ENERGY_FILE: &str = "energy_speed.svg";
 
 const COLOURS: [RGBColor; 6] = [
@@ -19,29 +21,46 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-fn plot_err(e: impl std::fmt::Display) -> SweepError {
-    SweepError::invalid("plot", format!("cannot draw: {e}"))
+fn drawn(file: &str, r: Result<String, Box<dyn std::error::Error>>) -> Result<Figure, FigureError> {
+    r.map(|svg| Figure {
+        file: file.to_string(),
+        svg,
+    })
+    .map_err(|e| FigureError::Draw {
+        figure: file.to_string(),
+        message: e.to_string(),
+    })
 }
 
-fn save(path: &Path, svg: &str) -> Result<(), SweepError> {
-    quadgait_scenario::write_atomic(path, |w| std::io::Write::write_all(w, svg.as_bytes()))?;
-    Ok(())
-}
-
-/// Draws the plots the result has data for; returns the files written.
-pub fn write_plots(r: &SweepResult, dir: &Path) -> Result<Vec<PathBuf>, SweepError> {
+/// Renders the plots the result has data for, in memory: the gait map if the sweep has a
+/// transition map, energy against speed if it has a cost table, in that order.
+pub fn render(r: &SweepResult) -> Result<Vec<Figure>, FigureError> {
     let mut out = Vec::new();
     if !r.transitions.is_empty() {
-        let p = dir.join(GAIT_MAP_FILE);
-        save(&p, &gait_map(r).map_err(plot_err)?)?;
-        out.push(p);
+        out.push(drawn(GAIT_MAP_FILE, gait_map(r))?);
     }
     if !r.costs.is_empty() {
-        let p = dir.join(ENERGY_FILE);
-        save(&p, &energy_speed(r).map_err(plot_err)?)?;
-        out.push(p);
+        out.push(drawn(ENERGY_FILE, energy_speed(r))?);
     }
     Ok(out)
+}
+
+/// Draws the plots the result has data for ([`render`]) and writes them into `dir`
+/// (created if missing), each file atomically. Returns the paths written.
+pub fn write(r: &SweepResult, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
+    let figures = render(r)?;
+    std::fs::create_dir_all(dir).map_err(|e| FigureError::Io {
+        path: dir.to_path_buf(),
+        action: "create directory",
+        message: e.to_string(),
+    })?;
+    let mut written = Vec::with_capacity(figures.len());
+    for f in &figures {
+        let path = dir.join(&f.file);
+        write_atomic(&path, f.svg.as_bytes())?;
+        written.push(path);
+    }
+    Ok(written)
 }
 
 fn point_label(r: &SweepResult, point: usize) -> String {
