@@ -1,5 +1,6 @@
-//! The gait colours, defined once for every figure and sweep plot drawn here and for the
-//! Python package's `quadgait.plot` (which reads them from the extension as hex strings).
+//! The colours, defined once for every figure and sweep plot drawn here and for the Python
+//! package's `quadgait.plot` (which reads them from the extension as hex strings): one
+//! colour per gait, and one per grid point of a sweep's gait map.
 
 /// An sRGB colour: red, green, blue, 0 to 255 each.
 pub type Rgb = [u8; 3];
@@ -18,6 +19,26 @@ pub const GAIT_COLORS: [Rgb; 6] = [
 /// Colour of ladder gait `i`: [`GAIT_COLORS`], cycling.
 pub fn gait_color(i: usize) -> Rgb {
     GAIT_COLORS[i % GAIT_COLORS.len()]
+}
+
+/// Colours of the grid points of a sweep's gait map, cycling (matplotlib's "tab10"). Not
+/// gait colours: each point's line runs through every gait.
+pub const POINT_COLORS: [Rgb; 10] = [
+    [31, 119, 180],
+    [214, 39, 40],
+    [44, 160, 44],
+    [148, 103, 189],
+    [255, 127, 14],
+    [23, 190, 207],
+    [140, 86, 75],
+    [227, 119, 194],
+    [127, 127, 127],
+    [188, 189, 34],
+];
+
+/// Colour of grid point `k` of a gait map: [`POINT_COLORS`], cycling.
+pub fn point_color(k: usize) -> Rgb {
+    POINT_COLORS[k % POINT_COLORS.len()]
 }
 
 /// The colour as `#rrggbb`, lower case (the notation of SVG, CSS and matplotlib).
@@ -43,5 +64,17 @@ mod tests {
         assert_eq!(gait_color(2), [210, 40, 40]);
         assert_eq!(gait_color(6), gait_color(0));
         assert_eq!(gait_color(13), gait_color(1));
+    }
+
+    #[test]
+    fn point_colors_are_tab10_and_cycle() {
+        // matplotlib's tab10, as hex.
+        let tab10 = [
+            "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2",
+            "#7f7f7f", "#bcbd22",
+        ];
+        let ours: Vec<String> = POINT_COLORS.iter().map(|c| hex(*c)).collect();
+        assert_eq!(ours, tab10);
+        assert_eq!(point_color(10), point_color(0));
     }
 }

@@ -12,14 +12,9 @@ pub const GAIT_MAP_FILE: &str = "gait_map.svg";
 /// File name of energy against speed.
 pub const ENERGY_FILE: &str = "energy_speed.svg";
 
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-];
+fn rgb([r, g, b]: crate::palette::Rgb) -> RGBColor {
+    RGBColor(r, g, b)
+}
 
 fn drawn(file: &str, r: Result<String, Box<dyn std::error::Error>>) -> Result<Figure, FigureError> {
     r.map(|svg| Figure {
@@ -75,7 +70,8 @@ fn point_label(r: &SweepResult, point: usize) -> String {
     }
 }
 
-/// Gait against speed: the up branch (solid) and the down branch (dashed) of every point.
+/// Gait against speed: the up branch (solid) and the down branch (dashed) of every point,
+/// one colour per point ([`crate::palette::POINT_COLORS`]).
 fn gait_map(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
     let names: Vec<String> = r.sweep.base.gaits.names().map(String::from).collect();
     let n = names.len() as f64;
@@ -108,7 +104,7 @@ fn gait_map(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
             })
             .draw()?;
         for (k, (point, t)) in r.transitions.iter().enumerate() {
-            let c = COLOURS[k % COLOURS.len()];
+            let c = rgb(crate::palette::point_color(k));
             let mut up = vec![(map.v_min, 0.0)];
             let mut down = vec![(map.v_min, 0.0)];
             for rung in &t.rungs {
@@ -144,7 +140,7 @@ fn gait_map(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
 }
 
 /// Energy per distance against speed for the first grid point: measured (markers) beside
-/// eq (1) (lines), one colour per gait.
+/// eq (1) (lines), one colour per gait ([`crate::palette::GAIT_COLORS`]).
 fn energy_speed(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
     let first = r.costs.first().map_or(0, |c| c.0);
     let rows: Vec<_> = r
@@ -186,7 +182,7 @@ fn energy_speed(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
         let mut gaits: Vec<usize> = rows.iter().map(|c| c.gait).collect();
         gaits.dedup();
         for g in gaits {
-            let c = COLOURS[g % COLOURS.len()];
+            let c = rgb(crate::palette::gait_color(g));
             let beta = params.gaits.gaits()[g].beta;
             let name = params.gaits.gaits()[g].name.to_string();
             let curve = (1..=300)

@@ -71,3 +71,29 @@ fn an_unwritable_folder_is_an_error_naming_it() {
     assert!(err.to_string().contains("a-file"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `stroke="#RRGGBB"` as plotters writes a colour.
+fn stroke(c: quadgait_figures::palette::Rgb) -> String {
+    format!(
+        "stroke=\"{}\"",
+        quadgait_figures::palette::hex(c).to_uppercase()
+    )
+}
+
+#[test]
+fn energy_is_drawn_in_the_gait_colours_and_the_map_in_the_point_colours() {
+    use quadgait_figures::palette::{GAIT_COLORS, POINT_COLORS};
+    let figs = sweep_plots::render(&sweep(&format!("{MAP}{COSTS}"))).unwrap();
+    let (map, energy) = (&figs[0].svg, &figs[1].svg);
+    // The same colours as the paper's figures: walk blue, trot green, gallop red.
+    for c in &GAIT_COLORS[..3] {
+        assert!(energy.contains(&stroke(*c)), "energy lacks {}", stroke(*c));
+    }
+    for c in &POINT_COLORS[..2] {
+        assert!(map.contains(&stroke(*c)), "map lacks {}", stroke(*c));
+    }
+    assert!(
+        !map.contains(&stroke(POINT_COLORS[2])),
+        "two points, two colours"
+    );
+}
