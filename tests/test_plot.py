@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -79,3 +80,27 @@ def test_transition_figure_and_given_axes(result, tmp_path: Path) -> None:
     f2 = Figure()
     ax = f2.add_subplot()
     assert plot.speed(result, ax=ax) is ax
+
+
+def test_the_palettes_are_the_rust_ones(tmp_path: Path) -> None:
+    # The extension's constants, and what the Rust plots of a sweep actually draw
+    # (SweepResult.write draws gait_map.svg and energy_speed.svg in Rust).
+    assert plot.GAIT_COLORS == qg._core.GAIT_COLORS
+    assert plot._POINT_COLORS == qg._core.POINT_COLORS
+    # The paper's figures: walk blue, trot green, gallop red.
+    assert plot.GAIT_COLORS[:3] == ("#1f64b4", "#1e9632", "#d22828")
+    res = qg.sweep({"name": "palette", "grid": {"switching.ratio": [1.2, 1.3]},
+                    "transition_map": {"v_min": 0.5, "v_max": 11.0, "ramp_time": 20.0,
+                                       "hold": 2.0},
+                    "cost_table": {"speeds": [1.0, 3.0, 9.0], "duration": 2.0,
+                                   "measure": 1.0}},
+                   jobs=1, progress=False)
+    res.write(tmp_path)
+
+    def strokes(name: str) -> set:
+        svg = (tmp_path / name).read_text()
+        return {c.lower() for c in re.findall(r'stroke="(#[0-9A-Fa-f]{6})"', svg)}
+
+    assert set(plot.GAIT_COLORS[:3]) <= strokes("energy_speed.svg")
+    assert set(plot._POINT_COLORS[:2]) <= strokes("gait_map.svg")
+    assert plot._POINT_COLORS[2] not in strokes("gait_map.svg")  # two points

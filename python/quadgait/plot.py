@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from . import _core
 from ._core import LEG_NAMES, Model, Params
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -35,9 +36,9 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["hip_angles", "speed", "footfall", "energy_curves", "transition", "gait_bands",
            "gait_map", "energy_speed", "GAIT_COLORS"]
 
-GAIT_COLORS: Tuple[str, ...] = ("#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3",
-                                "#937860", "#da8bc3", "#8c8c8c")
-"""Band colours by ladder index (walk, trot, gallop, ...)."""
+GAIT_COLORS: Tuple[str, ...] = tuple(_core.GAIT_COLORS)
+"""Colours by ladder index, cycling (walk blue, trot green, gallop red, ...): the palette
+of the Rust figures and sweep plots, read from the extension."""
 
 _LEG_STYLES = ("-", "--", "-", "--")
 _LEG_COLORS = ("#1f77b4", "#1f77b4", "#d62728", "#d62728")
@@ -212,8 +213,8 @@ def transition(result: "RunResult", fig: Optional["Figure"] = None,
     return fig
 
 
-_POINT_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
-                 "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22")
+_POINT_COLORS: Tuple[str, ...] = tuple(_core.POINT_COLORS)
+"""Colours of a gait map's grid points, cycling: those of the Rust gait_map.svg."""
 
 
 def _point_label(result: "SweepResult", point: int) -> str:

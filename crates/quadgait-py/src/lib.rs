@@ -4,7 +4,7 @@
 //! maturin from the repository's `pyproject.toml`; the pure-Python part lives in
 //! `python/quadgait`). A thin face over `quadgait-core`, `quadgait-scenario`,
 //! `quadgait-sweep` ([`sweep`]: sweep definitions, tasks, assembled tables) and
-//! `quadgait-figures` (a sweep's SVG plots): no model code here, only conversions, the run
+//! `quadgait-figures` (a sweep's SVG plots, the colour palettes): no model code here, only conversions, the run
 //! loop's recording and the error mapping ([`errors`], the one place where Rust errors
 //! become Python exceptions).
 //!
@@ -113,5 +113,21 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_native_scenario_seconds, m)?)?;
     m.add("TRACE_COLUMNS", quadgait_scenario::trace_columns())?;
     m.add("LEG_NAMES", quadgait_core::LEG_NAMES.to_vec())?;
+    // The figures' palettes as `#rrggbb` strings, for quadgait.plot.
+    let hex = |colors: &[quadgait_figures::palette::Rgb]| -> Vec<String> {
+        colors
+            .iter()
+            .map(|c| quadgait_figures::palette::hex(*c))
+            .collect()
+    };
+    use pyo3::types::PyTuple;
+    m.add(
+        "GAIT_COLORS",
+        PyTuple::new(py, hex(&quadgait_figures::palette::GAIT_COLORS))?,
+    )?;
+    m.add(
+        "POINT_COLORS",
+        PyTuple::new(py, hex(&quadgait_figures::palette::POINT_COLORS))?,
+    )?;
     Ok(())
 }
