@@ -2,10 +2,11 @@
 //!
 //! The extension module `quadgait._core` of the Python package `quadgait` (built by
 //! maturin from the repository's `pyproject.toml`; the pure-Python part lives in
-//! `python/quadgait`). A thin face over `quadgait-core`, `quadgait-scenario` and
-//! `quadgait-sweep` ([`sweep`]: sweep definitions, tasks, assembled tables): no model
-//! code here, only conversions, the run loop's recording and the error mapping
-//! ([`errors`], the one place where Rust errors become Python exceptions).
+//! `python/quadgait`). A thin face over `quadgait-core`, `quadgait-scenario`,
+//! `quadgait-sweep` ([`sweep`]: sweep definitions, tasks, assembled tables) and
+//! `quadgait-figures` (a sweep's SVG plots, the colour palettes): no model code here, only conversions, the run
+//! loop's recording and the error mapping ([`errors`], the one place where Rust errors
+//! become Python exceptions).
 //!
 //! Long loops stay in Rust: `Simulator._run` steps and records without touching Python
 //! (with the GIL released unless the speed is a Python callable) and hands whole numpy
@@ -107,9 +108,26 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::_run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::default_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::paper_experiments, m)?)?;
     m.add_function(wrap_pyfunction!(_native_run_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(_native_scenario_seconds, m)?)?;
     m.add("TRACE_COLUMNS", quadgait_scenario::trace_columns())?;
     m.add("LEG_NAMES", quadgait_core::LEG_NAMES.to_vec())?;
+    // The figures' palettes as `#rrggbb` strings, for quadgait.plot.
+    let hex = |colors: &[quadgait_figures::palette::Rgb]| -> Vec<String> {
+        colors
+            .iter()
+            .map(|c| quadgait_figures::palette::hex(*c))
+            .collect()
+    };
+    use pyo3::types::PyTuple;
+    m.add(
+        "GAIT_COLORS",
+        PyTuple::new(py, hex(&quadgait_figures::palette::GAIT_COLORS))?,
+    )?;
+    m.add(
+        "POINT_COLORS",
+        PyTuple::new(py, hex(&quadgait_figures::palette::POINT_COLORS))?,
+    )?;
     Ok(())
 }

@@ -1,47 +1,61 @@
-//! Plots of a sweep (SVG, plotters): the gait map and energy against speed.
+//! The plots of a sweep (SVG, plotters): the gait map and energy against speed. The sweep
+//! crate computes the tables; the front ends that write a sweep's files (the CLI's
+//! `sweep` and `merge`, Python's `SweepResult.write`) draw these beside them.
 
-use crate::error::SweepError;
-use crate::results::SweepResult;
+use crate::{write_atomic, Figure, FigureError};
 use plotters::prelude::*;
+use quadgait_sweep::SweepResult;
 use std::path::{Path, PathBuf};
 
-/// The gait map.
+/// File name of the gait map.
 pub const GAIT_MAP_FILE: &str = "gait_map.svg";
-/// Energy against speed.
+/// File name of energy against speed.
 pub const ENERGY_FILE: &str = "energy_speed.svg";
 
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-];
-
-fn plot_err(e: impl std::fmt::Display) -> SweepError {
-    SweepError::invalid("plot", format!("cannot draw: {e}"))
+fn rgb([r, g, b]: crate::palette::Rgb) -> RGBColor {
+    RGBColor(r, g, b)
 }
 
-fn save(path: &Path, svg: &str) -> Result<(), SweepError> {
-    quadgait_scenario::write_atomic(path, |w| std::io::Write::write_all(w, svg.as_bytes()))?;
-    Ok(())
+fn drawn(file: &str, r: Result<String, Box<dyn std::error::Error>>) -> Result<Figure, FigureError> {
+    r.map(|svg| Figure {
+        file: file.to_string(),
+        svg,
+    })
+    .map_err(|e| FigureError::Draw {
+        figure: file.to_string(),
+        message: e.to_string(),
+    })
 }
 
-/// Draws the plots the result has data for; returns the files written.
-pub fn write_plots(r: &SweepResult, dir: &Path) -> Result<Vec<PathBuf>, SweepError> {
+/// Renders the plots the result has data for, in memory: the gait map if the sweep has a
+/// transition map, energy against speed if it has a cost table, in that order.
+pub fn render(r: &SweepResult) -> Result<Vec<Figure>, FigureError> {
     let mut out = Vec::new();
     if !r.transitions.is_empty() {
-        let p = dir.join(GAIT_MAP_FILE);
-        save(&p, &gait_map(r).map_err(plot_err)?)?;
-        out.push(p);
+        out.push(drawn(GAIT_MAP_FILE, gait_map(r))?);
     }
     if !r.costs.is_empty() {
-        let p = dir.join(ENERGY_FILE);
-        save(&p, &energy_speed(r).map_err(plot_err)?)?;
-        out.push(p);
+        out.push(drawn(ENERGY_FILE, energy_speed(r))?);
     }
     Ok(out)
+}
+
+/// Draws the plots the result has data for ([`render`]) and writes them into `dir`
+/// (created if missing), each file atomically. Returns the paths written.
+pub fn write(r: &SweepResult, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
+    let figures = render(r)?;
+    std::fs::create_dir_all(dir).map_err(|e| FigureError::Io {
+        path: dir.to_path_buf(),
+        action: "create directory",
+        message: e.to_string(),
+    })?;
+    let mut written = Vec::with_capacity(figures.len());
+    for f in &figures {
+        let path = dir.join(&f.file);
+        write_atomic(&path, f.svg.as_bytes())?;
+        written.push(path);
+    }
+    Ok(written)
 }
 
 fn point_label(r: &SweepResult, point: usize) -> String {
@@ -56,7 +70,8 @@ fn point_label(r: &SweepResult, point: usize) -> String {
     }
 }
 
-/// Gait against speed: the up branch (solid) and the down branch (dashed) of every point.
+/// Gait against speed: the up branch (solid) and the down branch (dashed) of every point,
+/// one colour per point ([`crate::palette::POINT_COLORS`]).
 fn gait_map(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
     let names: Vec<String> = r.sweep.base.gaits.names().map(String::from).collect();
     let n = names.len() as f64;
@@ -89,7 +104,7 @@ fn gait_map(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
             })
             .draw()?;
         for (k, (point, t)) in r.transitions.iter().enumerate() {
-            let c = COLOURS[k % COLOURS.len()];
+            let c = rgb(crate::palette::point_color(k));
             let mut up = vec![(map.v_min, 0.0)];
             let mut down = vec![(map.v_min, 0.0)];
             for rung in &t.rungs {
@@ -125,7 +140,7 @@ fn gait_map(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
 }
 
 /// Energy per distance against speed for the first grid point: measured (markers) beside
-/// eq (1) (lines), one colour per gait.
+/// eq (1) (lines), one colour per gait ([`crate::palette::GAIT_COLORS`]).
 fn energy_speed(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
     let first = r.costs.first().map_or(0, |c| c.0);
     let rows: Vec<_> = r
@@ -167,7 +182,7 @@ fn energy_speed(r: &SweepResult) -> Result<String, Box<dyn std::error::Error>> {
         let mut gaits: Vec<usize> = rows.iter().map(|c| c.gait).collect();
         gaits.dedup();
         for g in gaits {
-            let c = COLOURS[g % COLOURS.len()];
+            let c = rgb(crate::palette::gait_color(g));
             let beta = params.gaits.gaits()[g].beta;
             let name = params.gaits.gaits()[g].name.to_string();
             let curve = (1..=300)
