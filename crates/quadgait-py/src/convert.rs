@@ -9,6 +9,7 @@
 use crate::errors::{Error, Result};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use quadgait_scenario::load;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
@@ -123,67 +124,32 @@ pub fn to_toml_value<T: Serialize>(v: &T) -> Result<toml::Value> {
     toml::Value::try_from(v).map_err(|e| Error::invalid("", format!("cannot serialize: {e}")))
 }
 
-/// Deserializes `T` from a TOML value, naming the key path in errors. `prefix` is put in
-/// front of the path (for example `"initial"`).
+/// Deserializes `T` from a TOML value through the one loader
+/// (`quadgait_scenario::load`), naming the key path in errors. `prefix` is put in front of
+/// the path (for example `"initial"`).
 pub fn from_toml_value<T: DeserializeOwned>(v: toml::Value, prefix: &str) -> Result<T> {
-    serde_path_to_error::deserialize::<_, T>(v).map_err(|e| {
-        let path = join(prefix, &e.path().to_string());
-        serde_error(path, e.inner().message().to_string(), None)
-    })
+    load::from_toml_value(v, prefix).map_err(|l| loader_error(l, None))
 }
 
-/// Deserializes `T` from TOML text, naming the file, line and key path in errors.
+/// Deserializes `T` from TOML text through the one loader, naming the source (a file name,
+/// or `<string>`), line and key path in errors.
 pub fn from_toml_text<T: DeserializeOwned>(text: &str, source: &str) -> Result<T> {
-    let de = toml::Deserializer::parse(text).map_err(|e| {
-        let line = e.span().map(|s| line_of(text, s.start));
-        serde_error(
-            String::new(),
-            e.message().to_string(),
-            line.map(|l| (source, l)),
-        )
-    })?;
-    serde_path_to_error::deserialize::<_, T>(de).map_err(|e| {
-        let line = e.inner().span().map(|s| line_of(text, s.start));
-        serde_error(
-            e.path().to_string(),
-            e.inner().message().to_string(),
-            line.map(|l| (source, l)),
-        )
-    })
+    load::from_toml_str(text).map_err(|l| loader_error(l, Some(source)))
 }
 
-fn join(prefix: &str, path: &str) -> String {
-    match (prefix.is_empty(), path.is_empty() || path == ".") {
-        (true, _) => path.to_string(),
-        (false, true) => prefix.to_string(),
-        (false, false) => format!("{prefix}.{path}"),
-    }
-}
-
-fn line_of(text: &str, offset: usize) -> usize {
-    text.as_bytes()[..offset.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
-}
-
-/// One line: `FILE:LINE: PATH: MESSAGE`; a wrong type becomes a `TypeError`, anything
-/// else (unknown key, wrong length, bad syntax) a `ParamError`.
-fn serde_error(path: String, message: String, at: Option<(&str, usize)>) -> Error {
-    let message = message.lines().next().unwrap_or("").trim().to_string();
+/// One line, `SOURCE:LINE: PATH: MESSAGE`: a wrong type becomes a `TypeError`, anything
+/// else (unknown key, wrong length, bad syntax) a `ParamError` naming the key.
+fn loader_error(l: quadgait_scenario::Located, source: Option<&str>) -> Error {
     let mut line = String::new();
-    if let Some((src, l)) = at {
-        line.push_str(&format!("{src}:{l}: "));
+    if let (Some(src), Some(n)) = (source, l.line) {
+        line.push_str(&format!("{src}:{n}: "));
     }
-    if !path.is_empty() && path != "." {
-        line.push_str(&format!("{path}: "));
-    }
-    line.push_str(&message);
-    if message.starts_with("invalid type") {
-        Error::type_error(path, line)
+    line.push_str(&l.message);
+    let field = l.key.as_str().to_string();
+    if l.message.contains("invalid type") {
+        Error::type_error(field, line)
     } else {
-        Error::invalid(path, line)
+        Error::invalid(field, line)
     }
 }
 

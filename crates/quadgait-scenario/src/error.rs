@@ -1,6 +1,7 @@
 //! The one error type of this crate. Every message is one line and names the key (or file)
 //! and the offending value.
 
+use crate::load::KeyPath;
 use std::fmt;
 use std::path::PathBuf;
 
@@ -15,7 +16,7 @@ pub struct Located {
     pub column: Option<usize>,
     /// Dotted key path, for example `body.mass` or `gaits[1].beta`; empty for the whole
     /// document.
-    pub key: String,
+    pub key: KeyPath,
     /// One-line description that names the key and the value, for example
     /// `body.mass must be > 0, got -3`.
     pub message: String,
@@ -88,7 +89,7 @@ impl ScenarioError {
     /// The key path the error is about, if it is about one (`body.mass`).
     pub fn key(&self) -> Option<&str> {
         match self {
-            Self::Syntax(l) | Self::Invalid(l) if !l.key.is_empty() => Some(&l.key),
+            Self::Syntax(l) | Self::Invalid(l) if !l.key.is_root() => Some(l.key.as_str()),
             _ => None,
         }
     }
@@ -106,7 +107,7 @@ impl ScenarioError {
             file: None,
             line: None,
             column: None,
-            key: key.into(),
+            key: KeyPath::new(key),
             message: message.into(),
         })
     }

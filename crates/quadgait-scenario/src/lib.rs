@@ -35,6 +35,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod load;
 pub mod paper;
 pub mod plan;
 pub mod profile;
@@ -44,6 +45,7 @@ pub mod scenario;
 pub mod write;
 
 pub use error::{Located, ScenarioError};
+pub use load::{Format, KeyPath};
 pub use paper::{PaperExperiment, PAPER_EXPERIMENTS};
 pub use plan::Plan;
 pub use profile::{ProfileError, Ramp, SpeedPoint, SpeedProfile};

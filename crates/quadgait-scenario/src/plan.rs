@@ -2,6 +2,7 @@
 //! file and the run loop. Its fields are private, so a plan can only hold checked values.
 
 use crate::error::ScenarioError;
+use crate::load::Format;
 use crate::scenario::{
     param_error, validate_name, with_toml_line, Scenario, MAX_STEPS, MAX_TRACE_ROWS,
 };
@@ -120,11 +121,10 @@ impl Plan {
     /// Reads, parses and validates a scenario file: JSON if its name ends in `.json`, else
     /// TOML. Errors start with the file name.
     pub fn from_path(path: &Path) -> Result<Self, ScenarioError> {
-        let (s, text, is_json) = Scenario::parse_path(path)?;
-        let plan = if is_json {
-            Self::new(s)
-        } else {
-            Self::new(s).map_err(|e| with_toml_line(e, &text))
+        let (s, text, format) = Scenario::parse_path(path)?;
+        let plan = match format {
+            Format::Json => Self::new(s),
+            Format::Toml => Self::new(s).map_err(|e| with_toml_line(e, &text)),
         };
         plan.map_err(|e| e.in_file(path))
     }

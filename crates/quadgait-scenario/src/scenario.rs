@@ -1,6 +1,7 @@
 //! The scenario schema, its parsers (TOML, JSON) and its validation.
 
-use crate::error::{one_line, Located, ScenarioError};
+use crate::error::ScenarioError;
+use crate::load::{self, Format};
 use crate::plan::Plan;
 use crate::profile::{Ramp, SpeedProfile};
 use quadgait_core::{Body, Control, Cpg, Energy, GaitLadder, ParamError, Params, Switching};
@@ -195,19 +196,7 @@ impl Scenario {
 
     /// Parses a TOML scenario without validating its values.
     pub(crate) fn parse_toml(text: &str) -> Result<Self, ScenarioError> {
-        let de = toml::de::Deserializer::parse(text)
-            .map_err(|e| ScenarioError::Syntax(locate_toml(text, "", e.message(), e.span())))?;
-        let s: Self = serde_path_to_error::deserialize(de).map_err(|e| {
-            let key = path_key(e.path());
-            let inner = e.inner();
-            let msg = if key.is_empty() {
-                inner.message().to_string()
-            } else {
-                format!("{key}: {}", inner.message())
-            };
-            ScenarioError::Syntax(locate_toml(text, &key, &msg, inner.span()))
-        })?;
-        Ok(s)
+        load::from_toml_str(text).map_err(ScenarioError::Syntax)
     }
 
     /// Parses and validates a JSON scenario (same schema as TOML).
@@ -217,31 +206,7 @@ impl Scenario {
 
     /// Parses a JSON scenario without validating its values.
     pub(crate) fn parse_json(text: &str) -> Result<Self, ScenarioError> {
-        let mut de = serde_json::Deserializer::from_str(text);
-        let s: Self = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-            let key = path_key(e.path());
-            let inner = e.inner();
-            // serde_json appends " at line L column C" to its messages; the location goes
-            // in front instead.
-            let raw = inner.to_string();
-            let raw = match raw.rfind(" at line ") {
-                Some(i) => raw[..i].to_string(),
-                None => raw,
-            };
-            let message = if key.is_empty() {
-                one_line(&raw)
-            } else {
-                format!("{key}: {}", one_line(&raw))
-            };
-            ScenarioError::Syntax(Located {
-                file: None,
-                line: (inner.line() > 0).then_some(inner.line()),
-                column: (inner.column() > 0).then_some(inner.column()),
-                key,
-                message,
-            })
-        })?;
-        Ok(s)
+        load::from_json_str(text).map_err(ScenarioError::Syntax)
     }
 
     /// Reads, parses and validates a scenario file: JSON if its name ends in `.json`, else
@@ -251,21 +216,15 @@ impl Scenario {
     }
 
     /// Reads and parses a scenario file without validating its values.
-    pub(crate) fn parse_path(path: &Path) -> Result<(Self, String, bool), ScenarioError> {
+    pub(crate) fn parse_path(path: &Path) -> Result<(Self, String, Format), ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
             path: path.to_path_buf(),
             source,
         })?;
-        let is_json = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-        let parsed = if is_json {
-            Self::parse_json(&text)
-        } else {
-            Self::parse_toml(&text)
-        };
-        let s = parsed.map_err(|e| e.in_file(path))?;
-        Ok((s, text, is_json))
+        let format = Format::of(path);
+        let s =
+            load::from_str(&text, format).map_err(|e| ScenarioError::Syntax(e).in_file(path))?;
+        Ok((s, text, format))
     }
 
     /// The scenario as TOML; [`Scenario::from_toml_str`] reads it back to an equal value
@@ -355,107 +314,17 @@ pub(crate) fn param_error(e: ParamError) -> ScenarioError {
     ScenarioError::invalid(e.path().to_string(), e.to_string())
 }
 
-/// `serde_path_to_error`'s path as a key string: `body.mass`, `gaits[1].beta`; empty at
-/// the root.
-fn path_key(path: &serde_path_to_error::Path) -> String {
-    let s = path.to_string();
-    if s == "." {
-        String::new()
-    } else {
-        s
-    }
-}
-
-/// 1-based (line, column) of byte `offset` in `text`.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = text.get(..offset).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
-}
-
-fn locate_toml(
-    text: &str,
-    key: &str,
-    message: &str,
-    span: Option<std::ops::Range<usize>>,
-) -> Located {
-    let (line, column) = match span {
-        Some(s) => {
-            let (l, c) = line_col(text, s.start);
-            (Some(l), Some(c))
-        }
-        None => (None, None),
-    };
-    Located {
-        file: None,
-        line,
-        column,
-        key: key.to_string(),
-        message: one_line(message),
-    }
-}
-
 /// Adds the line of the offending key to a validation error, looking the key path up in
 /// the parsed document (the nearest enclosing key that is present, when the value itself
 /// is a default).
 pub(crate) fn with_toml_line(mut e: ScenarioError, text: &str) -> ScenarioError {
-    let ScenarioError::Invalid(loc) = &mut e else {
-        return e;
-    };
-    let Ok(root) = toml::de::DeTable::parse(text) else {
-        return e;
-    };
-    let root = toml::de::DeValue::Table(root.into_inner());
-    let mut cur = &root;
-    let mut span = None;
-    for seg in split_key(&loc.key) {
-        let next = match seg {
-            Seg::Key(k) => cur.get(k),
-            Seg::Index(i) => cur.get(i),
-        };
-        match next {
-            Some(v) => {
-                span = Some(v.span());
-                cur = v.get_ref();
-            }
-            None => break,
+    if let ScenarioError::Invalid(loc) = &mut e {
+        if let Some((l, c)) = loc.key.locate_in_toml(text) {
+            loc.line = Some(l);
+            loc.column = Some(c);
         }
-    }
-    if let Some(s) = span {
-        let (l, c) = line_col(text, s.start);
-        loc.line = Some(l);
-        loc.column = Some(c);
     }
     e
-}
-
-enum Seg<'a> {
-    Key(&'a str),
-    Index(usize),
-}
-
-/// `gaits[1].beta` -> `gaits`, 1, `beta`.
-fn split_key(key: &str) -> Vec<Seg<'_>> {
-    let mut out = Vec::new();
-    for part in key.split('.').filter(|p| !p.is_empty()) {
-        let mut rest = part;
-        if let Some(i) = rest.find('[') {
-            out.push(Seg::Key(&rest[..i]));
-            rest = &rest[i..];
-            while let Some(stripped) = rest.strip_prefix('[') {
-                let Some(end) = stripped.find(']') else { break };
-                if let Ok(n) = stripped[..end].parse() {
-                    out.push(Seg::Index(n));
-                }
-                rest = &stripped[end + 1..];
-            }
-        } else {
-            out.push(Seg::Key(rest));
-        }
-    }
-    out
 }
 
 #[cfg(test)]

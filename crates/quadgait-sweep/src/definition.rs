@@ -28,6 +28,7 @@
 
 use crate::error::SweepError;
 use quadgait_core::{Model, Params};
+use quadgait_scenario::load::{self, Format};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -236,13 +237,7 @@ impl Sweep {
         if let Ok(table) = toml::from_str::<toml::Table>(text) {
             check_grid_finite(&toml::Value::Table(table))?;
         }
-        let de = toml::de::Deserializer::parse(text)
-            .map_err(|e| SweepError::syntax("", e.message(), line_of(text, e.span())))?;
-        let s: Self = serde_path_to_error::deserialize(de).map_err(|e| {
-            let key = e.path().to_string();
-            let inner = e.inner();
-            SweepError::syntax(&key, inner.message(), line_of(text, inner.span()))
-        })?;
+        let s: Self = load::from_toml_str(text).map_err(SweepError::from)?;
         s.validate()?;
         Ok(s)
     }
@@ -252,28 +247,14 @@ impl Sweep {
     /// reports them as out of range). Errors name the key path; there is no line.
     pub fn from_toml_value(value: toml::Value) -> Result<Self, SweepError> {
         check_grid_finite(&value)?;
-        let s: Self = serde_path_to_error::deserialize(value).map_err(|e| {
-            let key = e.path().to_string();
-            SweepError::syntax(&key, e.inner().message(), None)
-        })?;
+        let s: Self = load::from_toml_value(value, "").map_err(SweepError::from)?;
         s.validate()?;
         Ok(s)
     }
 
     /// Parses and validates a JSON sweep (same schema).
     pub fn from_json_str(text: &str) -> Result<Self, SweepError> {
-        let mut de = serde_json::Deserializer::from_str(text);
-        let s: Self = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-            let key = e.path().to_string();
-            let inner = e.inner();
-            let line = (inner.line() > 0).then_some(inner.line());
-            let msg = inner.to_string();
-            let msg = msg
-                .rfind(" at line ")
-                .map_or(msg.as_str(), |i| &msg[..i])
-                .to_string();
-            SweepError::syntax(&key, &msg, line)
-        })?;
+        let s: Self = load::from_json_str(text).map_err(SweepError::from)?;
         s.validate()?;
         Ok(s)
     }
@@ -284,13 +265,9 @@ impl Sweep {
             path: path.to_path_buf(),
             source,
         })?;
-        let parsed = if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("json"))
-        {
-            Self::from_json_str(&text)
-        } else {
-            Self::from_toml_str(&text)
+        let parsed = match Format::of(path) {
+            Format::Json => Self::from_json_str(&text),
+            Format::Toml => Self::from_toml_str(&text),
         };
         parsed.map_err(|e| e.in_file(path))
     }
@@ -538,9 +515,4 @@ fn finite_at_least(key: &str, v: f64, lo: f64) -> Result<(), SweepError> {
             format!("{key} must be finite and >= {lo}, got {v}"),
         ))
     }
-}
-
-/// 1-based line of a byte span's start.
-fn line_of(text: &str, span: Option<std::ops::Range<usize>>) -> Option<usize> {
-    span.map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
 }

@@ -51,26 +51,6 @@ impl SweepError {
         }
     }
 
-    pub(crate) fn syntax(key: &str, message: &str, line: Option<usize>) -> Self {
-        let message = message
-            .lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty())
-            .collect::<Vec<_>>()
-            .join("; ");
-        let message = if key.is_empty() || key == "." || message.contains(key) {
-            message
-        } else {
-            format!("{key}: {message}")
-        };
-        Self::Invalid {
-            file: None,
-            line,
-            key: key.to_string(),
-            message,
-        }
-    }
-
     /// Attaches the file name.
     pub fn in_file(mut self, path: &std::path::Path) -> Self {
         if let Self::Invalid { file, .. } = &mut self {
@@ -84,6 +64,19 @@ impl SweepError {
         match self {
             Self::Invalid { key, .. } if !key.is_empty() => Some(key),
             _ => None,
+        }
+    }
+}
+
+impl From<quadgait_scenario::Located> for SweepError {
+    /// A problem the one loader found (unknown key, wrong type, bad syntax), with its key
+    /// path and line.
+    fn from(l: quadgait_scenario::Located) -> Self {
+        Self::Invalid {
+            file: l.file,
+            line: l.line,
+            key: l.key.as_str().to_string(),
+            message: l.message,
         }
     }
 }
