@@ -87,6 +87,8 @@ def test_the_palettes_are_the_rust_ones(tmp_path: Path) -> None:
     # (SweepResult.write draws gait_map.svg and energy_speed.svg in Rust).
     assert plot.GAIT_COLORS == qg._core.GAIT_COLORS
     assert plot._POINT_COLORS == qg._core.POINT_COLORS
+    assert plot._LEG_COLORS == qg._core.LEG_COLORS
+    assert plot._LEG_COLORS == ("#dc1e1e", "#285ac8", "#289628", "#963caa")
     # The paper's figures: walk blue, trot green, gallop red.
     assert plot.GAIT_COLORS[:3] == ("#1f64b4", "#1e9632", "#d22828")
     res = qg.sweep({"name": "palette", "grid": {"switching.ratio": [1.2, 1.3]},

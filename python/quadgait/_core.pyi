@@ -14,6 +14,7 @@ TRACE_COLUMNS: List[str]
 LEG_NAMES: List[str]
 GAIT_COLORS: Tuple[str, ...]
 POINT_COLORS: Tuple[str, ...]
+LEG_COLORS: Tuple[str, ...]
 
 Leg4 = Tuple[float, float, float, float]
 Bool4 = Tuple[bool, bool, bool, bool]

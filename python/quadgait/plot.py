@@ -40,8 +40,9 @@ GAIT_COLORS: Tuple[str, ...] = tuple(_core.GAIT_COLORS)
 """Colours by ladder index, cycling (walk blue, trot green, gallop red, ...): the palette
 of the Rust figures and sweep plots, read from the extension."""
 
+# Left legs solid, right legs dashed; the colours are the Rust figures' (from the extension).
 _LEG_STYLES = ("-", "--", "-", "--")
-_LEG_COLORS = ("#1f77b4", "#1f77b4", "#d62728", "#d62728")
+_LEG_COLORS: Tuple[str, ...] = tuple(_core.LEG_COLORS)
 
 
 def _matplotlib() -> Any:

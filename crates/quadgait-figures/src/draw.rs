@@ -51,13 +51,8 @@ fn gait_color(i: usize) -> RGBColor {
 /// Colour and dash of leg `i`: left legs solid, right legs dashed, so that legs moving
 /// together (LF with RH in the trot, LF with RF in the bound) both stay visible.
 fn leg_style(i: usize) -> (RGBColor, bool) {
-    const C: [RGBColor; NUM_LEGS] = [
-        RGBColor(220, 30, 30),
-        RGBColor(40, 90, 200),
-        RGBColor(40, 150, 40),
-        RGBColor(150, 60, 170),
-    ];
-    (C[i], i == 1 || i == 3)
+    let [r, g, b] = crate::palette::LEG_COLORS[i % NUM_LEGS];
+    (RGBColor(r, g, b), crate::palette::leg_dashed(i))
 }
 
 fn text_style(size: f64, color: RGBColor) -> TextStyle<'static> {

@@ -1,6 +1,6 @@
 //! The colours, defined once for every figure and sweep plot drawn here and for the Python
 //! package's `quadgait.plot` (which reads them from the extension as hex strings): one
-//! colour per gait, and one per grid point of a sweep's gait map.
+//! colour per gait, one per leg, and one per grid point of a sweep's gait map.
 
 /// An sRGB colour: red, green, blue, 0 to 255 each.
 pub type Rgb = [u8; 3];
@@ -39,6 +39,14 @@ pub const POINT_COLORS: [Rgb; 10] = [
 /// Colour of grid point `k` of a gait map: [`POINT_COLORS`], cycling.
 pub fn point_color(k: usize) -> Rgb {
     POINT_COLORS[k % POINT_COLORS.len()]
+}
+
+/// Colours of the legs LF, RF, LH, RH (left legs drawn solid, right legs dashed).
+pub const LEG_COLORS: [Rgb; 4] = [[220, 30, 30], [40, 90, 200], [40, 150, 40], [150, 60, 170]];
+
+/// Whether leg `i` (LF, RF, LH, RH) is drawn dashed: the right legs.
+pub fn leg_dashed(i: usize) -> bool {
+    i == 1 || i == 3
 }
 
 /// The colour as `#rrggbb`, lower case (the notation of SVG, CSS and matplotlib).

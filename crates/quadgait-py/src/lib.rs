@@ -126,6 +126,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         PyTuple::new(py, hex(&quadgait_figures::palette::GAIT_COLORS))?,
     )?;
     m.add(
+        "LEG_COLORS",
+        PyTuple::new(py, hex(&quadgait_figures::palette::LEG_COLORS))?,
+    )?;
+    m.add(
         "POINT_COLORS",
         PyTuple::new(py, hex(&quadgait_figures::palette::POINT_COLORS))?,
     )?;

@@ -24,13 +24,7 @@ const SIGNAL_CHECK_STEPS: u64 = 200_000;
 
 /// Names of the gaits of a model's ladder.
 pub fn gait_names(model: &Model) -> Vec<String> {
-    model
-        .params()
-        .gaits
-        .gaits()
-        .iter()
-        .map(|g| g.name.as_str().to_string())
-        .collect()
+    model.params().gaits.names().map(String::from).collect()
 }
 
 fn tuple4<T: Copy>(f: impl Fn(usize) -> T) -> (T, T, T, T) {
