@@ -202,3 +202,21 @@ impl GaitLadder {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_gait_index_is_its_rung_in_every_form() {
+        for i in 0..MAX_GAITS {
+            let g = GaitIndex::new(i).unwrap();
+            assert_eq!(g.index(), i);
+            assert_eq!(usize::from(g), i);
+            assert!(g == i && g != i + 1);
+        }
+        assert_eq!(GaitIndex::new(MAX_GAITS), None);
+        let g = GaitIndex::new(2).unwrap();
+        assert_eq!((g.up().index(), g.down().index()), (3, 1));
+    }
+}

@@ -383,3 +383,92 @@ fn efforts_then_advance_equal_one_update_bit_for_bit() {
     assert_eq!(out.telemetry.gait, tel.gait);
     assert_eq!(out.telemetry.energy.to_bits(), tel.energy.to_bits());
 }
+
+#[test]
+fn each_observation_bound_is_where_it_is_written() {
+    // One value at a time just inside and just outside its documented bound.
+    use quadgait_core::controller::{MAX_LEG_LENGTH, MAX_OBSERVED, MIN_LEG_LENGTH};
+    let model = Model::new(Params::default()).unwrap();
+    let base = Data::new(&model, 1, 3.0).unwrap().plant.observe();
+    assert_eq!(base.validate(), Ok(()));
+    let half = std::f64::consts::FRAC_PI_2;
+    let field = |o: &Observation| {
+        o.validate()
+            .err()
+            .map(|e| (e.path().to_string(), e.to_string()))
+    };
+    for j in 0..3 {
+        for sign in [1.0, -1.0] {
+            let mut o = base;
+            o.position[j] = sign * MAX_OBSERVED;
+            o.velocity[j] = sign * MAX_OBSERVED;
+            assert_eq!(o.validate(), Ok(()), "{j} {sign}");
+            o.position[j] = sign * 2.0 * MAX_OBSERVED;
+            let (path, msg) = field(&o).unwrap();
+            assert_eq!(path, format!("position[{j}]"));
+            assert!(msg.contains("must be in [-1000000, 1000000]"), "{msg}");
+            let mut o = base;
+            o.velocity[j] = sign * 2.0 * MAX_OBSERVED;
+            assert_eq!(field(&o).unwrap().0, format!("velocity[{j}]"));
+        }
+    }
+    for i in 0..4 {
+        for (theta, ok) in [
+            (half * 0.999, true),
+            (half, false),
+            (-half, false),
+            (1.6, false),
+        ] {
+            let mut o = base;
+            o.legs[i].theta = theta;
+            match field(&o) {
+                None => assert!(ok, "theta {theta} accepted"),
+                Some((path, msg)) => {
+                    assert!(!ok, "theta {theta} refused: {msg}");
+                    assert_eq!(path, format!("legs[{i}].theta"));
+                    assert!(
+                        msg.contains(&format!("must be in ({}, {half})", -half)),
+                        "{msg}"
+                    );
+                }
+            }
+        }
+        for (length, ok) in [
+            (MIN_LEG_LENGTH, true),
+            (MAX_LEG_LENGTH, true),
+            (MIN_LEG_LENGTH * 0.99, false),
+            (MAX_LEG_LENGTH * 1.01, false),
+        ] {
+            let mut o = base;
+            o.legs[i].length = length;
+            assert_eq!(o.validate().is_ok(), ok, "length {length}");
+        }
+    }
+}
+
+#[test]
+fn the_dwell_after_a_switch_is_dwell_cycles_of_the_new_period_in_steps() {
+    let p = Params::default();
+    let model = Model::new(p.clone()).unwrap();
+    let mut data = Data::new(&model, 0, 1.0).unwrap();
+    let mut seen = false;
+    for _ in 0..5000 {
+        let r = step(&model, &mut data, 3.0).unwrap();
+        if let Some(quadgait_core::Event::Switch(s)) = r
+            .events
+            .iter()
+            .find(|e| matches!(e, quadgait_core::Event::Switch(_)))
+        {
+            let period = p.cpg.swing_time / (1.0 - p.gaits.gaits()[s.to.index()].beta);
+            let want = (p.switching.dwell_cycles * period / p.dt).round() as u64;
+            assert_eq!(data.controller.dwell_steps(), want);
+            seen = true;
+            break;
+        }
+    }
+    assert!(seen, "no switch");
+    step(&model, &mut data, 3.0).unwrap();
+    let period = p.cpg.swing_time / (1.0 - p.gaits.gaits()[1].beta);
+    let want = (p.switching.dwell_cycles * period / p.dt).round() as u64 - 1;
+    assert_eq!(data.controller.dwell_steps(), want);
+}

@@ -312,3 +312,15 @@ fn data_validate_names_what_breaks_a_deserialized_state() {
     let e = d.validate(&model).unwrap_err();
     assert_eq!(e.path().to_string(), format!("plant.legs[{i}].length"));
 }
+
+#[test]
+fn a_run_error_shows_its_cause() {
+    use quadgait_core::{RunError, StepError};
+    let step: RunError<&str> = RunError::Step(StepError::InvalidSpeed(-1.0));
+    assert_eq!(
+        step.to_string(),
+        "speed command must be finite and >= 0 m/s, got -1"
+    );
+    let speed: RunError<&str> = RunError::Speed("the profile raised");
+    assert_eq!(speed.to_string(), "the profile raised");
+}
