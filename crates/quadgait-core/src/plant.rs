@@ -146,6 +146,10 @@ impl Plant {
         for i in 0..NUM_LEGS {
             match (self.legs[i].contact, cmd.stance[i]) {
                 (true, false) => {
+                    // The step was spent in stance: the angle at its end comes from the
+                    // stored foot, as for every stance leg, before the leg swings.
+                    let (s, c) = attitude_sin_cos(self.position[2]);
+                    self.stance_angle(model, i, s, c);
                     let leg = &mut self.legs[i];
                     leg.contact = false;
                     leg.length = model.swing_length();
@@ -186,14 +190,21 @@ impl Plant {
         let (s, c) = attitude_sin_cos(self.position[2]);
         for i in 0..NUM_LEGS {
             if self.legs[i].contact {
-                let l = model.params().body.hip_offset[i];
-                let dx = self.position[0] + l * s - self.legs[i].foot_x;
-                let dy = self.position[1] - l * c;
-                let leg = &mut self.legs[i];
-                leg.length = libm::sqrt(dx * dx + dy * dy);
-                leg.theta = libm::atan2(dx, dy);
+                self.stance_angle(model, i, s, c);
             }
         }
+    }
+
+    /// Sets r and theta of leg `i` from its hip and stored foot, with `(s, c)` the sine and
+    /// cosine of the trunk attitude.
+    #[inline]
+    fn stance_angle(&mut self, model: &Model, i: usize, s: f64, c: f64) {
+        let l = model.params().body.hip_offset[i];
+        let dx = self.position[0] + l * s - self.legs[i].foot_x;
+        let dy = self.position[1] - l * c;
+        let leg = &mut self.legs[i];
+        leg.length = libm::sqrt(dx * dx + dy * dy);
+        leg.theta = libm::atan2(dx, dy);
     }
 
     /// Falls and divergence: trunk or a hip at or below the ground, a leg at or beyond the

@@ -3,7 +3,8 @@
 //!
 //! Tolerances are about 3x the accuracy measured at dt = 1 ms (TESTING.md): switch speeds
 //! within 1.5e-4 (steps) and 2.3e-4 (ramp) of SPEC section 8's closed form; steady mean
-//! speeds within 1.2e-13 of the command; stance amplitudes within 0.07 deg of eq (15);
+//! speeds within 1.2e-13 of the command; stance amplitudes within 0.02 deg of eq (15)
+//! (measured 0.006 deg);
 //! switch times within 0.5 ms when dt is halved.
 
 mod common;
@@ -37,7 +38,7 @@ fn steady_gaits_hold_speed_and_the_amplitude_of_eq15() {
             for (i, (lo, hi)) in log.stance_theta.iter().enumerate() {
                 let amp = (hi - lo) / 2.0;
                 assert!(
-                    (amp - theta).abs().to_degrees() < 0.21,
+                    (amp - theta).abs().to_degrees() < 0.02,
                     "{gait} leg {i}: amplitude {} deg, eq (15) {} deg",
                     amp.to_degrees(),
                     theta.to_degrees()

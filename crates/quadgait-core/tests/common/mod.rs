@@ -17,7 +17,9 @@ pub struct RunLog {
     pub halt: Option<HaltReason>,
     /// (time, X) samples every step.
     pub x: Vec<(f64, f64)>,
-    /// Per leg, (min, max) of theta over stance steps after `stats_from` s.
+    /// Per leg, (min, max) of theta over the stance phase after `stats_from` s: the angle
+    /// after every step the leg was on the ground at its start or its end (touch-down
+    /// placement to the angle at lift-off).
     pub stance_theta: [(f64, f64); 4],
 }
 
@@ -48,7 +50,7 @@ pub fn run(
             if d.time >= stats_from {
                 for i in 0..4 {
                     let l = &d.plant.legs[i];
-                    if l.contact {
+                    if l.contact || r.diagnostics.legs[i].contact {
                         stance_theta[i].0 = stance_theta[i].0.min(l.theta);
                         stance_theta[i].1 = stance_theta[i].1.max(l.theta);
                     }
