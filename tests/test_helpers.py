@@ -14,7 +14,7 @@ from quadgait import _core
 
 
 def test_paper_speed_steps_are_figs_10_to_13() -> None:
-    # SPEC section 12 and the README: 1 -> 3 m/s (walk to trot, Fig. 10, at 2 s), 3 -> 9
+    # docs/MODEL.md section 13 and the README: 1 -> 3 m/s (walk to trot, Fig. 10, at 2 s), 3 -> 9
     # (trot to gallop, Fig. 11, at 2 s), 9 -> 3 (gallop to trot, Fig. 12, at 1 s), 3 -> 1
     # (trot to walk, Fig. 13, at 2 s); each starts at its gait's v0 (1, 3, 9 m/s).
     # 8 s each.
@@ -69,7 +69,7 @@ def test_a_case_s_profile_is_its_speed_step() -> None:
 
 
 def test_switch_speed_ratios_is_the_root_of_x_plus_1_over_x() -> None:
-    # SPEC section 8: x + 1/x = 2 ratio, the root above 1 and its inverse.
+    # docs/MODEL.md section 8: x + 1/x = 2 ratio, the root above 1 and its inverse.
     for r in (1.0, 1.1547, 1.2, 1.3, 2.0, 7):
         up, down = qg.switch_speed_ratios(r)
         assert up + 1.0 / up == pytest.approx(2.0 * r, rel=1e-15)

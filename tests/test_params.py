@@ -1,4 +1,4 @@
-"""Params: SPEC section 10 defaults, round trips, replace, TOML files, closed forms."""
+"""Params: docs/MODEL.md section 10 defaults, round trips, replace, TOML files, closed forms."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import pytest
 
 import quadgait as qg
 
-# SPEC section 10, typed from the spec (not from the code).
+# docs/MODEL.md section 10, typed from the spec (not from the code).
 SPEC_DEFAULTS = {
     "dt": 0.001,
     "body": {"mass": 500.0, "inertia": 130.0, "hip_offset": [0.6, 0.6, -0.6, -0.6], "gravity": 9.81},
@@ -139,7 +139,7 @@ def test_model_closed_forms_match_spec_sections_7_and_8() -> None:
     assert m.k1 == pytest.approx(166.6667, rel=1e-6)
     assert m.min_energy == pytest.approx(2 * math.sqrt(k1 * k2), rel=1e-15)
     assert m.switch_energy == pytest.approx(1.2 * 2 * math.sqrt(k1 * k2), rel=1e-15)
-    # v0 = sqrt(K2/K1) / rho = 1, 3, 9 m/s (SPEC 10).
+    # v0 = sqrt(K2/K1) / rho = 1, 3, 9 m/s (MODEL.md section 10).
     assert m.optimal_speeds == pytest.approx([1.0, 3.0, 9.0], rel=1e-12)
     x_up = 1.2 + math.sqrt(1.2**2 - 1)
     assert m.switch_speed_ratios == pytest.approx((x_up, 1 / x_up), rel=1e-15)

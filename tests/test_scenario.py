@@ -155,7 +155,7 @@ def free_fall_scenario(**extra) -> dict:
     # An unsupported trunk: a bound (gallop, flights with no foot down) under a gravity of
     # 1000 m/s^2. Until the first flight the controller compensates gravity exactly, so the
     # run is the normal steady bound; in the flight nothing holds the trunk, which falls
-    # from Y_d, at rest, by semi-implicit Euler (SPEC section 9): k steps into the flight
+    # from Y_d, at rest, by semi-implicit Euler (docs/MODEL.md section 9): k steps into the flight
     # it is at Y_d - g dt^2 k (k + 1) / 2, so it reaches the ground on the first k with
     # k (k + 1) >= 2 Y_d / (g dt^2) = 2400, k = 49, long before the flight (a quarter of
     # the 0.467 s cycle) ends.

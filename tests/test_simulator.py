@@ -1,4 +1,4 @@
-"""Simulator: steps, runs, the paper's four speed steps against SPEC section 8, state
+"""Simulator: steps, runs, the paper's four speed steps against docs/MODEL.md section 8, state
 branching, determinism, falls, speed commands."""
 
 from __future__ import annotations
@@ -14,11 +14,11 @@ import pytest
 import quadgait as qg
 
 RATIO = 1.2
-X_UP = RATIO + math.sqrt(RATIO**2 - 1)  # SPEC section 8: x + 1/x = 2 ratio
-V0 = {"walk": 1.0, "trot": 3.0, "gallop": 9.0}  # SPEC section 10: sqrt(K2/K1)/rho
+X_UP = RATIO + math.sqrt(RATIO**2 - 1)  # docs/MODEL.md section 8: x + 1/x = 2 ratio
+V0 = {"walk": 1.0, "trot": 3.0, "gallop": 9.0}  # docs/MODEL.md section 10: sqrt(K2/K1)/rho
 LADDER = ["walk", "trot", "gallop"]
 
-# Switch speeds against SPEC section 8's closed form (x_up v0 up, v0 / x_up down). Measured
+# Switch speeds against docs/MODEL.md section 8's closed form (x_up v0 up, v0 / x_up down). Measured
 # at dt = 1 ms over the four cases of test_the_four_speed_steps_...: worst relative error
 # 1.48e-4 (walk-trot and trot-gallop; the down switches are off by 7.3e-5). The tolerance is
 # 3x that, rounded up. The residual is the step: the measured speed moves by
@@ -38,7 +38,7 @@ def test_step_returns_the_step_s_diagnostics() -> None:
     assert len(r.tau) == 4 and all(len(t) == 3 for t in r.tau)
     assert len(r.force) == 4 and len(r.hip_target) == 4
     # Force balance: from the steady start (trunk at Y_d, at rest vertically, level) the PD
-    # wrench is the weight alone, and the stance legs deliver it exactly (SPEC section 6):
+    # wrench is the weight alone, and the stance legs deliver it exactly (docs/MODEL.md section 6):
     # the vertical forces add up to m g. Measured: exactly (0 error); 1e-12 leaves room for
     # rounding only.
     fy = sum(f[1] for f in r.force)
@@ -112,8 +112,8 @@ def test_the_four_speed_steps_switch_once_at_the_predicted_speed(case) -> None:
     assert s.speed == pytest.approx(predicted, rel=SWITCH_SPEED_REL), (s.speed, predicted)
     assert s.time > case.at
     # The step it switches on. While a foot is down the forward speed obeys
-    # m v' = B_X (v_cmd - v) exactly (the stance legs deliver the PD wrench, SPEC section 6),
-    # integrated by semi-implicit Euler (SPEC section 9); in the gallop's flights it stays
+    # m v' = B_X (v_cmd - v) exactly (the stance legs deliver the PD wrench, docs/MODEL.md section 6),
+    # integrated by semi-implicit Euler (docs/MODEL.md section 9); in the gallop's flights it stays
     # put, which repeats values but not the sequence. The rule reads the speed at the start
     # of each step (README), so the switch speed is the first value of that recurrence
     # beyond the closed-form threshold, and in the walk and the trot (no flight) the switch
@@ -314,14 +314,14 @@ def test_speed_profiles_mirror_the_scenario_profiles() -> None:
 #
 # With the defaults, the trunk's vertical motion under the PD law is an exact linear damped
 # oscillator: the controller compensates gravity and the stance legs, with ankle torque,
-# deliver the PD wrench exactly (SPEC section 6), so m y'' = -K_Y (y - Y_d) - B_Y y', with
+# deliver the PD wrench exactly (docs/MODEL.md section 6), so m y'' = -K_Y (y - Y_d) - B_Y y', with
 # omega = sqrt(K_Y / m) = 10 rad/s and zeta = B_Y / (2 sqrt(K_Y m)) = 0.7. A trunk at Y_d
 # given a downward speed v sags at most
 #     x_max = v / omega * exp(-zeta phi / sqrt(1 - zeta^2)),  phi = atan(sqrt(1 - zeta^2) / zeta)
 # (0.0459 s times v), so it reaches the ground iff v > v_crit = Y_d / (x_max / v) = 26.2 m/s.
 # The tests kick a steady walk (switching off, so that nothing but the kick acts) through
 # the State API and compare with that closed form and with its semi-implicit Euler steps
-# (SPEC section 9): nothing here depends on a chaotic trajectory.
+# (docs/MODEL.md section 9): nothing here depends on a chaotic trajectory.
 
 NO_SWITCH = qg.Params(enabled=False)
 
@@ -377,7 +377,7 @@ def euler_heights(p: qg.Params, v_down: float, n: int) -> np.ndarray:
 
 
 def test_the_vertical_oscillator_constants() -> None:
-    # The numbers quoted above, from the defaults of SPEC section 10.
+    # The numbers quoted above, from the defaults of docs/MODEL.md section 10.
     p = qg.Params()
     m, k, b = p.body.mass, p.control.k_y, p.control.b_y
     assert math.sqrt(k / m) == pytest.approx(10.0, rel=1e-15)
@@ -560,14 +560,14 @@ def test_the_scalar_columns_are_what_their_names_say() -> None:
     dt, beta = p.dt, 0.75
     res = qg.Simulator(gait="walk", speed=1.0).run(2.0)
     assert res.speed is res.xdot
-    # Semi-implicit Euler (SPEC section 9): each position moves by dt times the new rate
+    # Semi-implicit Euler (docs/MODEL.md section 9): each position moves by dt times the new rate
     # (measured: to 1.1e-16 m; 3x, rounded up).
     for pos, rate in ((res.x, res.xdot), (res.y, res.ydot), (res.psi, res.psidot)):
         np.testing.assert_allclose(np.diff(pos), dt * rate[1:], rtol=0, atol=4e-16)
     np.testing.assert_array_equal(res.position, np.column_stack([res["X"], res["Y"], res["psi"]]))
     np.testing.assert_array_equal(res.velocity,
                                   np.column_stack([res["Xdot"], res["Ydot"], res["psidot"]]))
-    # The walk's CPG targets sit on their stable fixed points (SPEC section 4): D1 = pi
+    # The walk's CPG targets sit on their stable fixed points (docs/MODEL.md section 4): D1 = pi
     # (beta > beta0), D2 = 2 pi beta.
     np.testing.assert_array_equal(res.d1, np.full(len(res), math.pi))
     np.testing.assert_array_equal(res.d2, np.full(len(res), 2 * math.pi * beta))

@@ -1,6 +1,6 @@
 """quadgait.sweep: the same tables serially, on 2 processes, on any executor, on a real Dask
 LocalCluster and from the CLI; the transition map of the default model at the speeds
-SPEC section 8 predicts; bad definitions rejected with the key named; the plots."""
+docs/MODEL.md section 8 predicts; bad definitions rejected with the key named; the plots."""
 
 from __future__ import annotations
 
@@ -40,10 +40,10 @@ duration = 4.0
 measure = 2.0
 """
 RATIOS = (1.2, 1.3)
-V0 = (1.0, 3.0, 9.0)  # SPEC section 8 with the defaults: v0 of walk, trot, gallop, m/s
+V0 = (1.0, 3.0, 9.0)  # docs/MODEL.md section 8 with the defaults: v0 of walk, trot, gallop, m/s
 TIMEOUT = 120.0  # s: no sweep here may hang the test run
 
-# Transition-map switch speeds against SPEC section 8's closed form, over the 2 points x 2
+# Transition-map switch speeds against docs/MODEL.md section 8's closed form, over the 2 points x 2
 # pairs of rungs of SMALL (ramps of 0.525 m/s^2): measured worst relative error 1.68e-4 up
 # (ratio 1.3, walk -> trot), 2.29e-4 down (ratio 1.2, trot -> walk). The tolerance is 3x
 # the worst, rounded up; a 0.5 % error in E_sw moves the switch speeds by 0.8 to 0.9 %.
@@ -222,7 +222,7 @@ def test_the_cli_writes_the_same_bytes(cli: Path, small_file: Path, serial: qg.S
 
 
 def x_up(r: float) -> float:
-    """SPEC section 8: the rule leaves a gait at x v0 with x + 1/x = 2 r."""
+    """docs/MODEL.md section 8: the rule leaves a gait at x v0 with x + 1/x = 2 r."""
     return r + math.sqrt(r * r - 1.0)
 
 
@@ -262,7 +262,7 @@ def test_cost_table_model_column_is_eq_1(serial: qg.SweepResult) -> None:
         assert v == pytest.approx(ct["speed_command"][k], rel=MEAN_SPEED_REL)
         assert ct["measured_per_m"][k] == pytest.approx(
             ct["muscle_theta_per_m"][k] + ct["basal_per_m"][k], rel=1e-12)
-        # The basal power K2 (J/s, SPEC section 7) per metre, eq (1)'s second term.
+        # The basal power K2 (J/s, docs/MODEL.md section 7) per metre, eq (1)'s second term.
         assert ct["basal_per_m"][k] == pytest.approx(m.k2 / (rho * v), rel=BASAL_REL)
     # At a gait's v0, eq (1) is least: 2 sqrt(K1 K2). The mean speed is v0 to 6e-14, which
     # moves E only to second order: measured equal to 1 ulp; 1e-15 is a few ulps.

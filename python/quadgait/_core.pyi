@@ -159,7 +159,7 @@ class Gait:
 GaitsArg = Union[Sequence[Union[Gait, Tuple[str, float], Dict[str, Any]]], Dict[str, float]]
 
 class Params:
-    """Every parameter of a run (SPEC section 10 defaults), validated and immutable.
+    """Every parameter of a run (docs/MODEL.md section 10 defaults), validated and immutable.
 
     Keywords: field names (unique across sections, e.g. ``mass=400, ratio=1.3``), whole
     sections as dicts (``body={"mass": 400}``), ``dt`` or ``gaits``.

@@ -15,7 +15,7 @@ def speed_step(before: float, after: float, at: float) -> SpeedProfile:
 
 
 def switch_speed_ratios(ratio: float = 1.2) -> tuple[float, float]:
-    """Closed form of SPEC section 8: the rule leaves a gait upward at ``x_up * v0`` and
+    """Closed form of docs/MODEL.md section 8: the rule leaves a gait upward at ``x_up * v0`` and
     downward at ``v0 / x_up``, where ``x + 1/x = 2 ratio``, so
     ``x_up = ratio + sqrt(ratio**2 - 1)``. Returns ``(x_up, 1 / x_up)``."""
     if not (isinstance(ratio, (int, float)) and math.isfinite(ratio) and ratio >= 1.0):

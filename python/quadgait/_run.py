@@ -344,7 +344,7 @@ class Simulator(_core.Simulator):
 
     ``Simulator(params=None, gait="walk", speed=1.0, *, strict=False)`` starts in the
     steady state of ``gait`` (a name or a ladder index) at ``speed`` (m/s) with
-    ``params`` (None: the defaults of SPEC section 10).
+    ``params`` (None: the defaults of docs/MODEL.md section 10).
 
     - ``step(speed=None)`` advances one ``params.dt`` and returns a ``StepResult``.
     - ``run(duration, speed=None, *, every=1, strict=None)`` runs in Rust and returns a

@@ -86,7 +86,7 @@ class SweepResult:
     - ``transition_map``: dict of columns (transition_map.csv's names): ``point``, the grid
       keys, ``lower``, ``upper`` (gait names), ``up_speed``, ``down_speed`` (measured speed
       at the first switch on the ramp up / down, m/s; NaN if none), ``hysteresis`` (m/s),
-      ``predicted_up``, ``predicted_down`` (SPEC section 8, m/s), ``switches``,
+      ``predicted_up``, ``predicted_down`` (docs/MODEL.md section 8, m/s), ``switches``,
       ``halted``. Numbers are read-only numpy arrays, names lists. None without a
       ``[transition_map]``.
     - ``cost_table``: dict of columns (cost_table.csv's names): ``point``, the grid keys,

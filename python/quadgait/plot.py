@@ -256,7 +256,7 @@ def gait_map(result: "SweepResult", ax: Optional["Axes"] = None, predicted: bool
     """The gait map of a sweep's transition map: gait (y, by ladder index) against
     measured speed, the ramp up (solid) and the ramp down (dashed) of every grid point (or
     of ``points``), one colour per point, up drawn slightly above down. With
-    ``predicted``, SPEC section 8's switch speeds are marked (``x`` up, ``+`` down)."""
+    ``predicted``, docs/MODEL.md section 8's switch speeds are marked (``x`` up, ``+`` down)."""
     tm = result.transition_map
     if tm is None:
         raise ValueError("gait_map needs a sweep with a [transition_map]")
@@ -288,7 +288,7 @@ def gait_map(result: "SweepResult", ax: Optional["Axes"] = None, predicted: bool
     ax.set_xlabel("measured speed [m/s]")
     ax.set_ylabel("gait")
     ax.set_title("gait map: ramp up (solid), ramp down (dashed)"
-                 + (", SPEC 8 prediction (x up, + down)" if predicted else ""),
+                 + (", MODEL.md section 8 prediction (x up, + down)" if predicted else ""),
                  fontsize="small")
     ax.legend(loc="lower right", fontsize="small")
     return ax

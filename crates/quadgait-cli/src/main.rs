@@ -68,7 +68,7 @@ enum Command {
         /// Scenario file (TOML, or JSON if it ends in .json).
         scenario: PathBuf,
     },
-    /// Draw the paper's figures (SPEC section 12) and footfall diagrams as SVG.
+    /// Draw the paper's figures (docs/MODEL.md section 13) and footfall diagrams as SVG.
     Figures {
         /// Output folder.
         #[arg(short, long, value_name = "DIR", default_value = "out/figures")]

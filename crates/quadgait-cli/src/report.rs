@@ -63,7 +63,7 @@ pub(crate) fn print_run(
         }
         writeln!(
             out,
-            "  (predicted: SPEC section 8, x_up v0 upward and v0 / x_up downward, x_up + 1/x_up = 2 x {})",
+            "  (predicted: docs/MODEL.md section 8, x_up v0 upward and v0 / x_up downward, x_up + 1/x_up = 2 x {})",
             sc.switching.ratio
         )?;
     }

@@ -105,7 +105,7 @@ pub(crate) fn cmd_sweep(
 }
 
 /// The transition map in a few lines: per grid point and rung, up and down speeds beside
-/// SPEC section 8's prediction.
+/// docs/MODEL.md section 8's prediction.
 pub(crate) fn print_summary(
     out: &mut impl Write,
     r: &SweepResult,

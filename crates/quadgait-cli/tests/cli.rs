@@ -1,7 +1,7 @@
 //! End-to-end tests of the `quadgait` binary: the default run, every shipped scenario,
 //! batches with failures, bad inputs, and atomic output files.
 //!
-//! Expected switch speeds come from the closed form of SPEC section 8, computed here:
+//! Expected switch speeds come from the closed form of docs/MODEL.md section 8, computed here:
 //! `x_up = r + sqrt(r^2 - 1)` with `r = 1.2`, `v0 = 1, 3, 9` m/s; never from the program.
 
 use std::fs;
@@ -48,7 +48,7 @@ fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
-/// The switch speeds of SPEC section 8 for the default parameters.
+/// The switch speeds of docs/MODEL.md section 8 for the default parameters.
 fn x_up() -> f64 {
     let r: f64 = 1.2;
     r + (r * r - 1.0).sqrt()
@@ -235,7 +235,7 @@ fn default_run_works_from_an_empty_folder_and_switches_at_the_predicted_speeds()
         // Measured worst 1.9e-4 (trot -> walk); the bound is about 3x.
         assert!(
             (speed - v).abs() / v < 7e-4,
-            "{from} -> {to} at {speed} m/s, SPEC 8 predicts {v} m/s"
+            "{from} -> {to} at {speed} m/s, MODEL.md section 8 predicts {v} m/s"
         );
         let t = sw["time"].as_f64().unwrap();
         let near = rows
@@ -779,7 +779,7 @@ fn a_short_run_off_the_row_grid_keeps_every_row_and_the_last_step() {
 
 #[test]
 fn figures_writes_each_of_the_papers_figures_as_a_complete_svg() {
-    // SPEC section 12: Figs. 3, 4, 5, 6, 8, 9 and the four speed steps 10-13, plus one
+    // docs/MODEL.md section 13: Figs. 3, 4, 5, 6, 8, 9 and the four speed steps 10-13, plus one
     // footfall diagram per steady gait (3) and per speed step (4): 17 files.
     let cwd = temp("figures");
     let out = quadgait(&cwd, &["figures", "-o", "figs"]);

@@ -385,7 +385,7 @@ impl Controller {
     }
 }
 
-/// Stage 1, trunk control: the PD wrench of eq (17) plus gravity, distributed over the legs
+/// Stage 1, trunk control: the PD wrench of (B.1)-(B.3) plus gravity, distributed over the legs
 /// observed on the ground by the minimum-norm pseudo-inverse with the unilateral active
 /// set. Needs no controller state: a robot can apply it before [`Controller::advance`].
 pub fn efforts(model: &Model, obs: &Observation, speed: f64) -> Efforts {

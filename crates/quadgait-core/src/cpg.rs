@@ -170,7 +170,7 @@ pub fn advance(
 
 /// At a switch to the gait `g`: a target closer than `d_kick` to a fixed point that is
 /// unstable for the new gait is moved by `+d_kick`, else its zero gradient would hold it
-/// there for ever (SPEC section 4).
+/// there for ever (docs/MODEL.md section 4).
 pub fn kick_unstable(state: &mut CpgState, g: &GaitConstants, d_kick: f64) {
     // D1 fixed points 0 and pi; the one not selected by sign(d1_gain) is unstable.
     let unstable_d1 = if g.d1_gain > 0.0 { 0.0 } else { PI };

@@ -1,4 +1,4 @@
-//! Leg kinematics of appendix A in the sign convention of SPEC section 1.
+//! Leg kinematics of appendix A in the sign convention of docs/MODEL.md section 1.
 //!
 //! World X forward, Y up. Trunk pose `q = [X, Y, psi]`, psi from the downward vertical,
 //! counter-clockwise positive (pi/2 = horizontal). Hip `H_i = (X + l_i sin psi,

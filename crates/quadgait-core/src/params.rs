@@ -1,6 +1,6 @@
 //! Parameters: the description of the animal and its controller, constant during a run.
 //!
-//! Every field documents its unit and its default (SPEC section 10, a horse-like body; the
+//! Every field documents its unit and its default (docs/MODEL.md section 10, a horse-like body; the
 //! paper gives only the duty factors and the speeds). [`Params`] is the one schema shared
 //! by the Rust API, the CLI's TOML files and the Python package (with the `serde` feature
 //! every section deserializes with unknown keys rejected). Validation happens once, in

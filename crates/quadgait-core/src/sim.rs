@@ -1,6 +1,6 @@
 //! The simulator: controller plus plant, one call per step (MuJoCo's `mj_step(m, d)`).
 //!
-//! Step order (SPEC section 9): stance geometry is current from the previous step; the
+//! Step order (docs/MODEL.md section 9): stance geometry is current from the previous step; the
 //! controller computes the PD wrench and the active-set torques for the observed contacts,
 //! advances the oscillators and targets, applies the switching rule and emits hip targets
 //! and the contact schedule; the plant integrates the trunk, applies the swing lag and the

@@ -2,13 +2,15 @@
 //!
 //! With `E` from eq (1) and `Theta` from eq (15), both at the speed read (measured or
 //! commanded) and the current duty factor:
-//! - `E > E_sw` and `Theta > Theta0`: one rung down the ladder (lower beta, faster gait);
-//! - `E > E_sw` and `Theta < Theta0`: one rung up;
+//! - `E > E_sw` and `Theta > Theta0`: to the next faster gait (lower beta, the ladder
+//!   index plus one: "up" in [`crate::Model::predicted_switch_speeds`]);
+//! - `E > E_sw` and `Theta <= Theta0`: to the next slower gait (index - 1, "down");
 //! - at the ends of the ladder, nothing. After a switch, no new switch for
 //!   `dwell_cycles` periods of the new gait.
 //!
-//! `Theta > Theta0` is the same as `v > v0(beta)`, so the rule leaves a gait upward at
-//! `v = x_up v0` and downward at `v = v0 / x_up`, `x_up + 1/x_up = 2 ratio` (hysteresis).
+//! See docs/MODEL.md section 8. `Theta > Theta0` is the same as `v > v0(beta)`, so the
+//! rule leaves a gait upward at `v = x_up v0` and downward at `v = v0 / x_up`,
+//! `x_up + 1/x_up = 2 ratio` (hysteresis).
 
 use crate::gait::GaitIndex;
 use crate::model::Model;

@@ -176,7 +176,7 @@ fn a_garbage_observation_is_refused_and_an_accepted_one_gives_finite_efforts() {
     assert_eq!(Controller::new(&model, 3).unwrap_err().field, "gait");
 }
 
-/// Leg Jacobian of SPEC section 1, rows (hip, knee, ankle), written out from the spec.
+/// Leg Jacobian of docs/MODEL.md section 2, rows (hip, knee, ankle), written out from the spec.
 fn spec_jacobian(theta: f64, r: f64, psi: f64, l: f64) -> nalgebra::Matrix3<f64> {
     let (s, c) = theta.sin_cos();
     let (ss, cs) = (psi + theta).sin_cos();
@@ -226,7 +226,7 @@ fn four_stance_legs_with_distinct_hips_share_the_pd_wrench_by_minimum_norm() {
         c.k_y * (c.height - y) - c.b_y * vel[1] + p.body.mass * p.body.gravity,
         c.k_psi * (c.pitch - psi) - c.b_psi * vel[2],
     ];
-    // Free-body balance of each massless leg (SPEC section 2): the force at the hip, and
+    // Free-body balance of each massless leg (docs/MODEL.md section 2): the force at the hip, and
     // the moment about the centre of mass of that force plus the hip torque.
     let mut total = [0.0; 3];
     let j0 = spec_jacobian(thetas[0], legs[0].length, psi, p.body.hip_offset[0]);

@@ -21,7 +21,7 @@ fn default_energy() -> EnergyModel {
 #[test]
 fn default_coefficients_and_optimal_speeds_are_the_papers() {
     let e = default_energy();
-    // K1 = 4 b / Y_d^2 = 240 / 1.44; sqrt(K2/K1) = 3 m/s (SPEC section 10).
+    // K1 = 4 b / Y_d^2 = 240 / 1.44; sqrt(K2/K1) = 3 m/s (docs/MODEL.md section 10).
     assert!((e.k1 - 240.0 / 1.44).abs() < 1e-12);
     for (beta, v0) in [(0.75, 1.0), (0.5, 3.0), (0.25, 9.0)] {
         assert!((e.optimal_speed(beta) - v0).abs() < 1e-12, "beta {beta}");

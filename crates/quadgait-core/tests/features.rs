@@ -1,5 +1,5 @@
 //! Each feature of the model exercised through the simulator and held to independent
-//! truth: closed forms of the paper and SPEC, linear theory, finite differences of the
+//! truth: closed forms of the paper and of docs/MODEL.md, linear theory, finite differences of the
 //! geometry. Tolerances are a few times the measured model accuracy; each says where it
 //! comes from (TESTING.md lists them).
 
@@ -22,7 +22,7 @@ fn switch_times(log: &common::RunLog) -> Vec<(f64, u8, u8)> {
         .collect()
 }
 
-/// Trot period T = T_sw / (1 - beta), s (SPEC section 3), from the parameters.
+/// Trot period T = T_sw / (1 - beta), s (docs/MODEL.md section 3), from the parameters.
 fn period(p: &Params, beta: f64) -> f64 {
     p.cpg.swing_time / (1.0 - beta)
 }
@@ -228,7 +228,7 @@ fn the_rule_stops_at_the_ends_of_the_ladder() {
 }
 
 /// Joint coordinates `[theta + psi, r, theta]` of a leg with offset `l` whose foot is at
-/// `(foot_x, 0)`, for the trunk pose `q` (SPEC section 1, written out here).
+/// `(foot_x, 0)`, for the trunk pose `q` (docs/MODEL.md section 1, written out here).
 fn joints(q: &[f64; 3], l: f64, foot_x: f64) -> [f64; 3] {
     let (hx, hy) = (q[0] + l * q[2].sin(), q[1] - l * q[2].cos());
     let (dx, dy) = (hx - foot_x, hy);

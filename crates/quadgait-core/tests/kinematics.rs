@@ -242,7 +242,7 @@ fn active_set_never_leaves_a_pulling_leg() {
     );
 }
 
-/// The active set as the SPEC states it, solved by SVD: solve on the active legs, drop the
+/// The active set as docs/MODEL.md section 6 states it, solved by SVD: solve on the active legs, drop the
 /// leg pulling hardest, repeat until none pulls. Returns the final set and efforts.
 fn svd_active_set(
     jac: &[Matrix3<f64>; 4],

@@ -2,7 +2,7 @@
 //! a slow ramp through every gait, and the time-step convergence of the switch times.
 //!
 //! Tolerances are about 3x the accuracy measured at dt = 1 ms (TESTING.md): switch speeds
-//! within 1.5e-4 (steps) and 2.3e-4 (ramp) of SPEC section 8's closed form; steady mean
+//! within 1.5e-4 (steps) and 2.3e-4 (ramp) of docs/MODEL.md section 8's closed form; steady mean
 //! speeds within 1.2e-13 of the command; stance amplitudes within 0.02 deg of eq (15)
 //! (measured 0.006 deg);
 //! switch times within 0.5 ms when dt is halved.
@@ -56,7 +56,7 @@ const STEPS: [(&str, f64, f64, f64, u8, u8); 4] = [
     ("trot", 3.0, 1.0, 2.0, 1, 0),
 ];
 
-/// Predicted speed at which gait `from` is left for `to` (SPEC section 8).
+/// Predicted speed at which gait `from` is left for `to` (docs/MODEL.md section 8).
 fn predicted(p: &Params, from: u8, to: u8) -> f64 {
     let beta = p.gaits.gaits()[from as usize].beta;
     let x = x_up(p.switching.ratio);

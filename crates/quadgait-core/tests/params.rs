@@ -199,7 +199,7 @@ fn boundaries_of_the_accepted_ranges() {
 
 #[test]
 fn predicted_switch_speeds_are_x_up_v0_and_v0_over_x_up() {
-    // SPEC 8 with ratio 1.3: x + 1/x = 2.6; v0 = sqrt(K2/K1) / rho = 3 / rho m/s.
+    // MODEL.md section 8 with ratio 1.3: x + 1/x = 2.6; v0 = sqrt(K2/K1) / rho = 3 / rho m/s.
     let mut p = Params::default();
     p.switching.ratio = 1.3;
     let model = Model::new(p).unwrap();
@@ -251,7 +251,7 @@ fn beta0_lies_strictly_between_the_last_two_rungs_or_off_a_single_rung() {
 
 #[test]
 fn the_feet_of_the_plant_are_where_its_legs_end() {
-    // Foot = hip + r (-sin theta, -cos theta) (SPEC section 1): on the ground at the stored
+    // Foot = hip + r (-sin theta, -cos theta) (docs/MODEL.md section 1): on the ground at the stored
     // foot in stance, anywhere in swing. A trunk held 0.15 rad nose-up with uneven hips,
     // so that the attitude's sine and cosine both matter.
     let mut p = Params::default();

@@ -4,7 +4,7 @@
 //! check the figures' content against the paper's formulas without reading SVG:
 //! - Fig. 3: eq (1) `E(v, beta)` per gait, minima `(v0, 2 sqrt(K1 K2))`, threshold `E_sw`;
 //! - Fig. 4: where adjacent gaits' curves cross (`v = sqrt(v0_i v0_{i+1})`) and where each
-//!   curve meets `E_sw` (the rule's switch speeds `v0 / x_h` and `x_h v0`, SPEC section 8);
+//!   curve meets `E_sw` (the rule's switch speeds `v0 / x_h` and `x_h v0`, docs/MODEL.md section 8);
 //! - Fig. 5: eq (15) `Theta(v, beta)` per gait, with `Theta0` reached at every `v0`;
 //! - Fig. 6: eq (16) `E(Theta)`, minimum at `Theta0`;
 //! - Fig. 8: slices of the potential (17) through its minimum, for each duty factor.

@@ -951,7 +951,7 @@ pub fn fig_step(model: &Model, spec: &StepSpec, tr: &Trace) -> DrawResult<String
         "Shaded: gait in force (switching rule on, measured speed). Lower: θ from the downward vertical; left legs solid, right legs dashed.",
     );
     if spec.figure == 13 {
-        note.push_str("\nThe paper's caption of Fig. 13 says \"trot to gallop\"; its text (and the physics) say trot to walk: a misprint (SPEC 11.5).");
+        note.push_str("\nThe paper's caption of Fig. 13 says \"trot to gallop\"; its text (and the physics) say trot to walk: a misprint (docs/MODEL.md section 11, item 6).");
     }
     svg((1000, 820), |root| {
         let area = frame(root, &title, &note)?;
@@ -992,7 +992,7 @@ pub fn fig_step(model: &Model, spec: &StepSpec, tr: &Trace) -> DrawResult<String
                 gait_color(s.to).stroke_width(1),
                 true,
                 Some(format!(
-                    "predicted switch speed {:.3} m/s (SPEC 8)",
+                    "predicted switch speed {:.3} m/s (MODEL.md section 8)",
                     predicted
                 )),
             )?;

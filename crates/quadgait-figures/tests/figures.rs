@@ -21,7 +21,7 @@ fn model() -> Model {
     Model::new(Params::default()).unwrap()
 }
 
-// Independent truth from SPEC section 10: b = 60, K2 = 1500, Y_d = 1.2, T_sw = 0.35,
+// Independent truth from docs/MODEL.md section 10: b = 60, K2 = 1500, Y_d = 1.2, T_sw = 0.35,
 // ratio 1.2, so K1 = 4 b / Y_d^2 = 166.67, sqrt(K2/K1) = 3 m/s, E_min = 1000 J/m.
 const B: f64 = 60.0;
 const K2: f64 = 1500.0;
@@ -129,7 +129,7 @@ fn unwritable_directory_is_an_error_not_a_panic() {
 
 #[test]
 fn a_falling_simulation_is_reported() {
-    // Light vertical damping makes the trunk bounce to the ground (SPEC 10).
+    // Light vertical damping makes the trunk bounce to the ground (MODEL.md section 10).
     let mut p = Params::default();
     p.control.k_y = 2.0e3;
     p.control.b_y = 10.0;

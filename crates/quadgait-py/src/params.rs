@@ -253,7 +253,7 @@ section_class! {
     }
 }
 
-/// Every parameter of a run (SPEC section 10 defaults), validated on construction and
+/// Every parameter of a run (docs/MODEL.md section 10 defaults), validated on construction and
 /// immutable: derive changed sets with `replace(**changes)`.
 ///
 /// Sections mirror the TOML layout: `dt`, `body`, `control`, `cpg`, `energy`, `switching`,
@@ -726,7 +726,7 @@ impl PyModel {
     }
 
     /// Speed ratios (x_up, x_down) = (r + sqrt(r^2 - 1), 1 / x_up) at which the rule
-    /// leaves a gait, relative to its v0 (SPEC section 8).
+    /// leaves a gait, relative to its v0 (docs/MODEL.md section 8).
     #[getter]
     fn switch_speed_ratios(&self) -> (f64, f64) {
         core::energy::switch_speed_ratios(self.model.params().switching.ratio)

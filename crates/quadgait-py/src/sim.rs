@@ -500,7 +500,7 @@ enum Speed<'py> {
 ///
 /// `Simulator(params=None, gait="walk", speed=1.0, *, strict=False)` starts in the steady
 /// state of `gait` (a name or a ladder index) at `speed` (m/s), with `params` (a `Params`;
-/// None for the defaults of SPEC section 10). With `strict=True` a fall raises
+/// None for the defaults of docs/MODEL.md section 10). With `strict=True` a fall raises
 /// `SimulationError`; otherwise the step or run result says that it fell.
 #[pyclass(subclass, name = "Simulator", module = "quadgait._core")]
 pub struct PySimulator {

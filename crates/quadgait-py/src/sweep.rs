@@ -388,7 +388,7 @@ impl PySweepResult {
     /// adjacent rungs, columns as in transition_map.csv: `point` and the grid keys, `lower`,
     /// `upper` (gait names), `up_speed`, `down_speed` (measured speed at the first switch
     /// up / down, m/s, NaN if none), `hysteresis` (m/s), `predicted_up`, `predicted_down`
-    /// (SPEC section 8, m/s), `switches` (in the whole run), `halted` (why the run stopped
+    /// (docs/MODEL.md section 8, m/s), `switches` (in the whole run), `halted` (why the run stopped
     /// early, or None).
     #[getter]
     fn transition_map<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {

@@ -251,12 +251,12 @@ pub struct SwitchRecord {
     pub energy: f64,
     /// Eq (15) at that speed in the gait left, rad.
     pub amplitude: f64,
-    /// The speed SPEC section 8 predicts for this switch: `x_up v0` upward, `v0 / x_up`
+    /// The speed docs/MODEL.md section 8 predicts for this switch: `x_up v0` upward, `v0 / x_up`
     /// downward, m/s.
     pub predicted_speed: f64,
 }
 
-/// A predicted switch speed of the rule (SPEC section 8).
+/// A predicted switch speed of the rule (docs/MODEL.md section 8).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PredictedSwitch {
     /// Ladder index left.
@@ -540,7 +540,7 @@ pub fn record_run<E>(
 }
 
 /// The gait ladder of `model` as the summary lists it: each gait (name, duty factor,
-/// optimal speed v0 in m/s, period in s) and the switch speeds SPEC section 8 predicts
+/// optimal speed v0 in m/s, period in s) and the switch speeds docs/MODEL.md section 8 predicts
 /// (m/s) from each gait to its neighbours (per gait: up, then down). `names` are the
 /// ladder's gait names, slowest first. Used by the [`Recorder`]'s summary.
 pub fn ladder_summary(model: &Model, names: &[String]) -> (Vec<GaitSummary>, Vec<PredictedSwitch>) {

@@ -248,7 +248,7 @@ mod tests {
 
     #[test]
     fn each_switch_carries_the_prediction_for_its_direction() {
-        // SPEC 8: up at x_up v0 of the gait left, down at v0 / x_up.
+        // MODEL.md section 8: up at x_up v0 of the gait left, down at v0 / x_up.
         let r: f64 = 1.2;
         let x = r + (r * r - 1.0).sqrt();
         for (gait, a, b, want) in [("walk", 1.0, 3.0, x), ("trot", 3.0, 1.0, 3.0 / x)] {

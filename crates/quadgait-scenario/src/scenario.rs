@@ -110,7 +110,7 @@ pub struct Scenario {
     /// Fixed time step, s. Default 0.001.
     #[serde(default = "default_dt")]
     pub dt: f64,
-    /// Trunk and legs (defaults: SPEC section 10).
+    /// Trunk and legs (defaults: docs/MODEL.md section 10).
     #[serde(default)]
     pub body: Body,
     /// Trunk controller.
@@ -163,7 +163,7 @@ impl Scenario {
     /// 12 m/s, 6 s there, a 30 s ramp back to 0.5 m/s and 6 s more (74 s in all). The ramps
     /// (0.38 m/s^2) are slow against the speed loop's time constant m / B_X = 1 s, so the
     /// measured speed trails the command by about 0.4 m/s and the four switches
-    /// (walk -> trot -> gallop -> trot -> walk) happen at the speeds SPEC section 8
+    /// (walk -> trot -> gallop -> trot -> walk) happen at the speeds docs/MODEL.md section 8
     /// predicts.
     pub fn default_ramp() -> Self {
         let mut s = Self::new(

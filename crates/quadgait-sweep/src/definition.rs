@@ -182,7 +182,7 @@ pub struct Sweep {
     /// Name, also the output folder's.
     pub name: String,
     /// The parameter set every grid point starts from (scenario sections on top of the
-    /// defaults of SPEC section 10).
+    /// defaults of docs/MODEL.md section 10).
     #[serde(default)]
     pub base: Params,
     /// Key paths in `base` (`"switching.ratio"`, `"body.mass"`, `"dt"`, array elements as

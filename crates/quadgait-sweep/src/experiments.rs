@@ -24,9 +24,9 @@ pub struct RungTransition {
     pub down_speed: f64,
     /// `up_speed - down_speed`, m/s: the hysteresis width.
     pub hysteresis: f64,
-    /// SPEC section 8: `x_up v0(lower)`, m/s.
+    /// docs/MODEL.md section 8: `x_up v0(lower)`, m/s.
     pub predicted_up: f64,
-    /// SPEC section 8: `v0(upper) / x_up`, m/s.
+    /// docs/MODEL.md section 8: `v0(upper) / x_up`, m/s.
     pub predicted_down: f64,
 }
 

@@ -1,4 +1,4 @@
-//! Sweeps: the same tables whoever runs the tasks, the transition map at the speeds SPEC
+//! Sweeps: the same tables whoever runs the tasks, the transition map at the speeds docs/MODEL.md
 //! section 8 predicts, and bad definitions rejected with the key named.
 
 use quadgait_sweep::{run, run_task, Sweep, SweepResult, TaskResult};
@@ -45,7 +45,7 @@ fn serial_parallel_and_shipped_results_are_identical() {
     assert_eq!(csv(&assembled), csv(&serial));
 }
 
-/// Closed form of SPEC section 8: x + 1/x = 2 ratio.
+/// Closed form of docs/MODEL.md section 8: x + 1/x = 2 ratio.
 fn x_up(ratio: f64) -> f64 {
     ratio + (ratio * ratio - 1.0).sqrt()
 }

@@ -80,12 +80,12 @@ impl RunLog {
     }
 }
 
-/// Closed-form switch speed ratio of SPEC section 8: x + 1/x = 2 ratio, x > 1.
+/// Closed-form switch speed ratio of docs/MODEL.md section 8: x + 1/x = 2 ratio, x > 1.
 pub fn x_up(ratio: f64) -> f64 {
     ratio + (ratio * ratio - 1.0).sqrt()
 }
 
-/// Closed-form v0 = sqrt(K2/K1) / rho, with K1 = 4 b / Y_d^2 (SPEC section 7).
+/// Closed-form v0 = sqrt(K2/K1) / rho, with K1 = 4 b / Y_d^2 (docs/MODEL.md section 7).
 pub fn v0(p: &Params, beta: f64) -> f64 {
     let k1 = 4.0 * p.energy.viscosity / (p.control.height * p.control.height);
     (p.energy.basal / k1).sqrt() * (1.0 - beta) / beta
