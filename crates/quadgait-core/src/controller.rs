@@ -262,14 +262,19 @@ impl Controller {
         obs: &Observation,
         speed: f64,
     ) -> Result<ControlOutput, StepError> {
+        self.check(model, obs, speed)?;
+        Ok(self.update_valid(model, obs, speed))
+    }
+
+    /// The refusals of [`Controller::update`] and [`Controller::advance`].
+    fn check(&self, model: &Model, obs: &Observation, speed: f64) -> Result<(), StepError> {
         if !(speed.is_finite() && speed >= 0.0) {
             return Err(StepError::InvalidSpeed(speed));
         }
         if self.gait.index() >= model.num_gaits() {
             return Err(StepError::GaitOutOfRange(self.gait));
         }
-        obs.validate().map_err(StepError::InvalidObservation)?;
-        Ok(self.update_valid(model, obs, speed))
+        obs.validate().map_err(StepError::InvalidObservation)
     }
 
     /// [`Controller::update`] for inputs the caller has checked (the simulator: its
@@ -291,16 +296,18 @@ impl Controller {
     /// `mj_step2` after `mj_step1`): the CPG advance in the gait in force, the switching
     /// rule at the speed it reads, and the hip targets and contact schedule from the new
     /// phases. Returns the command without efforts (`tau` zero) and the telemetry of these
-    /// stages. Inputs are the caller's to check (see [`Controller::update`]).
+    /// stages. Refuses, leaving the controller untouched, what [`Controller::update`]
+    /// refuses: a bad speed, a gait off `model`'s ladder, an invalid observation.
     pub fn advance(
         &mut self,
         model: &Model,
         obs: &Observation,
         speed: f64,
-    ) -> (Command, Telemetry) {
+    ) -> Result<(Command, Telemetry), StepError> {
+        self.check(model, obs, speed)?;
         let mut out = ControlOutput::default();
         self.advance_into(model, obs, speed, &mut out);
-        (out.command, out.telemetry)
+        Ok((out.command, out.telemetry))
     }
 
     /// Stages 2 to 4 writing into `out` (its efforts, forces and rates are left as they

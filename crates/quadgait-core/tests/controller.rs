@@ -172,6 +172,14 @@ fn a_garbage_observation_is_refused_and_an_accepted_one_gives_finite_efforts() {
         moved.update(&two, &obs, 1.0),
         Err(StepError::GaitOutOfRange(g)) if g == 2
     ));
+    assert!(matches!(
+        moved.advance(&two, &obs, 1.0),
+        Err(StepError::GaitOutOfRange(g)) if g == 2
+    ));
+    assert!(matches!(
+        moved.advance(&model, &obs, f64::NAN),
+        Err(StepError::InvalidSpeed(_))
+    ));
     assert_eq!(moved, gallop);
     assert_eq!(Controller::new(&model, 3).unwrap_err().field, "gait");
 }
@@ -345,7 +353,7 @@ fn efforts_then_advance_equal_one_update_bit_for_bit() {
         let v = if k < 1000 { 1.0 } else { 3.0 };
         let obs = data.plant.observe();
         let e = quadgait_core::efforts(&model, &obs, v);
-        let (cmd, tel) = split.advance(&model, &obs, v);
+        let (cmd, tel) = split.advance(&model, &obs, v).unwrap();
         let report = step(&model, &mut data, v).unwrap();
         assert_eq!(split, data.controller, "step {k}");
         assert_eq!(
@@ -371,7 +379,7 @@ fn efforts_then_advance_equal_one_update_bit_for_bit() {
     let obs = data.plant.observe();
     let out = a.update(&model, &obs, 3.0).unwrap();
     let e = quadgait_core::efforts(&model, &obs, 3.0);
-    let (cmd, tel) = b.advance(&model, &obs, 3.0);
+    let (cmd, tel) = b.advance(&model, &obs, 3.0).unwrap();
     assert_eq!(a, b);
     assert_eq!(out.command.tau, e.tau);
     assert_eq!(out.command.hip_target, cmd.hip_target);
