@@ -254,6 +254,25 @@ mod tests {
             ]
         );
         assert!(KeyPath::new(".").is_root());
+        // Nested indices, and both conversions from text.
+        assert_eq!(
+            KeyPath::from("grid[2][10].x").segments(),
+            [
+                Segment::Key("grid"),
+                Segment::Index(2),
+                Segment::Index(10),
+                Segment::Key("x")
+            ]
+        );
+        assert_eq!(
+            KeyPath::from(String::from("body.mass")).as_str(),
+            "body.mass"
+        );
+        assert_eq!(
+            KeyPath::from("speed.steps[1].time").to_string(),
+            "speed.steps[1].time"
+        );
+        assert!(KeyPath::from(".").is_root());
         assert_eq!(
             KeyPath::new("speed").under("initial").as_str(),
             "initial.speed"
