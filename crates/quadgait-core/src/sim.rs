@@ -295,10 +295,7 @@ impl Simulator {
             |t| Ok::<f64, core::convert::Infallible>(speed(t)),
             on_step,
         )
-        .map_err(|e| match e {
-            RunError::Step(s) => s,
-            RunError::Speed(never) => match never {},
-        })
+        .map_err(StepError::from)
     }
 }
 
@@ -310,6 +307,16 @@ pub enum RunError<E> {
     Step(StepError),
     /// The speed command failed (for example a Python callable raised).
     Speed(E),
+}
+
+impl From<RunError<core::convert::Infallible>> for StepError {
+    /// A run whose speed command cannot fail can only stop on a refused step.
+    fn from(e: RunError<core::convert::Infallible>) -> Self {
+        match e {
+            RunError::Step(s) => s,
+            RunError::Speed(never) => match never {},
+        }
+    }
 }
 
 impl<E: fmt::Display> fmt::Display for RunError<E> {

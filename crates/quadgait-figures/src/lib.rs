@@ -265,14 +265,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FigureError> {
 /// (created if missing), atomically. Nothing is written unless every figure rendered.
 /// Returns the paths written, in the order of [`file_names`].
 pub fn write_all_with(dir: &Path, params: &Params) -> Result<Vec<PathBuf>, FigureError> {
-    let figures = render_all(params)?;
+    write_figures(dir, &render_all(params)?)
+}
+
+/// Writes rendered `figures` into `dir` (created if missing), each file atomically;
+/// returns the paths written, in order. The one writer of the paper's figures and the
+/// sweep plots.
+pub(crate) fn write_figures(dir: &Path, figures: &[Figure]) -> Result<Vec<PathBuf>, FigureError> {
     fs::create_dir_all(dir).map_err(|e| FigureError::Io {
         path: dir.to_path_buf(),
         action: "create directory",
         message: e.to_string(),
     })?;
     let mut written = Vec::with_capacity(figures.len());
-    for f in &figures {
+    for f in figures {
         let path = dir.join(&f.file);
         write_atomic(&path, f.svg.as_bytes())?;
         written.push(path);

@@ -2,7 +2,7 @@
 //! crate computes the tables; the front ends that write a sweep's files (the CLI's
 //! `sweep` and `merge`, Python's `SweepResult.write`) draw these beside them.
 
-use crate::{write_atomic, Figure, FigureError};
+use crate::{Figure, FigureError};
 use plotters::prelude::*;
 use quadgait_sweep::SweepResult;
 use std::path::{Path, PathBuf};
@@ -43,19 +43,7 @@ pub fn render(r: &SweepResult) -> Result<Vec<Figure>, FigureError> {
 /// Draws the plots the result has data for ([`render`]) and writes them into `dir`
 /// (created if missing), each file atomically. Returns the paths written.
 pub fn write(r: &SweepResult, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
-    let figures = render(r)?;
-    std::fs::create_dir_all(dir).map_err(|e| FigureError::Io {
-        path: dir.to_path_buf(),
-        action: "create directory",
-        message: e.to_string(),
-    })?;
-    let mut written = Vec::with_capacity(figures.len());
-    for f in &figures {
-        let path = dir.join(&f.file);
-        write_atomic(&path, f.svg.as_bytes())?;
-        written.push(path);
-    }
-    Ok(written)
+    crate::write_figures(dir, &render(r)?)
 }
 
 fn point_label(r: &SweepResult, point: usize) -> String {

@@ -5,7 +5,6 @@ use crate::error::ScenarioError;
 use crate::plan::Plan;
 use crate::record::{record_run, EventRecord, RunSummary, Trace};
 use crate::scenario::Scenario;
-use quadgait_core::RunError;
 use serde::Serialize;
 
 /// Every scalar result of a run and the scenario itself (with every parameter, once), so
@@ -47,12 +46,9 @@ pub fn run_plan(plan: &Plan) -> Result<RunOutput, ScenarioError> {
     let rec = record_run(model, &mut data, plan.steps(), every, |t| {
         Ok::<f64, core::convert::Infallible>(scenario.speed.at(t))
     })
-    .map_err(|e| match e {
-        RunError::Step(source) => ScenarioError::Step {
-            time: data.time,
-            source,
-        },
-        RunError::Speed(never) => match never {},
+    .map_err(|e| ScenarioError::Step {
+        time: data.time,
+        source: e.into(),
     })?;
     Ok(RunOutput {
         trace: rec.trace,

@@ -56,9 +56,9 @@ pub fn transition_map(
     let rungs_n = model.num_gaits().saturating_sub(1);
     let mut up = vec![f64::NAN; rungs_n];
     let mut down = vec![f64::NAN; rungs_n];
-    let step_error = |e: RunError<core::convert::Infallible>| match e {
-        RunError::Step(source) => SweepError::Step { point, source },
-        RunError::Speed(never) => match never {},
+    let step_error = |e: RunError<core::convert::Infallible>| SweepError::Step {
+        point,
+        source: e.into(),
     };
     let rec =
         record_run(&model, &mut data, n, None, |t| Ok(map.speed_at(t))).map_err(step_error)?;
@@ -151,9 +151,9 @@ pub fn cost_run(
     let dt = params.dt;
     let n = (table.duration / dt).round() as u64;
     let start = n - ((table.measure / dt).round() as u64).min(n);
-    let step_error = |e: RunError<core::convert::Infallible>| match e {
-        RunError::Step(source) => SweepError::Step { point, source },
-        RunError::Speed(never) => match never {},
+    let step_error = |e: RunError<core::convert::Infallible>| SweepError::Step {
+        point,
+        source: e.into(),
     };
     let (mut peak, mut friction) = (0.0f64, 0.0f64);
     // Settle, then measure the window from zeroed integrals.
