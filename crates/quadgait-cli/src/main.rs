@@ -16,13 +16,15 @@
 //! stdout (`quadgait run | head`) is not an error.
 
 mod batch;
+mod interrupt;
 mod merge;
+mod progress;
 mod report;
 mod sweep;
 
 use clap::CommandFactory;
 use clap::{Parser, Subcommand};
-use quadgait_scenario::{run_plan, write::create_dir, Plan, Scenario, ScenarioError};
+use quadgait_scenario::{write::create_dir, Plan, Scenario, ScenarioError};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -83,6 +85,10 @@ enum Command {
         /// status 3 if any did (1 if any failed).
         #[arg(long)]
         allow_fall: bool,
+        /// Skip the scenarios whose output folder already holds their complete run (its
+        /// summary.json records the same scenario): after an interrupt, run the rest.
+        #[arg(long)]
+        resume: bool,
     },
     /// List the animal presets (presets/*.toml): name, mass, leg length Y_d, swing time and
     /// the trot's speed of least energy.
@@ -121,6 +127,11 @@ enum Command {
         /// results as DIR/sweep-shard-K-of-N.json for `quadgait merge`.
         #[arg(long, value_name = "K/N")]
         shard: Option<batch::Shard>,
+        /// Continue an interrupted sweep: the runs its journal (DIR/sweep-progress.jsonl,
+        /// or the shard's) holds are not run again; a sweep whose outputs are complete is
+        /// not run at all. Without it a sweep starts afresh.
+        #[arg(long)]
+        resume: bool,
     },
     /// Join the outputs of sharded runs: sweep shards into the sweep's tables, batch
     /// shard folders into one folder with an index.csv.
@@ -176,6 +187,12 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => return usage_error(e),
     };
+    if let Err(e) = interrupt::install() {
+        let _ = writeln!(
+            io::stderr(),
+            "warning: cannot catch SIGINT/SIGTERM ({e}): an interrupt kills the command at once"
+        );
+    }
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli)));
     match result {
         Ok(Ok(code)) => code,
@@ -271,7 +288,8 @@ fn dispatch(cli: Cli) -> Result<ExitCode, CliError> {
             output,
             shard,
             allow_fall,
-        } => batch::cmd_batch(&inputs, jobs, &output, shard, allow_fall, &mut out),
+            resume,
+        } => batch::cmd_batch(&inputs, jobs, &output, shard, allow_fall, resume, &mut out),
         Command::Check { scenario } => cmd_check(&scenario, &mut out),
         Command::Figures { output, validation } => {
             let default = if validation {
@@ -287,7 +305,8 @@ fn dispatch(cli: Cli) -> Result<ExitCode, CliError> {
             jobs,
             output,
             shard,
-        } => sweep::cmd_sweep(&sweep, jobs, output, shard, &mut out),
+            resume,
+        } => sweep::cmd_sweep(&sweep, jobs, output, shard, resume, &mut out),
         Command::Merge { inputs, output } => merge::cmd_merge(&inputs, &output, &mut out),
     }
 }
@@ -314,16 +333,39 @@ fn cmd_run(
     };
     let dir = output.unwrap_or_else(|| Path::new("out").join(&plan.scenario().name));
     // Fail before simulating if the folder cannot be written or another run holds it;
-    // the run goes in whole or not at all.
+    // the run goes in whole or not at all, streamed to disk as it goes.
     let folder = quadgait_scenario::folder::RunFolder::begin(&dir)?;
     let start = Instant::now();
-    let result = run_plan(&plan)?;
-    let simulated = start.elapsed();
-    let files = result.write_into(folder)?;
+    let bar = progress::RunProgress::new(plan.scenario().dt);
+    let stop = interrupt::requested;
+    let mut on_block = |taken, planned| bar.update(taken, planned);
+    let watch = quadgait_scenario::Watch {
+        stop: Some(&stop),
+        progress: Some(&mut on_block),
+    };
+    let written = match quadgait_scenario::run_to_folder(&plan, folder, watch) {
+        Ok(w) => w,
+        Err(ScenarioError::Interrupted {
+            time,
+            steps,
+            planned,
+        }) => {
+            bar.finish();
+            let _ = writeln!(
+                io::stderr(),
+                "quadgait: stopped by {} at t = {time} s ({steps} of {planned} steps); nothing written, {} left as it was",
+                interrupt::name(),
+                dir.display()
+            );
+            return Ok(interrupt::exit_code());
+        }
+        Err(e) => return Err(e.into()),
+    };
+    bar.finish();
     let total = start.elapsed();
-    report::print_run(out, &result.summary, &dir, &files, simulated, total)?;
+    report::print_run(out, &written.summary, &dir, &written.files, total)?;
     out.flush()?;
-    if let (Some(h), false) = (&result.summary.run.halted, allow_fall) {
+    if let (Some(h), false) = (&written.summary.run.halted, allow_fall) {
         let _ = writeln!(
             io::stderr(),
             "error: the run stopped at t = {} s ({}); its files are written; --allow-fall exits 0",

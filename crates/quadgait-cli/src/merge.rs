@@ -3,10 +3,13 @@
 //!
 //! - Sweep shards (`sweep-shard-K-of-N.json` files, in the folders given or given
 //!   directly): assembled into the sweep's tables and plots, exactly as an unsharded run.
-//! - Batch shards (folders of `<scenario>/summary.json`): every scenario folder is copied
-//!   into the output (a name present twice with different contents is an error), and
-//!   `index.csv` lists one row per scenario from its summary.
+//! - Batch shards (folders written by `batch --shard K/N`, each with its
+//!   `batch-shard-K-of-N.json`): checked to be every shard of one batch, then every
+//!   scenario folder they list is copied into the output (a name present twice with
+//!   different contents is an error), and `index.csv` lists one row per scenario from its
+//!   summary.
 
+use crate::batch::{manifest_file, ShardManifest};
 use crate::CliError;
 use quadgait_scenario::write::{create_dir, write_atomic};
 use quadgait_sweep::ShardResults;
@@ -130,25 +133,92 @@ fn cell(v: &serde_json::Value, path: &[&str]) -> String {
     }
 }
 
+fn is_manifest_file(p: &Path) -> bool {
+    p.is_file()
+        && p.file_name().is_some_and(|n| {
+            let n = n.to_string_lossy();
+            n.starts_with("batch-shard-") && n.ends_with(".json")
+        })
+}
+
+/// The shard manifests in `dirs`, each with its folder, checked to be one whole batch:
+/// the same file list and shard count, every shard from 0 to N-1 once (the same shard
+/// found twice, identical, counts once).
+fn batch_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, ShardManifest)>, CliError> {
+    let mut found: Vec<(PathBuf, ShardManifest)> = Vec::new();
+    for dir in dirs {
+        let files: Vec<PathBuf> = sorted_entries(dir)?
+            .into_iter()
+            .filter(|p| is_manifest_file(p))
+            .collect();
+        if files.is_empty() {
+            return Err(CliError::Msg(format!(
+                "{}: no batch-shard-K-of-N.json: merge joins the folders of `quadgait batch --shard K/N` runs, and a shard writes it when it finishes",
+                dir.display()
+            )));
+        }
+        for f in files {
+            let m: ShardManifest = serde_json::from_slice(&read(&f)?)
+                .map_err(|e| CliError::Msg(format!("{}: {e}", f.display())))?;
+            let first = found.first().map(|(_, m)| m);
+            if let Some(first) = first {
+                if first.count != m.count || first.files != m.files {
+                    return Err(CliError::Msg(format!(
+                        "{}: shard {}/{} belongs to another batch (other scenario files or shard count than {})",
+                        f.display(),
+                        m.index,
+                        m.count,
+                        manifest_file(first.index, first.count)
+                    )));
+                }
+            }
+            match found.iter().find(|(_, o)| o.index == m.index) {
+                Some((_, o)) if *o == m => {}
+                Some(_) => {
+                    return Err(CliError::Msg(format!(
+                        "{}: shard {}/{} is given twice with different results",
+                        f.display(),
+                        m.index,
+                        m.count
+                    )))
+                }
+                None => found.push((dir.clone(), m)),
+            }
+        }
+    }
+    let count = found.first().map_or(0, |(_, m)| m.count);
+    if let Some(k) = (0..count).find(|k| !found.iter().any(|(_, m)| m.index == *k)) {
+        return Err(CliError::Msg(format!(
+            "batch shard {k}/{count} is missing (no {} in the folders given): run it with `quadgait batch ... --shard {k}/{count}`, then merge again",
+            manifest_file(k, count)
+        )));
+    }
+    found.sort_by_key(|(_, m)| m.index);
+    Ok(found)
+}
+
 fn merge_batch(
     dirs: &[PathBuf],
     output: &Path,
     out: &mut impl Write,
 ) -> Result<ExitCode, CliError> {
+    let shards = batch_shards(dirs)?;
     create_dir(output)?;
     let mut rows: Vec<(String, String)> = Vec::new();
-    for dir in dirs {
-        for scen in sorted_entries(dir)? {
+    for (dir, m) in &shards {
+        for name in &m.scenarios {
+            let scen = dir.join(name);
             let summary = scen.join("summary.json");
             if !summary.is_file() {
-                continue;
+                return Err(CliError::Msg(format!(
+                    "scenario {name} of batch shard {}/{} is missing from {}",
+                    m.index,
+                    m.count,
+                    dir.display()
+                )));
             }
-            let name = scen
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            let target = output.join(&name);
-            if rows.iter().any(|(n, _)| *n == name) {
+            let target = output.join(name);
+            if rows.iter().any(|(n, _)| n == name) {
                 // The same scenario twice: fine only if every file is identical.
                 for f in sorted_entries(&scen)? {
                     let other = target.join(f.file_name().unwrap_or_default());
@@ -183,12 +253,16 @@ fn merge_batch(
                 .map(|(_, p)| cell(&json, p))
                 .collect::<Vec<_>>()
                 .join(",");
-            rows.push((name, line));
+            rows.push((name.clone(), line));
         }
+    }
+    let failed: Vec<&String> = shards.iter().flat_map(|(_, m)| &m.failed).collect();
+    for f in &failed {
+        let _ = writeln!(std::io::stderr(), "warning: failed in its shard: {f}");
     }
     if rows.is_empty() {
         return Err(CliError::Msg(
-            "no scenario folder (with summary.json) found to merge".into(),
+            "the shards list no finished scenario: nothing to merge".into(),
         ));
     }
     rows.sort();
@@ -206,11 +280,18 @@ fn merge_batch(
     })?;
     writeln!(
         out,
-        "merged {} scenario{} into {} ({})",
+        "merged {} scenario{} of {} shard{} into {} ({}){}",
         rows.len(),
         if rows.len() == 1 { "" } else { "s" },
+        shards.len(),
+        if shards.len() == 1 { "" } else { "s" },
         output.display(),
-        index.display()
+        index.display(),
+        if failed.is_empty() {
+            String::new()
+        } else {
+            format!("; {} scenario(s) had failed in their shards", failed.len())
+        }
     )?;
     Ok(ExitCode::SUCCESS)
 }

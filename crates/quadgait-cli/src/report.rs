@@ -22,19 +22,17 @@ pub(crate) fn print_run(
     s: &Summary,
     dir: &Path,
     files: &[PathBuf],
-    simulated: Duration,
-    total: Duration,
+    wall: Duration,
 ) -> io::Result<()> {
     let sc = &s.scenario;
     writeln!(
         out,
-        "scenario {}: {} s of model time ({} steps of {} ms), {:.3} s wall ({:.3} s simulating)",
+        "scenario {}: {} s of model time ({} steps of {} ms), {:.3} s wall (simulated and written)",
         s.name,
         num(s.run.duration, 3),
         s.run.steps,
         sc.dt * 1e3,
-        total.as_secs_f64(),
-        simulated.as_secs_f64()
+        wall.as_secs_f64()
     )?;
     writeln!(out)?;
     if s.run.switches.is_empty() {

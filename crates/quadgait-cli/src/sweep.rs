@@ -5,7 +5,7 @@ use crate::batch::Shard;
 use crate::CliError;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quadgait_scenario::write::{create_dir, write_atomic};
-use quadgait_sweep::{ShardResults, Sweep, SweepError, SweepResult};
+use quadgait_sweep::{ShardResults, Sweep, SweepError, SweepResult, TaskResult};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -51,11 +51,75 @@ fn progress_bar(len: usize) -> ProgressBar {
     bar
 }
 
+/// The journal of a sweep (or shard) in progress, beside its outputs: a header line with
+/// the sweep and the shard, then one line per finished task (`{"task": i, "result": ...}`,
+/// `i` its position in the shard's task list). Removed once the outputs are written;
+/// `--resume` reads it and runs only the tasks missing from it.
+fn journal_file(shard: Option<Shard>) -> String {
+    match shard {
+        Some(sh) => format!("sweep-shard-{}-of-{}.progress.jsonl", sh.index, sh.count),
+        None => "sweep-progress.jsonl".into(),
+    }
+}
+
+fn journal_header(sweep: &Sweep, index: usize, count: usize) -> serde_json::Value {
+    serde_json::json!({ "sweep": sweep, "index": index, "count": count })
+}
+
+/// The results a journal holds for this sweep and shard, by task position; empty if the
+/// journal is missing or belongs to another sweep. A last line cut short by a kill is
+/// ignored (its task runs again).
+fn read_journal(path: &Path, header: &serde_json::Value, tasks: usize) -> Vec<Option<TaskResult>> {
+    let mut done = vec![None; tasks];
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return done;
+    };
+    let mut lines = text.lines();
+    let same = lines
+        .next()
+        .and_then(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .is_some_and(|h| h == *header);
+    if !same {
+        return done;
+    }
+    for l in lines {
+        let Ok(v) = serde_json::from_str::<serde_json::Value>(l) else {
+            continue;
+        };
+        let (Some(i), Some(r)) = (v.get("task").and_then(|i| i.as_u64()), v.get("result")) else {
+            continue;
+        };
+        if let (Some(slot), Ok(r)) = (
+            done.get_mut(i as usize),
+            TaskResult::from_json_str(&r.to_string()),
+        ) {
+            *slot = Some(r);
+        }
+    }
+    done
+}
+
+/// Whether `file` (sweep.json or a shard file) records exactly this sweep (and shard).
+fn records_sweep(file: &Path, sweep: &Sweep, shard: Option<Shard>) -> bool {
+    let Ok(text) = std::fs::read(file) else {
+        return false;
+    };
+    let Ok(v) = serde_json::from_slice::<serde_json::Value>(&text) else {
+        return false;
+    };
+    let same_shard = shard.is_none_or(|sh| {
+        v.get("index").and_then(|i| i.as_u64()) == Some(sh.index as u64)
+            && v.get("count").and_then(|i| i.as_u64()) == Some(sh.count as u64)
+    });
+    same_shard && serde_json::to_value(sweep).ok().as_ref() == v.get("sweep")
+}
+
 pub(crate) fn cmd_sweep(
     file: &Path,
     jobs: Option<u32>,
     output: Option<PathBuf>,
     shard: Option<Shard>,
+    resume: bool,
     out: &mut impl Write,
 ) -> Result<ExitCode, CliError> {
     let sweep = Sweep::from_path(file)?;
@@ -65,41 +129,130 @@ pub(crate) fn cmd_sweep(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         |j| j as usize,
     );
-    let tasks = sweep.tasks().len();
+    let all = sweep.tasks().len();
+    let (index, count) = shard.map_or((0, 1), |sh| (sh.index, sh.count));
+    let final_file = match shard {
+        Some(sh) => dir.join(shard_file(sh.index, sh.count)),
+        None => dir.join(quadgait_sweep::SWEEP_FILE),
+    };
+    let journal = dir.join(journal_file(shard));
+    if resume && !journal.exists() && records_sweep(&final_file, &sweep, shard) {
+        writeln!(
+            out,
+            "sweep {}: complete already in {} (--resume); nothing to run",
+            sweep.name,
+            final_file.display()
+        )?;
+        out.flush()?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let tasks = ShardResults::tasks(&sweep, index, count);
+    let header = journal_header(&sweep, index, count);
+    let mut done = if resume {
+        read_journal(&journal, &header, tasks.len())
+    } else {
+        vec![None; tasks.len()]
+    };
+    let resumed = done.iter().filter(|d| d.is_some()).count();
+    // The journal is rewritten with what it held, then grows a line per finished task.
+    let mut text = header.to_string() + "\n";
+    for (i, r) in done.iter().enumerate() {
+        if let Some(r) = r {
+            text += &serde_json::json!({ "task": i, "result": r }).to_string();
+            text.push('\n');
+        }
+    }
+    write_atomic(&journal, |w| w.write_all(text.as_bytes()))?;
+    let log = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&journal)
+        .map_err(|e| CliError::Msg(format!("cannot write {}: {e}", journal.display())))?;
+    let log = std::sync::Mutex::new(log);
+    let todo: Vec<usize> = (0..tasks.len()).filter(|&i| done[i].is_none()).collect();
+    let todo_tasks: Vec<_> = todo.iter().map(|&i| tasks[i]).collect();
+    let bar = progress_bar(todo.len());
     let start = Instant::now();
+    let fresh = quadgait_sweep::run_tasks(
+        &sweep,
+        &todo_tasks,
+        threads,
+        |k, r| {
+            let line = serde_json::json!({ "task": todo[k], "result": r }).to_string() + "\n";
+            if let Ok(mut f) = log.lock() {
+                // A journal that cannot grow only costs a rerun of the task on --resume.
+                let _ = f.write_all(line.as_bytes());
+            }
+            bar.inc(1);
+        },
+        crate::interrupt::requested,
+    )?;
+    bar.finish_and_clear();
+    let ran = fresh.iter().filter(|r| r.is_some()).count();
+    for (k, r) in fresh.into_iter().enumerate() {
+        if r.is_some() {
+            done[todo[k]] = r;
+        }
+    }
+    let finished = done.iter().filter(|d| d.is_some()).count();
+    if finished < tasks.len() {
+        let _ = writeln!(
+            std::io::stderr(),
+            "quadgait: stopped by {}: {finished} of {} runs done ({ran} now, {resumed} before), kept in {}; `quadgait sweep {} --resume` (same arguments) runs the rest",
+            crate::interrupt::name(),
+            tasks.len(),
+            journal.display(),
+            file.display()
+        );
+        return Ok(crate::interrupt::exit_code());
+    }
+    let results: Vec<TaskResult> = done.into_iter().flatten().collect();
+    let secs = start.elapsed().as_secs_f64();
+    let note = if resumed > 0 {
+        format!(" ({resumed} of them from {} before)", journal.display())
+    } else {
+        String::new()
+    };
     match shard {
         Some(sh) => {
-            let mine = (sh.index..tasks).step_by(sh.count).count();
-            let bar = progress_bar(mine);
-            let part = ShardResults::run(&sweep, sh.index, sh.count, threads, || bar.inc(1))?;
-            bar.finish_and_clear();
-            let path = dir.join(shard_file(sh.index, sh.count));
+            let part = ShardResults {
+                sweep: sweep.clone(),
+                index: sh.index,
+                count: sh.count,
+                results,
+            };
             let text = part.to_json_string();
-            write_atomic(&path, |w| w.write_all(text.as_bytes()))?;
+            write_atomic(&final_file, |w| w.write_all(text.as_bytes()))?;
             writeln!(
                 out,
-                "sweep {}: shard {}/{}: {mine} of {tasks} runs in {:.2} s -> {}\njoin the shards with: quadgait merge {} -o {}",
+                "sweep {}: shard {}/{}: {} of {all} runs in {secs:.2} s{note} -> {}\njoin the shards with: quadgait merge {} -o {}",
                 sweep.name,
                 sh.index,
                 sh.count,
-                start.elapsed().as_secs_f64(),
-                path.display(),
+                tasks.len(),
+                final_file.display(),
                 dir.display(),
                 dir.display()
             )?;
         }
         None => {
-            let bar = progress_bar(tasks);
-            let result = quadgait_sweep::run(&sweep, threads, || bar.inc(1))?;
-            bar.finish_and_clear();
-            let secs = start.elapsed().as_secs_f64();
+            let result = ShardResults::merge(vec![ShardResults {
+                sweep: sweep.clone(),
+                index: 0,
+                count: 1,
+                results,
+            }])?;
             let files = write_sweep(&result, &dir)?;
-            print_summary(out, &result, tasks, secs, threads)?;
+            print_summary(out, &result, all, secs, threads)?;
+            if resumed > 0 {
+                writeln!(out, "  {resumed} of {all} runs resumed{note}")?;
+            }
             for f in files {
                 writeln!(out, "  {}", f.display())?;
             }
         }
     }
+    drop(log);
+    let _ = std::fs::remove_file(&journal);
     out.flush()?;
     Ok(ExitCode::SUCCESS)
 }

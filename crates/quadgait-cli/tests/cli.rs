@@ -485,9 +485,24 @@ fn shards_partition_the_sorted_list() {
         );
         assert!(out.status.success(), "{}", text(&out.stderr));
     }
-    assert_eq!(listing(&cwd.join("res")), ["s0", "s1", "s2", "s3", "s4"]);
+    // Each shard leaves its manifest beside the folders, for `merge`.
+    assert_eq!(
+        listing(&cwd.join("res")),
+        [
+            "batch-shard-0-of-2.json",
+            "batch-shard-1-of-2.json",
+            "s0",
+            "s1",
+            "s2",
+            "s3",
+            "s4"
+        ]
+    );
     let out = quadgait(&cwd, &["batch", "in", "--shard", "0/2", "-o", "r2"]);
-    assert_eq!(listing(&cwd.join("r2")), ["s0", "s2", "s4"]);
+    assert_eq!(
+        listing(&cwd.join("r2")),
+        ["batch-shard-0-of-2.json", "s0", "s2", "s4"]
+    );
     assert!(out.status.success());
     let bad = quadgait(&cwd, &["batch", "in", "--shard", "2/2"]);
     assert_eq!(bad.status.code(), Some(2));

@@ -75,6 +75,17 @@ pub enum ScenarioError {
         #[source]
         source: quadgait_core::StepError,
     },
+    /// The caller stopped the run (an interrupt: SIGINT, SIGTERM) before it finished; its
+    /// folder was left as it was.
+    #[error("interrupted at t = {time} s, after {steps} of {planned} steps; nothing written")]
+    Interrupted {
+        /// Simulated time when it stopped, s.
+        time: f64,
+        /// Steps taken.
+        steps: u64,
+        /// Steps planned.
+        planned: u64,
+    },
 }
 
 impl ScenarioError {

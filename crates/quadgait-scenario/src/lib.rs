@@ -9,7 +9,9 @@
 //! [`run()`] steps the model and returns a [`RunOutput`]: the sampled [`Trace`], every event
 //! and a [`Summary`] (through the one run loop, [`quadgait_core::run`], and the one
 //! [`Recorder`]); [`RunOutput::write_to`] writes `trace.csv`, `events.csv`,
-//! `summary.json` and `scenario.toml` atomically. [`PAPER_EXPERIMENTS`] embeds the
+//! `summary.json` and `scenario.toml` atomically; [`run_to_folder`] streams a run of any
+//! length to its folder in bounded memory, stoppable between blocks (the CLI's way).
+//! [`PAPER_EXPERIMENTS`] embeds the
 //! paper's scenario files (`scenarios/`: the steady runs of Fig. 9, the speed steps of
 //! Figs. 10-13), the one definition of those runs for the figures and the Python package.
 //!
@@ -44,6 +46,7 @@ pub mod profile;
 pub mod record;
 pub mod run;
 pub mod scenario;
+pub mod stream;
 pub mod write;
 
 pub use error::{Located, ScenarioError};
@@ -59,6 +62,7 @@ pub use record::{
 };
 pub use run::{run, run_plan, RunOutput, Summary};
 pub use scenario::{Initial, Output, Scenario, MAX_STEPS, MAX_TRACE_ROWS};
+pub use stream::{run_to_folder, Watch, Written};
 pub use write::{
     write_atomic, EVENTS_FILE, EVENT_COLUMNS, SCENARIO_FILE, SUMMARY_FILE, TRACE_FILE,
 };

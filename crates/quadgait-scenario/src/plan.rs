@@ -3,9 +3,7 @@
 
 use crate::error::ScenarioError;
 use crate::load::Format;
-use crate::scenario::{
-    param_error, validate_name, with_toml_line, Scenario, MAX_STEPS, MAX_TRACE_ROWS,
-};
+use crate::scenario::{param_error, validate_name, with_toml_line, Scenario, MAX_STEPS};
 use quadgait_core::{Data, Model};
 use std::path::Path;
 
@@ -87,16 +85,6 @@ impl Plan {
             return Err(ScenarioError::invalid(
                 "output.every",
                 "output.every must be >= 1 step, got 0",
-            ));
-        }
-        let rows = n / every + 1;
-        if rows > MAX_TRACE_ROWS {
-            return Err(ScenarioError::invalid(
-                "output.every",
-                format!(
-                    "output.every = {every} gives {rows} trace rows for {n} steps, more than {MAX_TRACE_ROWS}: raise output.every to at least {}",
-                    n.div_ceil(MAX_TRACE_ROWS - 1)
-                ),
             ));
         }
         // The core's own checks of the initial state (the core names its own fields:

@@ -153,8 +153,20 @@ impl Trace {
     /// dominates the cost of writing, so long traces are formatted in row blocks on
     /// several threads (the bytes are the same whatever the thread count).
     pub fn write_csv(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
+        Self::write_csv_header(w)?;
+        self.write_csv_rows(w)
+    }
+
+    /// Writes the CSV header line of [`Trace::write_csv`].
+    pub fn write_csv_header(w: &mut impl std::io::Write) -> std::io::Result<()> {
         w.write_all(trace_columns().join(",").as_bytes())?;
-        w.write_all(b"\n")?;
+        w.write_all(b"\n")
+    }
+
+    /// Writes the rows of [`Trace::write_csv`] without the header: a trace written block by
+    /// block (header once, then each block's rows) has the bytes of the whole trace
+    /// written at once.
+    pub fn write_csv_rows(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
         let rows = self.len();
         let threads = std::thread::available_parallelism()
             .map_or(1, |n| n.get())
@@ -432,6 +444,8 @@ pub struct Recorder {
     x_quarter: Option<f64>,
     trace: Trace,
     events: Vec<EventRecord>,
+    /// The switches and the halt, kept for the summary when `events` is drained.
+    milestones: Vec<EventRecord>,
     halted: bool,
     peak_friction: f64,
 }
@@ -449,8 +463,9 @@ impl Recorder {
             start: *data,
             k_quarter,
             x_quarter: (k_quarter == 0).then_some(data.plant.position[0]),
-            trace: Trace::with_capacity(usize::try_from(rows).unwrap_or(usize::MAX).min(1 << 21)),
+            trace: Trace::with_capacity(usize::try_from(rows).unwrap_or(usize::MAX).min(1 << 16)),
             events: Vec::new(),
+            milestones: Vec::new(),
             halted: false,
             peak_friction: 0.0,
         }
@@ -460,13 +475,17 @@ impl Recorder {
     #[inline]
     pub fn record(&mut self, model: &Model, data: &Data, report: &StepReport) {
         for e in &report.events {
-            self.halted |= matches!(e, Event::Halt(_));
-            self.events.push(EventRecord {
+            let record = EventRecord {
                 time: data.time,
                 step: data.steps,
                 speed_command: report.diagnostics.speed_command,
                 event: *e,
-            });
+            };
+            if matches!(e, Event::Switch(_) | Event::Halt(_)) {
+                self.halted |= matches!(e, Event::Halt(_));
+                self.milestones.push(record);
+            }
+            self.events.push(record);
         }
         for l in &report.diagnostics.legs {
             self.peak_friction = self.peak_friction.max(l.friction_ratio);
@@ -487,13 +506,30 @@ impl Recorder {
         data.steps - self.start.steps
     }
 
+    /// Whether the run has halted (a fall, a slip, a diverged state).
+    pub fn halted(&self) -> bool {
+        self.halted
+    }
+
+    /// The trace rows recorded since the last call, moved out: a run written to disk as it
+    /// goes takes them block by block, so memory does not grow with the run.
+    pub fn take_trace(&mut self) -> Trace {
+        std::mem::take(&mut self.trace)
+    }
+
+    /// The events recorded since the last call, moved out (the summary keeps its switches
+    /// and halt either way).
+    pub fn take_events(&mut self) -> Vec<EventRecord> {
+        std::mem::take(&mut self.events)
+    }
+
     /// The trace, events and summary, `data` being the state after the last step.
     pub fn finish(self, model: &Model, data: &Data) -> Recording {
         let names: Vec<String> = model.params().gaits.names().map(String::from).collect();
         let dt = model.params().dt;
         let mut switches = Vec::new();
         let mut halted = None;
-        for r in &self.events {
+        for r in &self.milestones {
             match r.event {
                 Event::Switch(s) => {
                     let (from, to) = (s.from.index(), s.to.index());

@@ -4,7 +4,7 @@
 use crate::error::ScenarioError;
 use crate::plan::Plan;
 use crate::record::{record_run, EventRecord, RunSummary, Trace};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, MAX_TRACE_ROWS};
 use serde::Serialize;
 
 /// Every scalar result of a run and the scenario itself (with every parameter, once), so
@@ -38,11 +38,27 @@ pub fn run(scenario: &Scenario) -> Result<RunOutput, ScenarioError> {
     run_plan(&Plan::new(scenario.clone())?)
 }
 
-/// Runs a validated plan (nothing is checked again).
+/// Runs a validated plan, the whole trace kept in memory (at most [`MAX_TRACE_ROWS`] rows;
+/// none with `output.trace = false`). [`crate::run_to_folder`] streams a run of any length
+/// to disk instead.
 pub fn run_plan(plan: &Plan) -> Result<RunOutput, ScenarioError> {
     let (scenario, model) = (plan.scenario(), plan.model());
     let mut data = *plan.initial_state();
-    let every = Some(scenario.output.every);
+    let out = &scenario.output;
+    let rows = (plan.steps() / out.every).saturating_add(1);
+    if out.trace && rows > MAX_TRACE_ROWS {
+        return Err(ScenarioError::invalid(
+            "output.every",
+            format!(
+                "output.every = {} gives {rows} trace rows, more than the {MAX_TRACE_ROWS} a run \
+                 keeps in memory: raise output.every to at least {}, set output.trace = false, \
+                 or run it with `quadgait run`, which streams the trace to disk without a limit",
+                out.every,
+                plan.steps().div_ceil(MAX_TRACE_ROWS - 1)
+            ),
+        ));
+    }
+    let every = out.trace.then_some(out.every);
     let rec = record_run(model, &mut data, plan.steps(), every, |t| {
         Ok::<f64, core::convert::Infallible>(scenario.speed.at(t))
     })

@@ -11,8 +11,9 @@ use std::path::Path;
 /// Most simulation steps one scenario may take (1e9: about 11 days of model time at 1 ms).
 pub const MAX_STEPS: u64 = 1_000_000_000;
 
-/// Most trace rows one scenario may record (each row holds 66 numbers, 528 bytes): raise
-/// `output.every` for longer runs.
+/// Most trace rows a run keeps in memory ([`crate::run_plan`]; each row holds 66 numbers,
+/// 528 bytes). A run streamed to disk ([`crate::run_to_folder`], `quadgait run`) has no
+/// row limit.
 pub const MAX_TRACE_ROWS: u64 = 1_000_000;
 
 /// Longest scenario name, in bytes.
@@ -532,19 +533,21 @@ mod tests {
         assert!(s.validate().is_ok(), "{:?}", s.validate());
         s.duration = 1000.000001;
         assert_eq!(s.validate().unwrap_err().key(), Some("duration"));
-        // At most MAX_TRACE_ROWS rows, n / every + 1 of them: 999 999 steps every step
-        // make 1 000 000 rows; one more step is refused, with an `every` that fits.
+        // No row cap in validation (a run streamed to disk has none); a trace kept in
+        // memory holds at most MAX_TRACE_ROWS rows, n / every + 1 of them: 1 000 000 steps
+        // every step make one too many, refused before a step with an `every` that fits.
         let mut s = base();
-        s.duration = 999.999;
-        s.output.every = 1;
-        assert_eq!(s.steps() / s.output.every + 1, MAX_TRACE_ROWS);
-        assert!(s.validate().is_ok());
         s.duration = 1000.0;
-        let e = s.validate().unwrap_err();
+        s.output.every = 1;
+        assert!(s.validate().is_ok());
+        let plan = Plan::new(s.clone()).unwrap();
+        let e = crate::run_plan(&plan).unwrap_err();
         assert_eq!(e.key(), Some("output.every"));
         assert!(e.to_string().contains("at least 2"), "{e}");
-        s.output.every = 2;
-        assert!(s.validate().is_ok());
+        // Without a trace nothing limits the run.
+        s.output.trace = false;
+        let out = crate::run_plan(&Plan::new(s).unwrap()).unwrap();
+        assert_eq!((out.summary.run.steps, out.trace.len()), (1_000_000, 0));
     }
 
     #[test]
@@ -739,8 +742,12 @@ mod tests {
     }
 
     #[test]
-    fn too_many_trace_rows_are_refused_with_a_fix() {
-        let e = err("name = \"t\"\nduration = 2000.0\n[output]\nevery = 1\n[speed]\nprofile = \"constant\"\nvalue = 1.0\n");
+    fn a_trace_too_long_for_memory_is_refused_with_a_fix_and_streams_to_disk() {
+        let text = "name = \"t\"\nduration = 2000.0\n[output]\nevery = 1\n[speed]\nprofile = \"constant\"\nvalue = 1.0\n";
+        // A valid scenario: `quadgait run` streams it (crate::stream) ...
+        let plan = Plan::from_toml_str(text).unwrap();
+        // ... but a trace of 2 000 001 rows is not kept in memory.
+        let e = crate::run_plan(&plan).unwrap_err();
         assert_eq!(e.key(), Some("output.every"));
         assert!(
             e.to_string().contains("raise output.every to at least 3"),

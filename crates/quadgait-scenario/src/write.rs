@@ -4,7 +4,7 @@
 
 use crate::error::ScenarioError;
 use crate::record::EventRecord;
-use crate::run::RunOutput;
+use crate::run::{RunOutput, Summary};
 use quadgait_core::{Event, HaltReason};
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
@@ -148,23 +148,7 @@ impl RunOutput {
             write_atomic(&p, |w| self.write_events_csv(w))?;
             written.push(p);
         }
-        if out.summary {
-            let p = dir.join(SUMMARY_FILE);
-            write_atomic(&p, |w| {
-                serde_json::to_writer_pretty(&mut *w, &self.summary)?;
-                w.write_all(b"\n")
-            })?;
-            written.push(p);
-        }
-        if out.scenario {
-            let p = dir.join(SCENARIO_FILE);
-            let text = format!(
-                "# The scenario of this run, as read; `quadgait run {SCENARIO_FILE}` repeats it.\n{}",
-                self.summary.scenario.to_toml_string()
-            );
-            write_atomic(&p, |w| w.write_all(text.as_bytes()))?;
-            written.push(p);
-        }
+        written.extend(write_summary_files(dir, &self.summary)?);
         Ok(written)
     }
 
@@ -173,42 +157,77 @@ impl RunOutput {
     /// m/s, `energy` J/m and `amplitude` rad of a switch; `reason` a halt's code. Cells that
     /// do not apply are empty.
     pub fn write_events_csv(&self, w: &mut impl Write) -> io::Result<()> {
-        let gaits = self.summary.scenario.gaits.gaits();
-        let gname =
-            |i: quadgait_core::GaitIndex| gaits.get(i.index()).map_or("?", |g| g.name.as_str());
-        let leg = quadgait_core::leg_name;
         writeln!(w, "{EVENT_COLUMNS}")?;
-        for EventRecord { time, event, .. } in &self.events {
-            match event {
-                Event::TouchDown { leg: l, foot_x } => {
-                    writeln!(w, "{time},touch_down,{},{foot_x},,,,,,", leg(*l))?
-                }
-                Event::LiftOff { leg: l } => writeln!(w, "{time},lift_off,{},,,,,,,", leg(*l))?,
-                Event::Switch(s) => writeln!(
-                    w,
-                    "{time},switch,,,{},{},{},{},{},",
-                    gname(s.from),
-                    gname(s.to),
-                    s.speed,
-                    s.energy,
-                    s.amplitude
-                )?,
-                Event::Halt(h) => {
-                    let (l, code) = match h {
-                        HaltReason::TrunkOnGround => ("", "trunk_on_ground"),
-                        HaltReason::HipOnGround(i) => (leg(*i), "hip_on_ground"),
-                        HaltReason::LegHorizontal(i) => (leg(*i), "leg_horizontal"),
-                        HaltReason::NonFinite => ("", "non_finite"),
-                        HaltReason::Slip { leg: i, .. } => (leg(*i), "slip"),
-                        _ => ("", "other"),
-                    };
-                    writeln!(w, "{time},halt,{l},,,,,,,{code}")?
-                }
-                _ => writeln!(w, "{time},other,,,,,,,,")?,
-            }
-        }
-        Ok(())
+        write_event_rows(w, &self.summary.scenario.gaits, &self.events)
     }
+}
+
+/// Writes `summary.json` and `scenario.toml` into `dir` (each atomically) when the
+/// scenario's `[output]` asks for them; returns their paths.
+pub fn write_summary_files(dir: &Path, summary: &Summary) -> Result<Vec<PathBuf>, ScenarioError> {
+    let out = &summary.scenario.output;
+    let mut written = Vec::new();
+    if out.summary {
+        let p = dir.join(SUMMARY_FILE);
+        write_atomic(&p, |w| {
+            serde_json::to_writer_pretty(&mut *w, summary)?;
+            w.write_all(b"\n")
+        })?;
+        written.push(p);
+    }
+    if out.scenario {
+        let p = dir.join(SCENARIO_FILE);
+        let text = format!(
+            "# The scenario of this run, as read; `quadgait run {SCENARIO_FILE}` repeats it.\n{}",
+            summary.scenario.to_toml_string()
+        );
+        write_atomic(&p, |w| w.write_all(text.as_bytes()))?;
+        written.push(p);
+    }
+    Ok(written)
+}
+
+/// Writes `events` as lines of `events.csv` without the header ([`RunOutput::write_events_csv`]
+/// has the columns), gait names from `gaits`: a log written block by block has the bytes
+/// of one written at once.
+pub fn write_event_rows(
+    w: &mut impl Write,
+    gaits: &quadgait_core::GaitLadder,
+    events: &[EventRecord],
+) -> io::Result<()> {
+    let gaits = gaits.gaits();
+    let gname = |i: quadgait_core::GaitIndex| gaits.get(i.index()).map_or("?", |g| g.name.as_str());
+    let leg = quadgait_core::leg_name;
+    for EventRecord { time, event, .. } in events {
+        match event {
+            Event::TouchDown { leg: l, foot_x } => {
+                writeln!(w, "{time},touch_down,{},{foot_x},,,,,,", leg(*l))?
+            }
+            Event::LiftOff { leg: l } => writeln!(w, "{time},lift_off,{},,,,,,,", leg(*l))?,
+            Event::Switch(s) => writeln!(
+                w,
+                "{time},switch,,,{},{},{},{},{},",
+                gname(s.from),
+                gname(s.to),
+                s.speed,
+                s.energy,
+                s.amplitude
+            )?,
+            Event::Halt(h) => {
+                let (l, code) = match h {
+                    HaltReason::TrunkOnGround => ("", "trunk_on_ground"),
+                    HaltReason::HipOnGround(i) => (leg(*i), "hip_on_ground"),
+                    HaltReason::LegHorizontal(i) => (leg(*i), "leg_horizontal"),
+                    HaltReason::NonFinite => ("", "non_finite"),
+                    HaltReason::Slip { leg: i, .. } => (leg(*i), "slip"),
+                    _ => ("", "other"),
+                };
+                writeln!(w, "{time},halt,{l},,,,,,,{code}")?
+            }
+            _ => writeln!(w, "{time},other,,,,,,,,")?,
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

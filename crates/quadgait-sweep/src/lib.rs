@@ -23,5 +23,6 @@ pub use definition::{CostTable, GridPoint, Sweep, Task, TransitionMap, MAX_POINT
 pub use error::SweepError;
 pub use experiments::{CostResult, RungTransition, TransitionResult};
 pub use results::{
-    run, run_task, ShardResults, SweepResult, TaskResult, COST_FILE, SWEEP_FILE, TRANSITION_FILE,
+    run, run_task, run_tasks, ShardResults, SweepResult, TaskResult, COST_FILE, SWEEP_FILE,
+    TRANSITION_FILE,
 };

@@ -86,6 +86,39 @@ pub fn run(
     ShardResults::merge(vec![ShardResults::run(sweep, 0, 1, jobs, progress)?])
 }
 
+/// Runs `tasks` of `sweep` on a rayon pool of `jobs` threads (0: all cores). Each result
+/// goes to `on_result` with the task's position in `tasks` as soon as it is done (on the
+/// worker's thread: a caller can keep a journal, so an interrupted sweep resumes); once
+/// `stop()` is true no further task starts. Returns the results in the order of `tasks`,
+/// `None` for a task that did not run.
+pub fn run_tasks(
+    sweep: &Sweep,
+    tasks: &[Task],
+    jobs: usize,
+    on_result: impl Fn(usize, &TaskResult) + Sync,
+    stop: impl Fn() -> bool + Sync,
+) -> Result<Vec<Option<TaskResult>>, SweepError> {
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| SweepError::invalid("jobs", e.to_string()))?;
+    pool.install(|| {
+        tasks
+            .par_iter()
+            .enumerate()
+            .map(|(i, &t)| {
+                if stop() {
+                    return Ok(None);
+                }
+                let r = run_task(sweep, t)?;
+                on_result(i, &r);
+                Ok(Some(r))
+            })
+            .collect()
+    })
+}
+
 /// The sweep's tables.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepResult {
@@ -315,39 +348,31 @@ impl ShardResults {
         jobs: usize,
         progress: impl Fn() + Sync,
     ) -> Result<Self, SweepError> {
-        use rayon::prelude::*;
         if count == 0 || index >= count {
             return Err(SweepError::invalid(
                 "shard",
                 format!("shard must be K/N with 0 <= K < N, got {index}/{count}"),
             ));
         }
-        let tasks: Vec<Task> = sweep
-            .tasks()
-            .into_iter()
-            .skip(index)
-            .step_by(count)
-            .collect();
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(jobs)
-            .build()
-            .map_err(|e| SweepError::invalid("jobs", e.to_string()))?;
-        let results: Result<Vec<_>, _> = pool.install(|| {
-            tasks
-                .par_iter()
-                .map(|&t| {
-                    let r = run_task(sweep, t);
-                    progress();
-                    r
-                })
-                .collect()
-        });
+        let tasks = Self::tasks(sweep, index, count);
+        let results = run_tasks(sweep, &tasks, jobs, |_, _| progress(), || false)?;
         Ok(Self {
             sweep: sweep.clone(),
             index,
             count,
-            results: results?,
+            results: results.into_iter().flatten().collect(),
         })
+    }
+
+    /// The tasks of shard `index` of `count`: every `count`-th task of the sweep from
+    /// `index`, in order.
+    pub fn tasks(sweep: &Sweep, index: usize, count: usize) -> Vec<Task> {
+        sweep
+            .tasks()
+            .into_iter()
+            .skip(index)
+            .step_by(count.max(1))
+            .collect()
     }
 
     /// As JSON (exact floats; NaN as null).
