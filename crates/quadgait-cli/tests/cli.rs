@@ -274,6 +274,40 @@ fn default_run_works_from_an_empty_folder_and_switches_at_the_predicted_speeds()
 }
 
 #[test]
+fn the_schema_reference_names_exactly_the_required_keys() {
+    // scenarios/default-ramp.toml and the README say which keys are required; a file of
+    // only those runs, and one without any of them fails naming it.
+    let reference = fs::read_to_string(scenarios_dir().join("default-ramp.toml")).unwrap();
+    let readme = fs::read_to_string(repo().join("README.md")).unwrap();
+    assert!(
+        reference.contains("# This file doubles as the schema reference. Required: `name`, `duration` and `[speed]`;"),
+        "{reference:.1200}"
+    );
+    assert!(readme.contains("`name`, `duration` and\n`[speed]` are required"));
+    let cwd = temp("required");
+    let parts = [
+        ("name", "name = \"m\"\n"),
+        ("duration", "duration = 0.1\n"),
+        ("speed", "[speed]\nprofile = \"constant\"\nvalue = 1.0\n"),
+    ];
+    let all: String = parts.iter().map(|(_, t)| *t).collect();
+    fs::write(cwd.join("all.toml"), &all).unwrap();
+    let o = quadgait(&cwd, &["check", "all.toml"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    for (key, t) in parts {
+        fs::write(cwd.join("less.toml"), all.replace(t, "")).unwrap();
+        let o = quadgait(&cwd, &["check", "less.toml"]);
+        assert_eq!(o.status.code(), Some(1), "without {key}");
+        assert!(
+            text(&o.stderr).contains(&format!("missing field `{key}`")),
+            "{}",
+            text(&o.stderr)
+        );
+    }
+    fs::remove_dir_all(&cwd).unwrap();
+}
+
+#[test]
 fn the_shipped_default_ramp_file_is_the_embedded_default() {
     let cwd = temp("same-default");
     let a = quadgait(&cwd, &["run", "-o", "a"]);
