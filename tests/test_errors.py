@@ -284,3 +284,49 @@ def test_huge_and_tiny_values_are_echoed_short() -> None:
     assert "got 5e-324" in str(e.value) and len(str(e.value)) < 120, str(e.value)
     assert qg.MAX_SPEED == 1000.0
     sim.step(qg.MAX_SPEED)
+
+
+def test_deep_nesting_is_an_error_not_a_crash(tmp_path) -> None:
+    # A list nested 15,000 deep once overflowed the stack of the conversion (SIGSEGV). In
+    # a child interpreter, so a crash fails this test instead of ending the run.
+    import subprocess
+    import sys
+
+    deep_file = tmp_path / "deep.toml"
+    deep_file.write_text(
+        'name = "d"\nduration = 1.0\n[speed]\nprofile = "constant"\nvalue = '
+        + "[" * 15000
+        + "]" * 15000
+        + "\n"
+    )
+    code = f"""
+import quadgait as qg
+deep = []
+for _ in range(15000):
+    deep = [deep]
+cases = {{
+    "Params(body=...)": lambda: qg.Params(body={{"mass": deep}}),
+    "Params(mass=...)": lambda: qg.Params(mass=deep),
+    "Params.from_dict": lambda: qg.Params.from_dict({{"body": {{"mass": deep}}}}),
+    "run_scenario(dict)": lambda: qg.run_scenario(
+        {{"name": "d", "duration": 1.0, "speed": {{"profile": "constant", "value": deep}}}}
+    ),
+    "Params.from_toml_str": lambda: qg.Params.from_toml_str("[body]\\nmass = " + "[" * 15000 + "]" * 15000),
+    "run_scenario(file)": lambda: qg.run_scenario({str(deep_file)!r}),
+}}
+for name, case in cases.items():
+    try:
+        case()
+    except (ValueError, TypeError) as e:
+        print(name, type(e).__name__, str(e)[:300].replace(chr(10), " "))
+    else:
+        print(name, "accepted")
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, (out.returncode, out.stderr[-2000:])
+    lines = out.stdout.splitlines()
+    assert len(lines) == 6, out.stdout
+    for line in lines:
+        assert "accepted" not in line, line
+        assert len(line) < 400, line
+    assert any("nested deeper than 32 levels" in l for l in lines), out.stdout

@@ -13,8 +13,28 @@ use quadgait_scenario::load;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
+/// Deepest nesting of lists and dicts accepted in a Python value (a scenario is at most
+/// four levels deep): deeper is an error, not a stack overflow of the conversion.
+pub const MAX_DEPTH: usize = 32;
+
 /// Python object to a TOML value; `path` names it in errors.
 pub fn py_to_toml(obj: &Bound<'_, PyAny>, path: &str) -> Result<toml::Value> {
+    to_toml(obj, path, 0)
+}
+
+fn to_toml(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> Result<toml::Value> {
+    if depth > MAX_DEPTH {
+        let at = if path.is_empty() { "the value" } else { path };
+        let shown: String = at.chars().take(60).collect();
+        let cut = if shown.len() < at.len() { "..." } else { "" };
+        return Err(Error::invalid(
+            path.chars().take(60).collect::<String>(),
+            format!(
+                "{shown}{cut} is nested deeper than {MAX_DEPTH} levels of lists or dicts: \
+                 parameters are numbers, bools, strings and short lists or dicts"
+            ),
+        ));
+    }
     if obj.is_none() {
         return Err(Error::type_error(
             path,
@@ -51,21 +71,21 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, path: &str) -> Result<toml::Value> {
             } else {
                 format!("{path}.{key}")
             };
-            table.insert(key, py_to_toml(&v, &sub)?);
+            table.insert(key, to_toml(&v, &sub, depth + 1)?);
         }
         return Ok(toml::Value::Table(table));
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let mut out = Vec::new();
         for (i, item) in obj.try_iter()?.enumerate() {
-            out.push(py_to_toml(&item?, &format!("{path}[{i}]"))?);
+            out.push(to_toml(&item?, &format!("{path}[{i}]"), depth + 1)?);
         }
         return Ok(toml::Value::Array(out));
     }
     // numpy arrays and scalars: arrays through tolist(), scalars through item().
     if obj.hasattr("tolist")? && obj.hasattr("ndim")? {
         let list = obj.call_method0("tolist")?;
-        return py_to_toml(&list, path);
+        return to_toml(&list, path, depth + 1);
     }
     if obj.hasattr("__index__")? {
         if let Ok(i) = obj.extract::<i64>() {
