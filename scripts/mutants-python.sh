@@ -80,7 +80,8 @@ with zipfile.ZipFile(wheel) as z:
     assert len(cores) == 1, cores
     (dest / Path(cores[0]).name).write_bytes(z.read(cores[0]))
 EOF
-cp -r tests scenarios pyproject.toml Cargo.toml "$WORK/"
+# -L: scenarios/ is a link to crates/quadgait-scenario/scenarios (copy the files, not the link).
+cp -rL tests scenarios pyproject.toml Cargo.toml "$WORK/"
 cd "$WORK"
 export MPLBACKEND=Agg
 T_SETUP=$((SECONDS - T0))

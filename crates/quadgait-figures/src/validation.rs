@@ -1,5 +1,6 @@
 //! The model beside animals (VALIDATION.md): published observations, typed in as the CSV
-//! files of `docs/data/` (embedded here), and the model's numbers they are set beside:
+//! files of `docs/data/` (embedded here; the repository's `docs/data/` is a link to this
+//! crate's `data/`), and the model's numbers they are set beside:
 //! the Froude numbers of its four transitions and its duty factor, stride frequency and
 //! swing time measured in steady runs. `quadgait figures --validation` draws them
 //! ([`render`]).
@@ -13,31 +14,31 @@ use quadgait_core::{Event, Model, Params, Simulator, NUM_LEGS};
 pub const DATA_FILES: [(&str, &str); 7] = [
     (
         "docs/data/griffin2004.csv",
-        include_str!("../../../docs/data/griffin2004.csv"),
+        include_str!("../data/griffin2004.csv"),
     ),
     (
         "docs/data/alexander_jayes1983.csv",
-        include_str!("../../../docs/data/alexander_jayes1983.csv"),
+        include_str!("../data/alexander_jayes1983.csv"),
     ),
     (
         "docs/data/iriarte_diaz2006.csv",
-        include_str!("../../../docs/data/iriarte_diaz2006.csv"),
+        include_str!("../data/iriarte_diaz2006.csv"),
     ),
     (
         "docs/data/horses_trot_df2006.csv",
-        include_str!("../../../docs/data/horses_trot_df2006.csv"),
+        include_str!("../data/horses_trot_df2006.csv"),
     ),
     (
         "docs/data/wickler2000.csv",
-        include_str!("../../../docs/data/wickler2000.csv"),
+        include_str!("../data/wickler2000.csv"),
     ),
     (
         "docs/data/wickler2002.csv",
-        include_str!("../../../docs/data/wickler2002.csv"),
+        include_str!("../data/wickler2002.csv"),
     ),
     (
         "docs/data/standardbred1980.csv",
-        include_str!("../../../docs/data/standardbred1980.csv"),
+        include_str!("../data/standardbred1980.csv"),
     ),
 ];
 

@@ -1,6 +1,6 @@
 //! The paper's experiments (Ito, Yuasa & Ito 1996, Figs. 9-13): the scenario files of the
-//! repository's `scenarios/` folder, embedded at build time, with the figure each belongs
-//! to. The files are the one definition of these runs (gait, speed command, duration);
+//! repository's `scenarios/` folder (a link to this crate's own `scenarios/`, so that the
+//! crate packages whole), embedded at build time, with the figure each belongs to. The files are the one definition of these runs (gait, speed command, duration);
 //! the figures crate and the Python package read them from here.
 
 use crate::error::ScenarioError;
@@ -39,7 +39,7 @@ macro_rules! experiment {
             name: $name,
             figure: $figure,
             switches_to: $switches_to,
-            toml: include_str!(concat!("../../../scenarios/", $name, ".toml")),
+            toml: include_str!(concat!("../scenarios/", $name, ".toml")),
         }
     };
 }
@@ -63,7 +63,7 @@ mod tests {
     use std::path::Path;
 
     fn scenarios_dir() -> &'static Path {
-        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios"))
+        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios"))
     }
 
     #[test]

@@ -1,5 +1,5 @@
-//! Animal presets: parameter files of `presets/` (horse, pony, dog, chipmunk), embedded at
-//! build time. Each is a TOML file with the sections of [`quadgait_core::Params`] whose
+//! Animal presets: parameter files of `presets/` (horse, pony, dog, chipmunk; the
+//! repository's `presets/` is a link to this crate's), embedded at build time. Each is a TOML file with the sections of [`quadgait_core::Params`] whose
 //! every value is the animal's mass and leg length (Herr, Huang & McMahon 2002, Table 1)
 //! or the dynamic-similarity rule applied to them (docs/MODEL.md section 10, "Animal
 //! presets"); `horse` is the defaults.
@@ -19,10 +19,10 @@ pub const DEFAULT_PRESET: &str = "horse";
 
 /// `(name, TOML text)` of every preset, the file `presets/NAME.toml`; the default first.
 pub const PRESETS: [(&str, &str); 4] = [
-    ("horse", include_str!("../../../presets/horse.toml")),
-    ("pony", include_str!("../../../presets/pony.toml")),
-    ("dog", include_str!("../../../presets/dog.toml")),
-    ("chipmunk", include_str!("../../../presets/chipmunk.toml")),
+    ("horse", include_str!("../presets/horse.toml")),
+    ("pony", include_str!("../presets/pony.toml")),
+    ("dog", include_str!("../presets/dog.toml")),
+    ("chipmunk", include_str!("../presets/chipmunk.toml")),
 ];
 
 /// The preset names in alphabetical order (as error messages list them).

@@ -9,7 +9,7 @@ use quadgait_scenario::{run, Scenario, SpeedPoint, SpeedProfile};
 use std::path::Path;
 
 fn presets_dir() -> &'static Path {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../presets"))
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/presets"))
 }
 
 /// The rule of docs/MODEL.md section 10 ("Animal presets"), from the horse's values as
