@@ -257,14 +257,18 @@ fn the_summary_records_the_version_and_the_commit_it_was_built_from() {
     assert_eq!(sw["name"], "quadgait");
     assert_eq!(sw["version"], env!("CARGO_PKG_VERSION"));
     let commit = sw["commit"].as_str().unwrap();
-    // The checkout's HEAD, when there is one (a packaged crate says "unknown").
+    // The checkout's HEAD, when there is one (a packaged crate, with the Cargo.toml.orig
+    // that `cargo package` writes, says "unknown" wherever it sits: build.rs).
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let packaged = dir.join("Cargo.toml.orig").exists();
     let head = std::process::Command::new("git")
         .args(["rev-parse", "HEAD"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .ok()
         .filter(|o| o.status.success())
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .filter(|_| !packaged);
     match head {
         Some(h) => assert_eq!(commit, h),
         None => assert_eq!(commit, "unknown"),
