@@ -30,10 +30,14 @@ echo "== no_std build of quadgait-core for thumbv7em-none-eabihf"
 cargo build --release -p quadgait-core --no-default-features --target thumbv7em-none-eabihf
 cargo build --release -p quadgait-core --no-default-features --features serde --target thumbv7em-none-eabihf
 
-# quadgait-core is the crate a Rust robotics stack depends on: it must package for
-# crates.io (metadata complete, every file inside the crate, the packaged copy builds).
-echo "== cargo package -p quadgait-core"
-cargo package -p quadgait-core --allow-dirty --quiet
+# Every crate must package for crates.io (metadata complete, every file it embeds inside
+# the crate, the packaged copy builds): quadgait-core for a Rust robotics stack, the CLI for
+# `cargo install quadgait-cli`. Packaged together, in dependency order (core, scenario,
+# sweep, figures, cli): cargo resolves the members not yet on crates.io through a local
+# registry of the packages made so far (target/package/tmp-registry). quadgait-py is
+# publish = false (a Python extension: it ships as the Python package, not as a crate).
+echo "== cargo package --workspace --exclude quadgait-py"
+cargo package --workspace --exclude quadgait-py --allow-dirty --quiet
 
 # Mutation testing is not part of this run (about 50 min per model crate): run
 # scripts/mutants.sh HEAD before committing a change to quadgait-core or

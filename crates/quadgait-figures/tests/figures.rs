@@ -435,12 +435,14 @@ fn clipping_cuts_at_the_box() {
 }
 
 /// The scenario file `scenarios/NAME.toml` as a plain TOML table, read here without the
-/// scenario crate's schema.
+/// scenario crate's schema: the text the scenario crate embeds (its own tests check that
+/// the text is the file's), so that this test runs from the crates.io package too.
 fn scenario_file(name: &str) -> toml::Table {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(format!("{name}.toml"));
-    std::fs::read_to_string(&path).unwrap().parse().unwrap()
+    let e = quadgait_scenario::PAPER_EXPERIMENTS
+        .iter()
+        .find(|e| e.name == name)
+        .unwrap_or_else(|| panic!("no paper scenario {name}"));
+    e.toml.parse().unwrap()
 }
 
 fn number(t: &toml::Table, dotted: &str) -> f64 {
