@@ -60,47 +60,70 @@ impl KeyPath {
     /// The segments: `gaits[1].beta` is `gaits`, 1, `beta`.
     pub fn segments(&self) -> Vec<Segment<'_>> {
         let mut out = Vec::new();
-        for part in self.0.split('.').filter(|p| !p.is_empty()) {
-            let mut rest = part;
-            if let Some(i) = rest.find('[') {
-                out.push(Segment::Key(&rest[..i]));
-                rest = &rest[i..];
-                while let Some(stripped) = rest.strip_prefix('[') {
-                    let Some(end) = stripped.find(']') else { break };
-                    if let Ok(n) = stripped[..end].parse() {
-                        out.push(Segment::Index(n));
-                    }
-                    rest = &stripped[end + 1..];
-                }
-            } else {
-                out.push(Segment::Key(rest));
-            }
+        for part in self.parts() {
+            push_segments(part, &mut out);
         }
         out
+    }
+
+    /// The dot-separated parts: `gaits[1].beta` is `gaits[1]`, `beta`.
+    fn parts(&self) -> Vec<&str> {
+        self.0.split('.').filter(|p| !p.is_empty()).collect()
     }
 
     /// The 1-based (line, column) of this key in TOML `text`, or of the nearest enclosing
     /// key that is present (when the value itself is a default); `None` if the text does
     /// not parse or holds no part of the path.
+    ///
+    /// A table may hold the rest of the path as one quoted key: a sweep's grid key
+    /// `grid.body.mass` is the line `"body.mass" = [...]` of `[grid]`.
     pub fn locate_in_toml(&self, text: &str) -> Option<(usize, usize)> {
         let root = toml::de::DeTable::parse(text).ok()?;
         let root = toml::de::DeValue::Table(root.into_inner());
         let mut cur = &root;
         let mut span = None;
-        for seg in self.segments() {
-            let next = match seg {
-                Segment::Key(k) => cur.get(k),
-                Segment::Index(i) => cur.get(i),
-            };
-            match next {
-                Some(v) => {
+        let parts = self.parts();
+        'parts: for (n, part) in parts.iter().enumerate() {
+            if n + 1 < parts.len() || part.contains('[') {
+                if let Some(v) = cur.get(parts[n..].join(".").as_str()) {
                     span = Some(v.span());
-                    cur = v.get_ref();
+                    break;
                 }
-                None => break,
+            }
+            let mut segs = Vec::new();
+            push_segments(part, &mut segs);
+            for seg in segs {
+                let next = match seg {
+                    Segment::Key(k) => cur.get(k),
+                    Segment::Index(i) => cur.get(i),
+                };
+                match next {
+                    Some(v) => {
+                        span = Some(v.span());
+                        cur = v.get_ref();
+                    }
+                    None => break 'parts,
+                }
             }
         }
         span.map(|s| line_col(text, s.start))
+    }
+}
+
+/// Appends the segments of one dot-separated part (`gaits`, `hip_offset[2]`) to `out`.
+fn push_segments<'a>(part: &'a str, out: &mut Vec<Segment<'a>>) {
+    let Some(i) = part.find('[') else {
+        out.push(Segment::Key(part));
+        return;
+    };
+    out.push(Segment::Key(&part[..i]));
+    let mut rest = &part[i..];
+    while let Some(stripped) = rest.strip_prefix('[') {
+        let Some(end) = stripped.find(']') else { break };
+        if let Ok(n) = stripped[..end].parse() {
+            out.push(Segment::Index(n));
+        }
+        rest = &stripped[end + 1..];
     }
 }
 
@@ -334,6 +357,25 @@ mod tests {
         // A missing key is located at the nearest enclosing one that is present.
         assert_eq!(KeyPath::new("list[1].y").locate_in_toml(text), Some((5, 1)));
         assert_eq!(KeyPath::new("nothing").locate_in_toml(text), None);
+        // A quoted key that holds the rest of the path (a sweep's grid keys); a dotted
+        // key of TOML is nested tables, found part by part.
+        let grid = "[grid]\n\"body.mass\" = [1.0]\n\"gaits[1].beta\" = [0.5]\nbody.inertia = 2\n";
+        assert_eq!(
+            KeyPath::new("grid.body.mass").locate_in_toml(grid),
+            Some((2, 15))
+        );
+        assert_eq!(
+            KeyPath::new("grid.gaits[1].beta").locate_in_toml(grid),
+            Some((3, 19))
+        );
+        assert_eq!(
+            KeyPath::new("grid.body.inertia").locate_in_toml(grid),
+            Some((4, 16))
+        );
+        assert_eq!(
+            KeyPath::new("grid.other").locate_in_toml(grid),
+            Some((1, 1))
+        );
         assert_eq!(line_col("ab\ncd", 4), (2, 2));
     }
 

@@ -273,6 +273,11 @@ pub const MAX_POINTS: usize = 100_000;
 impl Sweep {
     /// Parses and validates a TOML sweep; errors name the key path and the line.
     pub fn from_toml_str(text: &str) -> Result<Self, SweepError> {
+        Self::from_toml_text(text).map_err(|e| e.with_toml_line(text))
+    }
+
+    /// [`Sweep::from_toml_str`] before the line of the offending key is added.
+    fn from_toml_text(text: &str) -> Result<Self, SweepError> {
         let table = toml::from_str::<toml::Table>(text).ok();
         if let Some(t) = &table {
             check_grid_finite(&toml::Value::Table(t.clone()))?;

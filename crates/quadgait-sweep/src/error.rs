@@ -51,6 +51,27 @@ impl SweepError {
         }
     }
 
+    /// Adds the line of the offending key in the TOML `text` the sweep was read from (or of
+    /// the nearest enclosing key written there, when the value is a default or a preset's),
+    /// as a scenario's errors have: the scenario crate's own lookup,
+    /// [`KeyPath::locate_in_toml`](quadgait_scenario::KeyPath::locate_in_toml). An error that
+    /// has a line already (from the loader) keeps it.
+    pub(crate) fn with_toml_line(mut self, text: &str) -> Self {
+        if let Self::Invalid {
+            line: line @ None,
+            key,
+            ..
+        } = &mut self
+        {
+            if !key.is_empty() {
+                *line = quadgait_scenario::KeyPath::new(key.as_str())
+                    .locate_in_toml(text)
+                    .map(|(l, _)| l);
+            }
+        }
+        self
+    }
+
     /// Attaches the file name.
     pub fn in_file(mut self, path: &std::path::Path) -> Self {
         if let Self::Invalid { file, .. } = &mut self {

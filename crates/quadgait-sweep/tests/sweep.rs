@@ -549,3 +549,127 @@ fn a_preset_sweep_from_a_parsed_value_and_a_fallen_row_read_as_documented() {
         "{c:?}"
     );
 }
+
+/// The 1-based line of `text` that holds `needle` (once).
+fn line_of(text: &str, needle: &str) -> usize {
+    let found: Vec<usize> = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| l.contains(needle))
+        .map(|(i, _)| i + 1)
+        .collect();
+    assert_eq!(found.len(), 1, "{needle:?} in {text}");
+    found[0]
+}
+
+/// The error of a TOML sweep that should be refused, with its line.
+fn refused(text: &str) -> (quadgait_sweep::SweepError, Option<usize>) {
+    let e = Sweep::from_toml_str(text).unwrap_err();
+    let line = match &e {
+        quadgait_sweep::SweepError::Invalid { line, .. } => *line,
+        other => panic!("not a validation error: {other:?}"),
+    };
+    (e, line)
+}
+
+#[test]
+fn a_bad_value_or_key_of_a_sweep_file_is_reported_at_its_line() {
+    // (text with the bad line, that line, the key the error names, words of the message)
+    let cases = [
+        (
+            SMALL.replace("ramp_time = 25.0", "ramp_time = -1.0"),
+            "ramp_time = -1.0",
+            "transition_map.ramp_time",
+            "-1",
+        ),
+        (
+            SMALL.replace("hold = 2.0", "hold = 2.0\npeak = -1"),
+            "peak = -1",
+            "transition_map.peak",
+            "peak",
+        ),
+        (
+            SMALL.replace("[1.2, 1.3]", "\"high\""),
+            "\"switching.ratio\" = \"high\"",
+            "grid.switching.ratio",
+            "high",
+        ),
+        (
+            SMALL.replace("[1.2, 1.3]", "[1.2, -1.3]"),
+            "\"switching.ratio\" = [1.2, -1.3]",
+            "grid.switching.ratio",
+            "-1.3",
+        ),
+        (
+            format!("{SMALL}[base.body]\nmass = -3.0\n"),
+            "mass = -3.0",
+            "base.body.mass",
+            "-3",
+        ),
+        (
+            SMALL.replace(
+                "measure = 2.0",
+                "measure = 2.0\ngaits = [\"walk\", \"pace\"]",
+            ),
+            "gaits = [\"walk\", \"pace\"]",
+            "cost_table.gaits[1]",
+            "pace",
+        ),
+        (
+            SMALL.replace("[1.0, 3.0, 9.0]", "[1.0, 3.0, -9.0]"),
+            "speeds = [1.0, 3.0, -9.0]",
+            "cost_table.speeds[2]",
+            "-9",
+        ),
+        (
+            SMALL.replace("name = \"small\"", "name = \"a/b\""),
+            "name = \"a/b\"",
+            "name",
+            "a/b",
+        ),
+    ];
+    for (text, bad, key, value) in &cases {
+        let (e, line) = refused(text);
+        let msg = e.to_string();
+        assert_eq!(line, Some(line_of(text, bad)), "{bad}: {msg}");
+        assert!(
+            msg.starts_with(&format!("{}: ", line_of(text, bad))),
+            "{msg}"
+        );
+        assert_eq!(e.key(), Some(*key), "{msg}");
+        assert!(msg.contains(value), "{bad}: {msg} does not show {value}");
+    }
+}
+
+#[test]
+fn a_sweep_file_error_starts_with_the_file_and_the_line() {
+    let dir = std::env::temp_dir().join(format!("quadgait-sweep-line-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    let text = format!("{SMALL}[base.body]\nmass = -3.0\n");
+    std::fs::write(&path, &text).unwrap();
+    let e = Sweep::from_path(&path).unwrap_err();
+    std::fs::remove_dir_all(&dir).unwrap();
+    let msg = e.to_string();
+    let start = format!("{}:{}: ", path.display(), line_of(&text, "mass = -3.0"));
+    assert!(msg.starts_with(&start), "{msg}");
+    assert!(msg.contains("body.mass"), "{msg}");
+}
+
+#[test]
+fn a_default_value_has_the_line_of_the_nearest_key_written_and_a_parsed_value_none() {
+    // v_max is the default (12), below the v_min written: the line of [transition_map].
+    let text = SMALL.replace("v_min = 0.5\nv_max = 11.0\n", "v_min = 20.0\n");
+    let (e, line) = refused(&text);
+    let msg = e.to_string();
+    assert_eq!(e.key(), Some("transition_map.v_max"), "{msg}");
+    assert_eq!(line, Some(line_of(&text, "[transition_map]")), "{msg}");
+    assert!(msg.contains("20") && msg.contains("12"), "{msg}");
+    // A parsed value (Python's dicts) has no text, so no line.
+    let value = toml::from_str(&SMALL.replace("hold = 2.0", "hold = -2.0")).unwrap();
+    let e = Sweep::from_toml_value(value).unwrap_err();
+    assert!(
+        matches!(e, quadgait_sweep::SweepError::Invalid { line: None, .. }),
+        "{e}"
+    );
+}
