@@ -8,27 +8,31 @@
 fn main() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let packaged = dir.join("Cargo.toml.orig").exists();
-    let commit = (!packaged)
-        .then(|| {
-            std::process::Command::new("git")
-                .args(["rev-parse", "HEAD"])
-                .current_dir(dir)
-                .output()
-                .ok()
-        })
-        .flatten()
-        .filter(|o| o.status.success())
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-        .filter(|c| !c.is_empty())
-        .unwrap_or_else(|| "unknown".to_string());
+    let git = |args: &[&str]| (!packaged).then(|| git_output(dir, args)).flatten();
+    let commit = git(&["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".to_string());
     println!("cargo:rustc-env=QUADGAIT_COMMIT={commit}");
-    // A commit or a checkout appends to the HEAD log; rebuild then.
-    let git = dir.join("../../.git");
-    for f in ["logs/HEAD", "HEAD"] {
-        let p = git.join(f);
-        if p.exists() {
-            println!("cargo:rerun-if-changed={}", p.display());
+    // A commit or a checkout appends to the HEAD log; rebuild then. The git folder is
+    // git's answer, not ../../.git: in a `git worktree` checkout .git is a file, and the
+    // worktree's HEAD and log are under the main repository's .git/worktrees/.
+    if let Some(git_dir) = git(&["rev-parse", "--absolute-git-dir"]) {
+        for f in ["logs/HEAD", "HEAD"] {
+            let p = std::path::Path::new(&git_dir).join(f);
+            if p.exists() {
+                println!("cargo:rerun-if-changed={}", p.display());
+            }
         }
     }
     println!("cargo:rerun-if-changed=build.rs");
+}
+
+/// The trimmed output of `git ARGS` run in `dir`, if git ran, succeeded and said something.
+fn git_output(dir: &std::path::Path, args: &[&str]) -> Option<String> {
+    let o = std::process::Command::new("git")
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .ok()
+        .filter(|o| o.status.success())?;
+    let out = String::from_utf8_lossy(&o.stdout).trim().to_string();
+    (!out.is_empty()).then_some(out)
 }
