@@ -330,3 +330,22 @@ for name, case in cases.items():
         assert "accepted" not in line, line
         assert len(line) < 400, line
     assert any("nested deeper than 32 levels" in l for l in lines), out.stdout
+
+
+def test_a_deserialized_state_naming_leg_9_or_too_many_steps_is_refused() -> None:
+    # Once accepted (then `.halted`, `repr` and `step()` raised pyo3's PanicException).
+    sim = qg.Simulator(gait="trot", speed=3.0)
+    sim.run(0.05)
+    d = sim.state.to_dict()
+    for key, value, field in [
+        ("halted", {"hip_on_ground": 9}, "state.halted"),
+        ("halted", {"slip": {"leg": 4, "ratio": 2.0}}, "state.halted"),
+        ("steps", 2**60, "state.steps"),
+    ]:
+        bad = dict(d, **{key: value})
+        with pytest.raises(qg.ParamError) as e:
+            qg.State.from_dict(bad)
+        assert e.value.field == field, (e.value.field, str(e.value))
+    # A halt naming a real leg is a state like any other, its leg named.
+    ok = qg.State.from_dict(dict(d, halted={"hip_on_ground": 3}))
+    assert str(ok.halted) == "fall: the hip of leg RH reached the ground"

@@ -82,14 +82,10 @@ impl Data {
         self.controller.gait()
     }
 
-    /// Checks a state that did not come from [`Data::new`] and [`step`] (deserialized, or
-    /// edited) before it is stepped with `model`: the step count (at most [`MAX_STEPS`]),
-    /// a halt that names a leg of the body, the clock (`time == steps * dt`, field
-    /// `time`), the controller ([`Controller::validate`]), finite energy integrals
-    /// (`energy.*`), and, unless halted, a plant the
-    /// model can step from (no fall, finite values, positive stance lengths: fields
-    /// `plant` and `plant.legs[i].length`). The error names the field and its value.
-    pub fn validate(&self, model: &Model) -> Result<(), ParamError> {
+    /// The checks of [`Data::validate`] that need no model: the step count (at most
+    /// [`MAX_STEPS`], field `steps`) and a halt that names a leg of the body (field
+    /// `halted`). A deserialized state that passes them can be formatted and inspected.
+    pub fn validate_fields(&self) -> Result<(), ParamError> {
         if self.steps > MAX_STEPS {
             return Err(ParamError::new(
                 "steps",
@@ -108,6 +104,18 @@ impl Data {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// Checks a state that did not come from [`Data::new`] and [`step`] (deserialized, or
+    /// edited) before it is stepped with `model`: the step count (at most [`MAX_STEPS`]),
+    /// a halt that names a leg of the body, the clock (`time == steps * dt`, field
+    /// `time`), the controller ([`Controller::validate`]), finite energy integrals
+    /// (`energy.*`), and, unless halted, a plant the
+    /// model can step from (no fall, finite values, positive stance lengths: fields
+    /// `plant` and `plant.legs[i].length`). The error names the field and its value.
+    pub fn validate(&self, model: &Model) -> Result<(), ParamError> {
+        self.validate_fields()?;
         let clock = self.steps as f64 * model.params().dt;
         if self.time.to_bits() != clock.to_bits() {
             return Err(ParamError::new(

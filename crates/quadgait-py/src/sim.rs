@@ -152,10 +152,15 @@ impl PyState {
         Ok(toml_to_py(py, &to_toml_value(&self.data)?)?)
     }
 
-    /// A state from `to_dict()` output. It is checked when it is given to a simulator.
+    /// A state from `to_dict()` output. What needs no model is checked here (the step
+    /// count, a halt naming a leg of the body); the rest when it is given to a simulator.
     #[classmethod]
     fn from_dict(_cls: &Bound<'_, pyo3::types::PyType>, d: &Bound<'_, PyAny>) -> Result<Self> {
         let data: Data = from_toml_value(py_to_toml(d, "state")?, "state")?;
+        data.validate_fields().map_err(|e| {
+            let field = format!("state.{}", e.path());
+            Error::value(field.clone(), e.value, format!("state.{e}"))
+        })?;
         Ok(Self { data })
     }
 
