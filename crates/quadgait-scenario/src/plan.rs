@@ -6,7 +6,7 @@ use crate::load::Format;
 use crate::scenario::{
     param_error, validate_name, with_toml_line, Scenario, MAX_STEPS, MAX_TRACE_ROWS,
 };
-use quadgait_core::{Data, Model};
+use quadgait_core::{Data, Model, Shown};
 use std::path::Path;
 
 /// A validated run: the scenario, its [`Model`] and its initial state.
@@ -26,14 +26,17 @@ impl Plan {
         if !s.duration.is_finite() {
             return Err(ScenarioError::invalid(
                 "duration",
-                format!("duration must be a finite time in s, got {}", s.duration),
+                format!(
+                    "duration must be a finite time in s, got {}",
+                    Shown(s.duration)
+                ),
             ));
         }
         // Finite from here on.
         if s.duration <= 0.0 {
             return Err(ScenarioError::invalid(
                 "duration",
-                format!("duration must be > 0 s, got {}", s.duration),
+                format!("duration must be > 0 s, got {}", Shown(s.duration)),
             ));
         }
         let model = Model::new(s.params()).map_err(param_error)?;
@@ -43,7 +46,8 @@ impl Plan {
                 "duration",
                 format!(
                     "duration must be at least one step (dt = {} s), got {}",
-                    s.dt, s.duration
+                    Shown(s.dt),
+                    Shown(s.duration)
                 ),
             ));
         }
@@ -52,7 +56,8 @@ impl Plan {
                 "duration",
                 format!(
                     "duration / dt must be at most {MAX_STEPS} steps, got {n} (duration = {} s, dt = {} s)",
-                    s.duration, s.dt
+                    Shown(s.duration),
+                    Shown(s.dt)
                 ),
             ));
         }
@@ -73,8 +78,9 @@ impl Plan {
                 return Err(ScenarioError::invalid(
                     "initial.speed",
                     format!(
-                        "initial.speed must be a speed in [0, {}] m/s, got {v}",
-                        quadgait_core::MAX_SPEED
+                        "initial.speed must be a speed in [0, {}] m/s, got {}",
+                        quadgait_core::MAX_SPEED,
+                        Shown(v)
                     ),
                 ));
             }

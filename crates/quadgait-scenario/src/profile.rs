@@ -26,6 +26,7 @@
 //! holds. Times are in seconds from the start of the run, strictly increasing; speeds are
 //! finite and `>= 0`. [`SpeedProfile::validate`] checks all of that and names the key.
 
+use quadgait_core::Shown;
 use serde::{Deserialize, Serialize};
 
 /// A `(time, speed)` pair: s, m/s. Used by `steps` (the speed from `time` on) and by
@@ -177,15 +178,16 @@ impl SpeedProfile {
                     if r.end <= r.start {
                         return Err(ProfileError::new(
                             key("end"),
-                            format!("must be > start = {}, got {}", r.start, r.end),
+                            format!("must be > start = {}, got {}", Shown(r.start), Shown(r.end)),
                         ));
                     }
                     if r.start < prev_end {
                         return Err(ProfileError::new(
                             key("start"),
                             format!(
-                                "must be >= the previous ramp's end = {prev_end} (ramps in order, not overlapping), got {}",
-                                r.start
+                                "must be >= the previous ramp's end = {} (ramps in order, not overlapping), got {}",
+                                Shown(prev_end),
+                                Shown(r.start)
                             ),
                         ));
                     }
@@ -230,17 +232,24 @@ fn speed_ok(key: String, v: f64) -> Result<(), ProfileError> {
     if !v.is_finite() {
         Err(ProfileError::new(
             key,
-            format!("must be a finite speed in m/s, got {v}"),
+            format!("must be a finite speed in m/s, got {}", Shown(v)),
         ))
     } else if v < 0.0 {
         Err(ProfileError::new(
             key,
-            format!("must be >= 0 m/s (the model walks forward only), got {v}"),
+            format!(
+                "must be >= 0 m/s (the model walks forward only), got {}",
+                Shown(v)
+            ),
         ))
     } else if v > quadgait_core::MAX_SPEED {
         Err(ProfileError::new(
             key,
-            format!("must be <= {} m/s, got {v}", quadgait_core::MAX_SPEED),
+            format!(
+                "must be <= {} m/s, got {}",
+                quadgait_core::MAX_SPEED,
+                Shown(v)
+            ),
         ))
     } else {
         Ok(())
@@ -251,10 +260,13 @@ fn time_ok(key: String, t: f64) -> Result<(), ProfileError> {
     if !t.is_finite() {
         Err(ProfileError::new(
             key,
-            format!("must be a finite time in s, got {t}"),
+            format!("must be a finite time in s, got {}", Shown(t)),
         ))
     } else if t < 0.0 {
-        Err(ProfileError::new(key, format!("must be >= 0 s, got {t}")))
+        Err(ProfileError::new(
+            key,
+            format!("must be >= 0 s, got {}", Shown(t)),
+        ))
     } else {
         Ok(())
     }
@@ -278,8 +290,9 @@ fn points_ok(what: &str, points: &[SpeedPoint]) -> Result<(), ProfileError> {
             return Err(ProfileError::new(
                 format!("speed.{what}[{i}].time"),
                 format!(
-                    "must be > the previous time {prev} (times strictly increasing), got {}",
-                    p.time
+                    "must be > the previous time {} (times strictly increasing), got {}",
+                    Shown(prev),
+                    Shown(p.time)
                 ),
             ));
         }

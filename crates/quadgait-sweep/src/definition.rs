@@ -30,7 +30,7 @@
 //! which a row is marked invalid in the tables and plots (docs/MODEL.md section 12).
 
 use crate::error::SweepError;
-use quadgait_core::{Model, Params};
+use quadgait_core::{Model, Params, Shown};
 use quadgait_scenario::load::{self, Format};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -102,7 +102,8 @@ impl TransitionMap {
                 &format!("{k}.v_max"),
                 format!(
                     "{k}.v_max must be finite and > v_min = {}, got {}",
-                    self.v_min, self.v_max
+                    Shown(self.v_min),
+                    Shown(self.v_max)
                 ),
             ));
         }
@@ -154,7 +155,8 @@ impl CostTable {
                 &format!("{k}.duration"),
                 format!(
                     "{k}.duration must be finite and > measure = {} s, got {}",
-                    self.measure, self.duration
+                    Shown(self.measure),
+                    Shown(self.duration)
                 ),
             ));
         }
@@ -599,7 +601,7 @@ fn finite_positive(key: &str, v: f64) -> Result<(), SweepError> {
     } else {
         Err(SweepError::invalid(
             key,
-            format!("{key} must be finite and > 0, got {v}"),
+            format!("{key} must be finite and > 0, got {}", Shown(v)),
         ))
     }
 }
@@ -610,7 +612,7 @@ fn finite_at_least(key: &str, v: f64, lo: f64) -> Result<(), SweepError> {
     } else {
         Err(SweepError::invalid(
             key,
-            format!("{key} must be finite and >= {lo}, got {v}"),
+            format!("{key} must be finite and >= {lo}, got {}", Shown(v)),
         ))
     }
 }
