@@ -275,16 +275,23 @@ pub const MAX_POINTS: usize = 100_000;
 impl Sweep {
     /// Parses and validates a TOML sweep; errors name the key path and the line.
     pub fn from_toml_str(text: &str) -> Result<Self, SweepError> {
-        let table = toml::from_str::<toml::Table>(text).ok();
-        if let Some(t) = &table {
+        let table = toml::from_str::<toml::Table>(text);
+        if let Ok(t) = &table {
             check_grid_finite(&toml::Value::Table(t.clone()))?;
         }
         // Read once as written, so that a wrong type keeps its line; then put the base on
         // top of its preset, if it names one.
         let s: Self = load::from_toml_str(text).map_err(SweepError::from)?;
-        let s = match table {
-            Some(t) if uses_presets(&s) => Self::with_presets(toml_to_json(t)?)?,
-            _ => s,
+        let s = if uses_presets(&s) {
+            // A document serde reads but a TOML table cannot hold (an integer beyond i64)
+            // is refused, as a scenario does, rather than losing its preset silently.
+            let t = table.map_err(|e| {
+                let m: Vec<&str> = e.message().lines().map(str::trim).collect();
+                SweepError::invalid("", m.join("; "))
+            })?;
+            Self::with_presets(toml_to_json(t)?)?
+        } else {
+            s
         };
         s.validate()?;
         Ok(s)
