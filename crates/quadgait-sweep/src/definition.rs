@@ -30,7 +30,7 @@
 //! which a row is marked invalid in the tables and plots (docs/MODEL.md section 12).
 
 use crate::error::SweepError;
-use quadgait_core::{Model, Params};
+use quadgait_core::{Model, Params, Shown};
 use quadgait_scenario::load::{self, Format};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -102,7 +102,8 @@ impl TransitionMap {
                 &format!("{k}.v_max"),
                 format!(
                     "{k}.v_max must be finite and > v_min = {}, got {}",
-                    self.v_min, self.v_max
+                    Shown(self.v_min),
+                    Shown(self.v_max)
                 ),
             ));
         }
@@ -154,7 +155,8 @@ impl CostTable {
                 &format!("{k}.duration"),
                 format!(
                     "{k}.duration must be finite and > measure = {} s, got {}",
-                    self.measure, self.duration
+                    Shown(self.measure),
+                    Shown(self.duration)
                 ),
             ));
         }
@@ -278,16 +280,23 @@ impl Sweep {
 
     /// [`Sweep::from_toml_str`] before the line of the offending key is added.
     fn from_toml_text(text: &str) -> Result<Self, SweepError> {
-        let table = toml::from_str::<toml::Table>(text).ok();
-        if let Some(t) = &table {
+        let table = toml::from_str::<toml::Table>(text);
+        if let Ok(t) = &table {
             check_grid_finite(&toml::Value::Table(t.clone()))?;
         }
         // Read once as written, so that a wrong type keeps its line; then put the base on
         // top of its preset, if it names one.
         let s: Self = load::from_toml_str(text).map_err(SweepError::from)?;
-        let s = match table {
-            Some(t) if uses_presets(&s) => Self::with_presets(toml_to_json(t)?)?,
-            _ => s,
+        let s = if uses_presets(&s) {
+            // A document serde reads but a TOML table cannot hold (an integer beyond i64)
+            // is refused, as a scenario does, rather than losing its preset silently.
+            let t = table.map_err(|e| {
+                let m: Vec<&str> = e.message().lines().map(str::trim).collect();
+                SweepError::invalid("", m.join("; "))
+            })?;
+            Self::with_presets(toml_to_json(t)?)?
+        } else {
+            s
         };
         s.validate()?;
         Ok(s)
@@ -604,7 +613,7 @@ fn finite_positive(key: &str, v: f64) -> Result<(), SweepError> {
     } else {
         Err(SweepError::invalid(
             key,
-            format!("{key} must be finite and > 0, got {v}"),
+            format!("{key} must be finite and > 0, got {}", Shown(v)),
         ))
     }
 }
@@ -615,7 +624,7 @@ fn finite_at_least(key: &str, v: f64, lo: f64) -> Result<(), SweepError> {
     } else {
         Err(SweepError::invalid(
             key,
-            format!("{key} must be finite and >= {lo}, got {v}"),
+            format!("{key} must be finite and >= {lo}, got {}", Shown(v)),
         ))
     }
 }
