@@ -56,6 +56,8 @@ from ._core import (
     Switching,
     default_scenario,
     load_scenario,
+    scenarios,
+    sweeps,
 )
 from ._helpers import paper_speed_steps, speed_step, switch_speed_ratios
 from ._run import RunResult, Simulator, run_scenario
@@ -102,8 +104,10 @@ __all__ = [
     "run_scenario",
     "run_sweep_task",
     "run_sweep_tasks",
+    "scenarios",
     "speed_step",
     "sweep",
+    "sweeps",
     "switch_speed_ratios",
 ]
 

@@ -405,8 +405,9 @@ def run_scenario(
     """Runs a scenario of the CLI's schema, with the same Rust code as ``quadgait run``,
     so the arrays equal the CLI's trace.csv bit for bit.
 
-    ``source`` is a path (TOML; JSON if it ends in ``.json``) or a dict of the same
-    schema (``name``, ``duration``, ``[speed]``, parameter sections, ``[initial]``,
+    ``source`` is a path (TOML; JSON if it ends in ``.json``), the name of a scenario
+    shipped with the package (``scenarios()`` lists them: ``"walk-to-trot"``,
+    ``"default-ramp"``, ...) or a dict of the same schema (``name``, ``duration``, ``[speed]``, parameter sections, ``[initial]``,
     ``[output]``: note ``output.every`` defaults to 10 steps). With ``output_dir`` the
     CLI's files (trace.csv, events.csv, summary.json, scenario.toml) are written there
     too, as one folder: swapped in whole, so the folder holds this run or the previous

@@ -321,8 +321,9 @@ def sweep(
     in every gait) at every point of a parameter grid, the same definition as the CLI's
     ``quadgait sweep`` (see ``sweeps/``), with the same tables bit for bit.
 
-    ``definition`` is a path (TOML, or JSON if it ends in ``.json``), TOML text, a dict of
-    the file schema or a ``Sweep``; an invalid one raises ``SweepError`` (a
+    ``definition`` is a path (TOML, or JSON if it ends in ``.json``), the name of an
+    example sweep shipped with the package (``sweeps()`` lists them: ``"default-map"``,
+    ...), TOML text, a dict of the file schema or a ``Sweep``; an invalid one raises ``SweepError`` (a
     ``ParamError``) whose ``field`` names the key.
 
     Where the tasks run:

@@ -1,5 +1,6 @@
 //! `quadgait batch`: many scenarios on a rayon pool, every failure collected and reported.
 
+use crate::ExitCode;
 use crate::{panic_message, CliError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quadgait_scenario::write::{create_dir, write_atomic};
@@ -11,7 +12,6 @@ use std::collections::HashMap;
 use std::io::{self, IsTerminal, Write};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 use std::str::FromStr;
 use std::time::{Duration, Instant};
 

@@ -4,8 +4,8 @@
 //! A second signal ends the process at once, with the same status; the next writer of the
 //! folder cleans what it left.
 
+use crate::ExitCode;
 use signal_hook::consts::{SIGINT, SIGTERM};
-use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, OnceLock};
 

@@ -11,11 +11,11 @@
 
 use crate::batch::{manifest_file, ShardManifest};
 use crate::CliError;
+use crate::ExitCode;
 use quadgait_scenario::write::{create_dir, write_atomic};
 use quadgait_sweep::ShardResults;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 fn read(path: &Path) -> Result<Vec<u8>, CliError> {
     std::fs::read(path).map_err(|e| CliError::Msg(format!("cannot read {}: {e}", path.display())))

@@ -3,12 +3,12 @@
 
 use crate::batch::Shard;
 use crate::CliError;
+use crate::ExitCode;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quadgait_scenario::write::{create_dir, write_atomic};
 use quadgait_sweep::{ShardResults, Sweep, SweepError, SweepResult, TaskResult};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 use std::time::Instant;
 
 impl From<SweepError> for CliError {
@@ -122,7 +122,23 @@ pub(crate) fn cmd_sweep(
     resume: bool,
     out: &mut impl Write,
 ) -> Result<ExitCode, CliError> {
-    let sweep = Sweep::from_path(file)?;
+    // A bare name that is not a file names an example sweep.
+    let sweep = match crate::shipped_name(file) {
+        Some(name) => quadgait_sweep::example_sweep(&name).unwrap_or_else(|| {
+            let names: Vec<&str> = quadgait_sweep::EXAMPLE_SWEEPS
+                .iter()
+                .map(|(n, _)| *n)
+                .collect();
+            Err(SweepError::Read {
+                path: file.to_path_buf(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    format!("no such file, nor an example sweep ({})", names.join(", ")),
+                ),
+            })
+        })?,
+        None => Sweep::from_path(file)?,
+    };
     let dir = output.unwrap_or_else(|| Path::new("out").join(&sweep.name));
     create_dir(&dir)?;
     let threads = jobs.map_or_else(

@@ -989,3 +989,35 @@ fn check_validates_sweeps_too_and_json_in_a_toml_file_gets_a_hint() {
     );
     fs::remove_dir_all(&cwd).unwrap();
 }
+
+#[test]
+fn shipped_scenarios_and_sweeps_can_be_named() {
+    let cwd = temp("named");
+    let by_name = quadgait(&cwd, &["run", "walk-to-trot", "-o", "a"]);
+    assert!(by_name.status.success(), "{}", text(&by_name.stderr));
+    let file = scenarios_dir().join("walk-to-trot.toml");
+    let by_path = quadgait(&cwd, &["run", file.to_str().unwrap(), "-o", "b"]);
+    assert!(by_path.status.success());
+    for f in ["summary.json", "trace.csv", "events.csv", "scenario.toml"] {
+        assert!(
+            fs::read(cwd.join("a").join(f)).unwrap() == fs::read(cwd.join("b").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let bad = quadgait(&cwd, &["run", "walk-to-tro"]);
+    assert_eq!(bad.status.code(), Some(1));
+    let err = text(&bad.stderr);
+    assert!(
+        err.contains(
+            "walk-to-tro: no such file, nor a shipped scenario (default-ramp, steady-walk"
+        ),
+        "{err}"
+    );
+    let bad = quadgait(&cwd, &["sweep", "default-mapp"]);
+    assert!(
+        text(&bad.stderr).contains("nor an example sweep (animals, default-map, ratio-and-mass)"),
+        "{}",
+        text(&bad.stderr)
+    );
+    fs::remove_dir_all(&cwd).unwrap();
+}

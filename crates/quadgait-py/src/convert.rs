@@ -55,7 +55,7 @@ fn to_toml(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> Result<toml::Val
         return Ok(toml::Value::Float(obj.extract::<f64>()?));
     }
     if let Ok(s) = obj.cast::<PyString>() {
-        return Ok(toml::Value::String(s.to_str()?.to_owned()));
+        return Ok(toml::Value::String(s.to_cow()?.into_owned()));
     }
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut table = toml::Table::new();

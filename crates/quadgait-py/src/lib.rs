@@ -16,6 +16,7 @@
 // binding's error and `PyErr`, which clippy does not see through.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_question_mark)]
 
+pub mod cli;
 pub mod controller;
 pub mod convert;
 pub mod errors;
@@ -109,6 +110,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::default_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::paper_experiments, m)?)?;
+    m.add_function(wrap_pyfunction!(cli::_cli_main, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweeps, m)?)?;
     m.add_function(wrap_pyfunction!(_native_run_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(_native_scenario_seconds, m)?)?;
     m.add("TRACE_COLUMNS", quadgait_scenario::trace_columns())?;

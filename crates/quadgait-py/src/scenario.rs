@@ -56,12 +56,33 @@ pub fn plan(source: &Bound<'_, PyAny>) -> Result<Plan> {
         Error::type_error(
             "source",
             format!(
-                "run_scenario expects a path (str or os.PathLike) or a dict, got {}",
+                "run_scenario expects a path (str or os.PathLike), the name of a shipped scenario or a dict, got {}",
                 type_name(source)
             ),
         )
     })?;
+    // A bare name that is not a file names a shipped scenario (`scenarios()`).
+    if !path.exists() && path.components().count() == 1 && path.extension().is_none() {
+        let name = path.to_string_lossy();
+        return match quadgait_scenario::shipped(&name) {
+            Some(s) => Ok(Plan::new(s?)?),
+            None => Err(Error::Scenario {
+                field: "source".into(),
+                message: format!(
+                    "\"{name}\" is neither a file nor a shipped scenario ({})",
+                    quadgait_scenario::shipped_names().join(", ")
+                ),
+            }),
+        };
+    }
     Ok(Plan::from_path(&path)?)
+}
+
+/// The names of the scenarios shipped with the package (the repository's `scenarios/`),
+/// each usable in place of a path: `run_scenario("walk-to-trot")`.
+#[pyfunction]
+pub fn scenarios() -> Vec<&'static str> {
+    quadgait_scenario::shipped_names()
 }
 
 /// Runs a scenario (see `load`) and returns `(trace, events, summary)`, the trace an

@@ -47,9 +47,9 @@ impl PySweep {
             return Self::from_dict_value(source);
         }
         if let Ok(s) = source.cast::<PyString>() {
-            let text = s.to_str()?;
+            let text = s.to_cow()?;
             if text.contains('\n') || text.contains('=') {
-                return Ok(Self::wrap(Sweep::from_toml_str(text)?));
+                return Ok(Self::wrap(Sweep::from_toml_str(&text)?));
             }
         }
         let path: PathBuf = source.extract().map_err(|_| {
@@ -61,6 +61,26 @@ impl PySweep {
                 ),
             )
         })?;
+        // A bare name that is not a file names an example sweep (`sweeps()`).
+        if !path.exists() && path.components().count() == 1 && path.extension().is_none() {
+            let name = path.to_string_lossy();
+            return match quadgait_sweep::example_sweep(&name) {
+                Some(s) => Ok(Self::wrap(s?)),
+                None => {
+                    let names: Vec<&str> = quadgait_sweep::EXAMPLE_SWEEPS
+                        .iter()
+                        .map(|(n, _)| *n)
+                        .collect();
+                    Err(Error::Sweep {
+                        field: "definition".into(),
+                        message: format!(
+                            "\"{name}\" is neither a file nor an example sweep ({})",
+                            names.join(", ")
+                        ),
+                    })
+                }
+            };
+        }
         Ok(Self::wrap(Sweep::from_path(&path)?))
     }
 
@@ -517,4 +537,14 @@ impl PySweepResult {
             r.costs.len()
         )
     }
+}
+
+/// The names of the example sweeps shipped with the package (the repository's `sweeps/`),
+/// each usable in place of a path: `sweep("default-map")`.
+#[pyfunction]
+pub fn sweeps() -> Vec<&'static str> {
+    quadgait_sweep::EXAMPLE_SWEEPS
+        .iter()
+        .map(|(n, _)| *n)
+        .collect()
 }

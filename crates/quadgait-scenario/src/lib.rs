@@ -51,7 +51,7 @@ pub mod write;
 
 pub use error::{Located, ScenarioError};
 pub use load::{Format, KeyPath};
-pub use paper::{PaperExperiment, PAPER_EXPERIMENTS};
+pub use paper::{shipped, shipped_names, PaperExperiment, PAPER_EXPERIMENTS};
 pub use plan::Plan;
 pub use preset::{preset_names, preset_params, preset_table, DEFAULT_PRESET, PRESETS};
 pub use profile::{ProfileError, Ramp, SpeedPoint, SpeedProfile};

@@ -57,6 +57,30 @@ pub const PAPER_EXPERIMENTS: [PaperExperiment; 7] = [
     experiment!("trot-to-walk", 13, Some("walk")),
 ];
 
+/// The names of the scenarios shipped in `scenarios/`: the default ramp, then the paper's
+/// experiments in figure order. Every front end can name them instead of a path
+/// (`quadgait run walk-to-trot`, `qg.run_scenario("walk-to-trot")`).
+pub fn shipped_names() -> Vec<&'static str> {
+    core::iter::once(DEFAULT_RAMP)
+        .chain(PAPER_EXPERIMENTS.iter().map(|e| e.name))
+        .collect()
+}
+
+/// Name of the default ramp ([`Scenario::default_ramp`], `scenarios/default-ramp.toml`).
+pub const DEFAULT_RAMP: &str = "default-ramp";
+
+/// The shipped scenario called `name` ([`shipped_names`]), validated; `None` if there is
+/// none of that name.
+pub fn shipped(name: &str) -> Option<Result<Scenario, ScenarioError>> {
+    if name == DEFAULT_RAMP {
+        return Some(Ok(Scenario::default_ramp()));
+    }
+    PAPER_EXPERIMENTS
+        .iter()
+        .find(|e| e.name == name)
+        .map(PaperExperiment::scenario)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -64,6 +88,20 @@ mod tests {
 
     fn scenarios_dir() -> &'static Path {
         Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios"))
+    }
+
+    #[test]
+    fn every_shipped_file_can_be_named_and_gives_the_file() {
+        let names = shipped_names();
+        assert_eq!(names.len(), 8);
+        for name in names {
+            let file =
+                std::fs::read_to_string(scenarios_dir().join(format!("{name}.toml"))).unwrap();
+            let want = Scenario::from_toml_str(&file).unwrap();
+            assert_eq!(shipped(name).unwrap().unwrap(), want, "{name}");
+            assert_eq!(want.name, name, "a scenario's name is its file name");
+        }
+        assert!(shipped("no-such-scenario").is_none());
     }
 
     #[test]

@@ -16,11 +16,13 @@
 
 pub mod definition;
 pub mod error;
+pub mod examples;
 pub mod experiments;
 pub mod results;
 
 pub use definition::{CostTable, GridPoint, Sweep, Task, TransitionMap, MAX_POINTS};
 pub use error::SweepError;
+pub use examples::{example_sweep, EXAMPLE_SWEEPS};
 pub use experiments::{CostResult, RungTransition, TransitionResult};
 pub use results::{
     run, run_task, run_tasks, ShardResults, SweepResult, TaskResult, COST_FILE, SWEEP_FILE,

@@ -411,8 +411,8 @@ fn scenario_text_mutated_gives_a_plan_or_a_short_error() {
 #[test]
 fn sweep_text_mutated_gives_a_sweep_or_a_short_error() {
     let files = [
-        include_str!("../../../sweeps/ratio-and-mass.toml"),
-        include_str!("../../../sweeps/animals.toml"),
+        include_str!("../sweeps/ratio-and-mass.toml"),
+        include_str!("../sweeps/animals.toml"),
         "name = \"s\"\n[base.body]\nmass = 400.0\n[base.switching]\nratio = 1.5\n[grid]\n\"body.hip_offset[2]\" = [-0.5, -0.7]\n\"gaits[1].beta\" = [0.5, 0.45]\n[cost_table]\nspeeds = [1.0, 2.0]\nduration = 2.0\nmeasure = 1.0\ngaits = [\"walk\", \"trot\"]\n",
         "name = \"t\"\npreset = \"pony\"\nfriction_threshold = 0.7\n[transition_map]\nv_min = 0.5\nv_max = 6.0\nramp_time = 5.0\nhold = 1.0\n",
     ];

@@ -7,7 +7,7 @@ use quadgait_sweep::{run, Sweep};
 #[test]
 fn validation_md_reports_the_animals_sweep_and_their_walking_friction() {
     let doc = include_str!("../../../VALIDATION.md");
-    let sweep = Sweep::from_toml_str(include_str!("../../../sweeps/animals.toml")).unwrap();
+    let sweep = Sweep::from_toml_str(include_str!("../sweeps/animals.toml")).unwrap();
     let r = run(&sweep, 2, || {}).unwrap();
     for (point, t) in &r.transitions {
         let name = sweep.point(*point).unwrap().values[0]
