@@ -88,6 +88,39 @@ impl Plant {
         }
     }
 
+    /// What actuator efforts `tau` (`[T_h, T_k, T_a]` per leg: N m, N, N m) do to the
+    /// trunk now: the wrench `sum J_i^T tau_i` (N, N, N m) over the legs in contact, and
+    /// each leg's force on the trunk `[F_X, F_Y]` (N; the ground reaction; zero in swing,
+    /// where a massless leg transmits nothing). Without `control.ankle_torque` the ankle
+    /// torques have no effect. The same sums, in the same order, as the controller's own
+    /// (`distribute`), so the controller's efforts give its wrench bit for bit.
+    pub fn efforts_wrench(
+        &self,
+        model: &Model,
+        tau: &[[f64; 3]; NUM_LEGS],
+    ) -> ([f64; 3], [[f64; 2]; NUM_LEGS]) {
+        let p = model.params();
+        let (s, c) = attitude_sin_cos(self.position[2]);
+        let mut total = nalgebra::Vector3::zeros();
+        let mut force = [[0.0; 2]; NUM_LEGS];
+        for i in 0..NUM_LEGS {
+            let leg = &self.legs[i];
+            if !leg.contact {
+                continue;
+            }
+            let mut j =
+                crate::kinematics::LegFrame::new(leg.theta, leg.length, s, c, p.body.hip_offset[i])
+                    .jacobian();
+            if !p.control.ankle_torque {
+                j.row_mut(2).fill(0.0);
+            }
+            let w = j.tr_mul(&nalgebra::Vector3::from(tau[i]));
+            total += w;
+            force[i] = [w[0], w[1]];
+        }
+        ([total[0], total[1], total[2]], force)
+    }
+
     /// Hip position `(x, y)` of leg `i`, m.
     #[inline]
     pub fn hip(&self, model: &Model, i: usize) -> [f64; 2] {

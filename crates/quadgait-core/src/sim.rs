@@ -227,7 +227,20 @@ impl StepReport {
 /// (m/s). Never panics and never allocates. A refused step (bad speed, already halted)
 /// leaves `data` untouched; a step that falls or diverges reports [`Event::Halt`] and
 /// sets `data.halted`.
+#[inline]
 pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, StepError> {
+    step_with_output(model, data, speed).map(|(report, _)| report)
+}
+
+/// [`step`], also returning what the controller output in the step: the actuator
+/// [`Command`](crate::Command) the plant was driven with and the telemetry. Replaying
+/// these commands into a plant alone ([`step_plant`]) reproduces the run's plant states
+/// bit for bit.
+pub fn step_with_output(
+    model: &Model,
+    data: &mut Data,
+    speed: f64,
+) -> Result<(StepReport, ControlOutput), StepError> {
     if let Some(h) = data.halted {
         return Err(StepError::Halted(h));
     }
@@ -238,10 +251,11 @@ pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, St
         return Err(StepError::GaitOutOfRange(data.gait()));
     }
     let obs = data.plant.observe();
+    let output = data.controller.update_valid(model, &obs, speed);
     let ControlOutput {
         command: cmd,
         telemetry: tel,
-    } = data.controller.update_valid(model, &obs, speed);
+    } = output;
 
     let mut report = StepReport::default();
     if let Some(sw) = tel.switch {
@@ -306,7 +320,43 @@ pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, St
         data.halted = Some(h);
         let _ = report.events.push(Event::Halt(h));
     }
-    Ok(report)
+    Ok((report, output))
+}
+
+/// Advances a plant alone by one step of `model.params().dt` under `cmd`, the command of
+/// a controller of the caller's own: the efforts `cmd.tau` act through the legs in contact
+/// ([`Plant::efforts_wrench`]; efforts of swing legs have no effect, nor ankle torques
+/// without `control.ankle_torque`), then [`Plant::advance`], then the slip check of
+/// [`step`] when `body.friction` is set. Events are appended to `events`; a fall, a
+/// divergence or a slip is returned in `Err` (the plant is left as the step ended).
+/// Driven with the commands of a [`step`] run from the same start, the plant goes through
+/// the same states bit for bit. No energy integrals: they need the controller's telemetry.
+pub fn step_plant(
+    model: &Model,
+    plant: &mut Plant,
+    cmd: &crate::Command,
+    events: &mut Events,
+) -> Result<(), HaltReason> {
+    let (wrench, force) = plant.efforts_wrench(model, &cmd.tau);
+    let contact = plant.legs.map(|l| l.contact);
+    plant.advance(model, cmd, &wrench, events)?;
+    let mut legs = [LegDiagnostics::default(); NUM_LEGS];
+    for i in 0..NUM_LEGS {
+        let f = force[i];
+        legs[i].friction_ratio = if contact[i] && f[1] > 0.0 {
+            libm::fabs(f[0]) / f[1]
+        } else {
+            0.0
+        };
+    }
+    let sum: f64 = force.iter().map(|f| f[0] + f[1]).sum();
+    if sum * 0.0 != 0.0 {
+        return Err(HaltReason::NonFinite);
+    }
+    match slip(model, &legs) {
+        Some(h) => Err(h),
+        None => Ok(()),
+    }
 }
 
 /// Whether the step's diagnostics and energy integrals are finite. The plant has checked

@@ -480,3 +480,79 @@ fn the_dwell_after_a_switch_is_dwell_cycles_of_the_new_period_in_steps() {
     let want = (p.switching.dwell_cycles * period / p.dt).round() as u64 - 1;
     assert_eq!(data.controller.dwell_steps(), want);
 }
+
+/// Every float of a plant by its bits (NaN-safe, -0.0 differs from 0.0).
+fn plant_bits(p: &Plant) -> Vec<u64> {
+    let mut v: Vec<u64> = p
+        .position
+        .iter()
+        .chain(&p.velocity)
+        .map(|x| x.to_bits())
+        .collect();
+    for l in &p.legs {
+        v.extend([l.theta.to_bits(), l.length.to_bits(), l.foot_x.to_bits()]);
+        v.push(u64::from(l.contact));
+    }
+    v
+}
+
+#[test]
+fn a_plant_alone_replaying_the_commands_of_a_run_goes_through_its_states_bit_for_bit() {
+    // With and without ankle torque (the plant then ignores T_a, as the controller's
+    // solve does), across a walk -> trot switch.
+    for ankle in [true, false] {
+        let mut p = Params::default();
+        p.control.ankle_torque = ankle;
+        let model = Model::new(p).unwrap();
+        let mut sim = Data::new(&model, 0, 1.0).unwrap();
+        let mut plant: Plant = sim.plant;
+        let mut switched = false;
+        for k in 0..4000 {
+            let v = if k < 1500 { 1.0 } else { 3.0 };
+            let (report, out) = quadgait_core::step_with_output(&model, &mut sim, v).unwrap();
+            switched |= out.telemetry.switch.is_some();
+            let (wrench, _) = plant.efforts_wrench(&model, &out.command.tau);
+            assert_eq!(
+                wrench.map(f64::to_bits),
+                out.telemetry.wrench.map(f64::to_bits),
+                "ankle {ankle}, step {k}: the plant's wrench is the controller's"
+            );
+            let mut events = Events::new();
+            quadgait_core::step_plant(&model, &mut plant, &out.command, &mut events).unwrap();
+            assert_eq!(
+                plant_bits(&plant),
+                plant_bits(&sim.plant),
+                "ankle {ankle}, step {k}"
+            );
+            let touch: Vec<_> = report
+                .events
+                .iter()
+                .filter(|e| !matches!(e, quadgait_core::Event::Switch(_)))
+                .collect();
+            assert_eq!(touch, events.iter().collect::<Vec<_>>(), "step {k}");
+        }
+        assert!(switched, "ankle {ankle}: the run switched gait");
+    }
+}
+
+#[test]
+fn a_plant_alone_slips_where_the_simulator_does() {
+    let mut p = Params::default();
+    p.body.friction = Some(0.05);
+    let model = Model::new(p).unwrap();
+    let mut sim = Data::new(&model, 0, 1.0).unwrap();
+    let mut plant: Plant = sim.plant;
+    for k in 0..4000 {
+        let (report, out) = quadgait_core::step_with_output(&model, &mut sim, 3.0).unwrap();
+        let mut events = Events::new();
+        let got = quadgait_core::step_plant(&model, &mut plant, &out.command, &mut events);
+        match report.halt() {
+            Some(h) => {
+                assert_eq!(got, Err(h), "step {k}");
+                return;
+            }
+            None => assert_eq!(got, Ok(()), "step {k}"),
+        }
+    }
+    panic!("no slip at friction 0.05");
+}
