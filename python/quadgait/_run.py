@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import os
 from functools import cached_property
 from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Union
@@ -59,6 +60,11 @@ class RunResult:
         start_time, halted, switches, mean speeds, energies per metre, predicted switch
         speeds; the full parameters under ``params`` (Simulator.run) or inside
         ``scenario`` (run_scenario)."""
+
+    def __reduce__(self) -> Any:
+        # Pickles as its three pieces (the trace once, not its column views), so a
+        # result travels through ProcessPoolExecutor.map and unpickles read-only again.
+        return (RunResult, (self._matrix, self.events, self.summary))
 
     # -- columns ------------------------------------------------------------------------
 
@@ -387,12 +393,17 @@ class Simulator(_core.Simulator):
         return self.copy()
 
     def __deepcopy__(self, memo: Any) -> "Simulator":
-        return self.copy()
+        new = self.copy()
+        new.__dict__.update(copy.deepcopy(self.__dict__, memo))
+        return new
 
     def copy(self) -> "Simulator":
-        """An independent simulator with the same parameters and state."""
-        new = Simulator(self.params, strict=self.strict)
+        """An independent simulator with the same parameters and state (and the same
+        attributes of a subclass). Simulators also pickle: through their parameters and
+        state, so a restored one continues bit for bit like the original."""
+        new = type(self).__new__(type(self))
         new._assign(self)
+        new.__dict__.update(self.__dict__)
         return new
 
 

@@ -2,13 +2,22 @@
 //! the trunk and legs and a commanded speed in, a `Command` out (the core's
 //! `Controller::update`).
 
-use crate::convert::{float_arg, type_name};
+use crate::convert::{
+    float_arg, from_toml_value, py_to_toml, reduce_to, serde_bits_eq, serde_bits_hash,
+    to_toml_value, toml_to_py, type_name,
+};
 use crate::errors::{Error, Result};
+use crate::events::PyEvent;
 use crate::params::PyParams;
-use crate::sim::gait_names;
+use crate::sim::{check_state, gait_index, gait_names, speed_value, PyState};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
-use quadgait_core::{ControlOutput, Controller, LegObservation, Model, Observation, NUM_LEGS};
+use pyo3::types::{PyDict, PyTuple};
+use quadgait_core::{
+    Command, Controller, Data, HaltReason, LegObservation, Model, Observation, Plant, Telemetry,
+    NUM_LEGS,
+};
+use quadgait_scenario::EventRecord;
+use serde::{Deserialize, Serialize};
 
 /// Largest |value| accepted for a trunk coordinate or rate in an observation: far beyond
 /// anything physical, small enough that the torque solve stays finite.
@@ -118,6 +127,7 @@ pub fn observation_error(e: quadgait_core::ParamError) -> Error {
 /// psidot) in m/s, m/s, rad/s; per leg (LF, RF, LH, RH) `theta` in rad (positive with the
 /// foot behind the hip, |theta| < pi/2), `length` in m, `contact` bools. Values are
 /// checked: finite, |trunk values| <= 1e6, stance leg lengths in [1e-3, 1e3] m.
+/// Immutable and hashable; `==` compares every value by its bits; pickles and copies.
 #[pyclass(frozen, name = "Observation", module = "quadgait._core")]
 #[derive(Clone)]
 pub struct PyObservation {
@@ -190,6 +200,43 @@ impl PyObservation {
         (l[0].contact, l[1].contact, l[2].contact, l[3].contact)
     }
 
+    /// Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0).
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyObservation>()
+            .map(|o| serde_bits_eq(&o.get().inner, &self.inner))
+            .unwrap_or(false)
+    }
+
+    /// A hash of the values' bits, consistent with `==`.
+    fn __hash__(&self) -> Result<u64> {
+        serde_bits_hash(&self.inner)
+    }
+
+    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
+        slf
+    }
+
+    /// Pickling: rebuilt by `Observation._from_state` from its serde dict (as it was:
+    /// an observation of a fallen state pickles too).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+        reduce_to(slf.as_any(), "_from_state", &slf.get().inner)
+    }
+
+    /// The observation from the dict `__reduce__` makes (for pickle).
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> Result<Self> {
+        Ok(Self {
+            inner: from_state(state, "observation")?,
+        })
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Observation(position={:?}, velocity={:?}, theta={:?}, length={:?}, contact={:?})",
@@ -202,11 +249,116 @@ impl PyObservation {
     }
 }
 
-/// What the controller commands for one step.
+/// A serde value from the dict a `__reduce__` made, `what` naming it in errors.
+fn from_state<T: serde::de::DeserializeOwned>(state: &Bound<'_, PyAny>, what: &str) -> Result<T> {
+    if !state.is_instance_of::<PyDict>() {
+        return Err(Error::type_error(
+            what,
+            format!("{what} state must be a dict, got {}", type_name(state)),
+        ));
+    }
+    from_toml_value(py_to_toml(state, what)?, what)
+}
+
+/// The items of a sequence (list, tuple, numpy array) that must hold `n` of them: not a
+/// sequence is a TypeError, another length a ParamError naming `field`.
+fn items<'py>(
+    obj: &Bound<'py, PyAny>,
+    field: &str,
+    n: usize,
+    shape: &str,
+) -> Result<Vec<Bound<'py, PyAny>>> {
+    let it = match obj.try_iter() {
+        Ok(it) if !obj.is_instance_of::<pyo3::types::PyString>() => it,
+        _ => {
+            return Err(Error::type_error(
+                field,
+                format!(
+                    "{field} must be a sequence of shape {shape}, got {}",
+                    type_name(obj)
+                ),
+            ))
+        }
+    };
+    let v: Vec<Bound<'py, PyAny>> = it.collect::<PyResult<_>>()?;
+    if v.len() != n {
+        return Err(Error::invalid(
+            field,
+            format!("{field} must have shape {shape}, got {} values", v.len()),
+        ));
+    }
+    Ok(v)
+}
+
+/// `n` finite numbers of a command field: wrong shape (also a nested sequence) or a
+/// non-finite value is a ParamError naming the field (`tau[2][1]`).
+fn command_floats<const N: usize>(
+    obj: &Bound<'_, PyAny>,
+    field: &str,
+    shape: &str,
+) -> Result<[f64; N]> {
+    let v = items(obj, field, N, shape)?;
+    let mut out = [0.0; N];
+    for (i, x) in v.iter().enumerate() {
+        let at = format!("{field}[{i}]");
+        let is_seq = !x.is_instance_of::<pyo3::types::PyString>() && x.try_iter().is_ok();
+        if is_seq {
+            return Err(Error::invalid(
+                at.clone(),
+                format!("{field} must have shape {shape}, got a sequence at {at}"),
+            ));
+        }
+        let f = float_arg(x, &at)?;
+        if !f.is_finite() {
+            return Err(Error::value(
+                at.clone(),
+                f,
+                format!("{at} must be finite, got {f}"),
+            ));
+        }
+        out[i] = f;
+    }
+    Ok(out)
+}
+
+/// What goes to the plant for one step, and what the controller reported about it.
+///
+/// `Command(hip_target, stance, tau)` builds the actuator command of a controller of your
+/// own, for `Plant.step`: `hip_target` = hip-angle targets theta_d per leg (LF, RF, LH,
+/// RH), rad (swing legs follow them with the lag `cpg.swing_lag`); `stance` = the contact
+/// schedule, True = the leg should be on the ground (a swing leg touches down, a stance
+/// leg lifts off); `tau` = actuator efforts (T_h, T_k, T_a) per leg, shape (4, 3): N m,
+/// N, N m (only legs in contact act on the trunk; T_a only with `control.ankle_torque`).
+/// Sequences or numpy arrays; a wrong shape or a non-finite value raises `ParamError`
+/// naming the field (`tau[2][1]`). Such a command has no telemetry: `force`, `active`,
+/// `joint_rate`, `wrench`, `gait`, `gait_name`, `speed_read`, `energy` and `amplitude` are
+/// None (and `switch`). Immutable and hashable; `==` compares every value by its bits;
+/// pickles and copies.
 #[pyclass(frozen, name = "Command", module = "quadgait._core")]
 pub struct PyCommand {
-    inner: ControlOutput,
-    names: std::sync::Arc<[String]>,
+    pub(crate) command: Command,
+    /// What the controller reported; None for a command built in Python.
+    pub(crate) telemetry: Option<Telemetry>,
+    pub(crate) names: std::sync::Arc<[String]>,
+}
+
+/// Everything a `Command` holds, as it pickles and compares.
+#[derive(Serialize, Deserialize)]
+struct CommandState {
+    command: Command,
+    #[serde(default)]
+    telemetry: Option<Telemetry>,
+    names: Vec<String>,
+}
+
+impl PyCommand {
+    fn state(&self) -> CommandState {
+        CommandState {
+            command: self.command,
+            telemetry: self.telemetry,
+            names: self.names.to_vec(),
+        }
+    }
 }
 
 fn t4<T: Copy>(a: [T; NUM_LEGS]) -> (T, T, T, T) {
@@ -215,70 +367,124 @@ fn t4<T: Copy>(a: [T; NUM_LEGS]) -> (T, T, T, T) {
 
 #[pymethods]
 impl PyCommand {
+    #[new]
+    fn py_new(
+        hip_target: &Bound<'_, PyAny>,
+        stance: &Bound<'_, PyAny>,
+        tau: &Bound<'_, PyAny>,
+    ) -> Result<Self> {
+        let hip_target: [f64; NUM_LEGS] = command_floats(hip_target, "hip_target", "(4,)")?;
+        let stance_items = items(stance, "stance", NUM_LEGS, "(4,)")?;
+        let mut st = [false; NUM_LEGS];
+        for (i, x) in stance_items.iter().enumerate() {
+            let at = format!("stance[{i}]");
+            st[i] = if let Ok(b) = x.extract::<bool>() {
+                b
+            } else {
+                let v = float_arg(x, &at)?;
+                if v == 0.0 || v == 1.0 {
+                    v == 1.0
+                } else {
+                    return Err(Error::value(
+                        at.clone(),
+                        v,
+                        format!("{at} must be a bool (or 0/1), got {v}"),
+                    ));
+                }
+            };
+        }
+        let rows = items(tau, "tau", NUM_LEGS, "(4, 3)")?;
+        let mut t = [[0.0; 3]; NUM_LEGS];
+        for (i, row) in rows.iter().enumerate() {
+            let at = format!("tau[{i}]");
+            if row.is_instance_of::<pyo3::types::PyString>() || row.try_iter().is_err() {
+                return Err(Error::invalid(
+                    at.clone(),
+                    format!(
+                        "tau must have shape (4, 3), (T_h, T_k, T_a) per leg, got a {} at {at}",
+                        type_name(row)
+                    ),
+                ));
+            }
+            t[i] = command_floats(row, &at, "(3,)")?;
+        }
+        Ok(Self {
+            command: Command {
+                hip_target,
+                stance: st,
+                tau: t,
+            },
+            telemetry: None,
+            names: std::sync::Arc::from(Vec::<String>::new()),
+        })
+    }
+
     /// Hip-angle targets theta_d (LF, RF, LH, RH), rad: eq (21) for swing legs (to follow),
     /// eq (20) for stance legs (a reference).
     #[getter]
     fn hip_target(&self) -> (f64, f64, f64, f64) {
-        t4(self.inner.command.hip_target)
+        t4(self.command.hip_target)
     }
 
-    /// Contact schedule from the new phases: True = the leg should be in stance.
+    /// Contact schedule: True = the leg should be in stance.
     #[getter]
     fn stance(&self) -> (bool, bool, bool, bool) {
-        t4(self.inner.command.stance)
+        t4(self.command.stance)
     }
 
     /// Actuator efforts per leg, 4 tuples (T_h, T_k, T_a): N m, N, N m (zero in swing).
     #[getter]
     fn tau(&self) -> [(f64, f64, f64); NUM_LEGS] {
-        self.inner.command.tau.map(|t| (t[0], t[1], t[2]))
+        self.command.tau.map(|t| (t[0], t[1], t[2]))
     }
 
-    /// Force on the trunk (= ground reaction) per leg, 4 tuples (F_X, F_Y), N.
+    /// Force on the trunk (= ground reaction) per leg, 4 tuples (F_X, F_Y), N; None for a
+    /// command built in Python.
     #[getter]
-    fn force(&self) -> [(f64, f64); NUM_LEGS] {
-        self.inner.telemetry.force.map(|f| (f[0], f[1]))
+    fn force(&self) -> Option<[(f64, f64); NUM_LEGS]> {
+        self.telemetry.map(|t| t.force.map(|f| (f[0], f[1])))
     }
 
-    /// Legs in contact kept by the unilateral active set.
+    /// Legs in contact kept by the unilateral active set (None for a built command).
     #[getter]
-    fn active(&self) -> (bool, bool, bool, bool) {
-        t4(self.inner.telemetry.active)
+    fn active(&self) -> Option<(bool, bool, bool, bool)> {
+        self.telemetry.map(|t| t4(t.active))
     }
 
-    /// Joint rates of legs in contact, 4 tuples (hip, knee, ankle): rad/s, m/s, rad/s.
+    /// Joint rates of legs in contact, 4 tuples (hip, knee, ankle): rad/s, m/s, rad/s
+    /// (None for a built command).
     #[getter]
-    fn joint_rate(&self) -> [(f64, f64, f64); NUM_LEGS] {
-        self.inner.telemetry.joint_rate.map(|r| (r[0], r[1], r[2]))
+    fn joint_rate(&self) -> Option<[(f64, f64, f64); NUM_LEGS]> {
+        self.telemetry
+            .map(|t| t.joint_rate.map(|r| (r[0], r[1], r[2])))
     }
 
-    /// Wrench the legs produce on the trunk (F_X, F_Y, M_psi): N, N, N m (gravity excluded).
+    /// Wrench the legs produce on the trunk (F_X, F_Y, M_psi): N, N, N m (gravity
+    /// excluded; None for a built command).
     #[getter]
-    fn wrench(&self) -> (f64, f64, f64) {
-        let w = self.inner.telemetry.wrench;
-        (w[0], w[1], w[2])
+    fn wrench(&self) -> Option<(f64, f64, f64)> {
+        self.telemetry
+            .map(|t| (t.wrench[0], t.wrench[1], t.wrench[2]))
     }
 
-    /// Ladder index of the gait in force after this step.
+    /// Ladder index of the gait in force after this step (None for a built command).
     #[getter]
-    fn gait(&self) -> usize {
-        self.inner.telemetry.gait.index()
+    fn gait(&self) -> Option<usize> {
+        self.telemetry.map(|t| t.gait.index())
     }
 
-    /// Name of the gait in force after this step.
+    /// Name of the gait in force after this step (None for a built command).
     #[getter]
-    fn gait_name(&self) -> String {
-        self.names
-            .get(self.inner.telemetry.gait.index())
-            .cloned()
-            .unwrap_or_default()
+    fn gait_name(&self) -> Option<String> {
+        self.telemetry
+            .and_then(|t| self.names.get(t.gait.index()).cloned())
     }
 
     /// The switch decided in this step as a dict (from_gait, to_gait, from_name, to_name,
     /// speed m/s, energy J/m, amplitude rad), or None.
     #[getter]
     fn switch<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some(s) = self.inner.telemetry.switch else {
+        let Some(s) = self.telemetry.and_then(|t| t.switch) else {
             return Ok(None);
         };
         let d = PyDict::new(py);
@@ -292,32 +498,81 @@ impl PyCommand {
         Ok(Some(d))
     }
 
-    /// Speed the switching rule read, m/s.
+    /// Speed the switching rule read, m/s (None for a built command).
     #[getter]
-    fn speed_read(&self) -> f64 {
-        self.inner.telemetry.speed_read
+    fn speed_read(&self) -> Option<f64> {
+        self.telemetry.map(|t| t.speed_read)
     }
 
-    /// Eq (1) at that speed in the gait that was in force, J/m.
+    /// Eq (1) at that speed in the gait that was in force, J/m (None for a built command).
     #[getter]
-    fn energy(&self) -> f64 {
-        self.inner.telemetry.energy
+    fn energy(&self) -> Option<f64> {
+        self.telemetry.map(|t| t.energy)
     }
 
-    /// Eq (15) amplitude at that speed in the gait that was in force, rad.
+    /// Eq (15) amplitude at that speed in the gait that was in force, rad (None for a built
+    /// command).
     #[getter]
-    fn amplitude(&self) -> f64 {
-        self.inner.telemetry.amplitude
+    fn amplitude(&self) -> Option<f64> {
+        self.telemetry.map(|t| t.amplitude)
+    }
+
+    /// Bit-for-bit equality of every value, telemetry included (NaN equals NaN, 0.0
+    /// differs from -0.0): a built command never equals a controller's.
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyCommand>()
+            .map(|o| serde_bits_eq(&o.get().state(), &self.state()))
+            .unwrap_or(false)
+    }
+
+    /// A hash of the values' bits, consistent with `==`.
+    fn __hash__(&self) -> Result<u64> {
+        serde_bits_hash(&self.state())
+    }
+
+    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
+        slf
+    }
+
+    /// Pickling: rebuilt by `Command._from_state` from its serde dict.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+        reduce_to(slf.as_any(), "_from_state", &slf.get().state())
+    }
+
+    /// The command from the dict `__reduce__` makes (for pickle).
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> Result<Self> {
+        let s: CommandState = from_state(state, "command")?;
+        Ok(Self {
+            command: s.command,
+            telemetry: s.telemetry,
+            names: s.names.into(),
+        })
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "Command(gait='{}', hip_target={:?}, stance={:?}, switch={})",
-            self.gait_name(),
-            self.hip_target(),
-            self.stance(),
-            self.inner.telemetry.switch.is_some()
-        )
+        match self.telemetry {
+            Some(t) => format!(
+                "Command(gait='{}', hip_target={:?}, stance={:?}, switch={})",
+                self.gait_name().unwrap_or_default(),
+                self.hip_target(),
+                self.stance(),
+                t.switch.is_some()
+            ),
+            None => format!(
+                "Command(hip_target={:?}, stance={:?}, tau={:?})",
+                self.hip_target(),
+                self.stance(),
+                self.tau()
+            ),
+        }
     }
 }
 
@@ -413,7 +668,8 @@ impl PyController {
             })?;
         self.steps += 1;
         Ok(PyCommand {
-            inner: cmd,
+            command: cmd.command,
+            telemetry: Some(cmd.telemetry),
             names: self.names.clone(),
         })
     }
@@ -441,6 +697,40 @@ impl PyController {
 
     fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
         self.copy()
+    }
+
+    /// Pickling: rebuilt by `Controller._restore` from the parameters and the state (the
+    /// controller now and as created, the update count): a restored controller continues
+    /// bit for bit like the original.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (PyParams, Bound<'py, PyAny>))> {
+        let me = slf.borrow();
+        let state = ControllerState {
+            controller: me.ctrl,
+            initial: me.initial,
+            steps: me.steps,
+        };
+        let d = toml_to_py(slf.py(), &to_toml_value(&state)?)?;
+        Ok((slf.get_type().getattr("_restore")?, (me.params(), d)))
+    }
+
+    /// A controller from the pieces `__reduce__` makes (for pickle).
+    #[staticmethod]
+    fn _restore(params: &Bound<'_, PyParams>, state: &Bound<'_, PyAny>) -> Result<Self> {
+        let model = Model::new(params.get().inner.clone())?;
+        let s: ControllerState = from_state(state, "controller")?;
+        for c in [&s.controller, &s.initial] {
+            c.validate(&model)?;
+        }
+        Ok(Self {
+            names: gait_names(&model).into(),
+            model,
+            ctrl: s.controller,
+            initial: s.initial,
+            steps: s.steps,
+        })
     }
 
     /// Ladder index of the current gait.
@@ -503,6 +793,393 @@ impl PyController {
             "Controller(time={}, gait='{}')",
             self.time(),
             self.gait_name()
+        )
+    }
+}
+
+/// A controller's pickled state.
+#[derive(Serialize, Deserialize)]
+struct ControllerState {
+    controller: Controller,
+    initial: Controller,
+    steps: u64,
+}
+
+// ---------------------------------------------------------------------------------------
+// Plant
+
+/// The built-in body alone, for a controller of your own: the planar trunk on four
+/// massless legs that `Simulator` steps, driven by a `Command` each step.
+///
+/// `Plant(params=None, gait="walk", speed=1.0, *, state=None, strict=False)` starts in
+/// the same steady state as `Simulator(params, gait, speed)` (or, with `state`, in the
+/// body of that `State`). Each `step(command)` advances `params.dt`: the efforts
+/// `command.tau` of the legs in contact act on the trunk, swing legs follow
+/// `command.hip_target`, `command.stance` lifts legs off and puts them down, and the new
+/// `Observation` is returned. A fall (or a slip, with `body.friction`) sets `halted`, or
+/// raises `SimulationError` with `strict=True`; stepping a stopped plant raises it. The
+/// controller's energy integrals are not kept (they need its telemetry). Driven with the
+/// commands of a `Simulator` run from the same start (`StepResult.command`), or by a
+/// `Controller` that observes it, the plant goes through the run's states bit for bit.
+#[pyclass(name = "Plant", module = "quadgait._core")]
+pub struct PyPlant {
+    model: Model,
+    plant: Plant,
+    steps: u64,
+    halted: Option<HaltReason>,
+    events: Vec<EventRecord>,
+    initial_gait: usize,
+    initial_speed: f64,
+    strict: bool,
+    names: std::sync::Arc<[String]>,
+}
+
+/// A plant's pickled state.
+#[derive(Serialize, Deserialize)]
+struct PlantState {
+    plant: Plant,
+    steps: u64,
+    #[serde(default)]
+    halted: Option<HaltReason>,
+    initial_gait: usize,
+    initial_speed: f64,
+    strict: bool,
+}
+
+impl PyPlant {
+    /// The plant as a `Data` (a locked controller, no energy) for `check_state`.
+    fn as_data(&self) -> Result<Data> {
+        let mut d = Data::new(&self.model, 0, 0.0)?;
+        d.plant = self.plant;
+        d.steps = self.steps;
+        d.time = self.steps as f64 * self.model.params().dt;
+        d.halted = self.halted;
+        Ok(d)
+    }
+
+    fn state(&self) -> PlantState {
+        PlantState {
+            plant: self.plant,
+            steps: self.steps,
+            halted: self.halted,
+            initial_gait: self.initial_gait,
+            initial_speed: self.initial_speed,
+            strict: self.strict,
+        }
+    }
+}
+
+fn params_arg(params: Option<&Bound<'_, PyAny>>) -> Result<quadgait_core::Params> {
+    Ok(match params {
+        Some(obj) if !obj.is_none() => obj
+            .cast::<PyParams>()
+            .map_err(|_| {
+                Error::type_error(
+                    "params",
+                    format!(
+                        "params must be a quadgait.Params or None, got {}",
+                        type_name(obj)
+                    ),
+                )
+            })?
+            .get()
+            .inner
+            .clone(),
+        _ => quadgait_core::Params::default(),
+    })
+}
+
+#[pymethods]
+impl PyPlant {
+    #[new]
+    #[pyo3(signature = (params = None, gait = None, speed = None, *, state = None, strict = false))]
+    fn py_new(
+        params: Option<&Bound<'_, PyAny>>,
+        gait: Option<&Bound<'_, PyAny>>,
+        speed: Option<&Bound<'_, PyAny>>,
+        state: Option<&Bound<'_, PyAny>>,
+        strict: bool,
+    ) -> Result<Self> {
+        let model = Model::new(params_arg(params)?)?;
+        let names: std::sync::Arc<[String]> = gait_names(&model).into();
+        let g = match gait {
+            Some(obj) if !obj.is_none() => gait_index(&model, obj, &names)?,
+            _ => 0,
+        };
+        let v = match speed {
+            Some(obj) if !obj.is_none() => speed_value(obj, "speed")?,
+            _ => 1.0,
+        };
+        let data = match state {
+            Some(obj) if !obj.is_none() => {
+                let s = obj.cast::<PyState>().map_err(|_| {
+                    Error::type_error(
+                        "state",
+                        format!(
+                            "state must be a quadgait.State or None, got {}",
+                            type_name(obj)
+                        ),
+                    )
+                })?;
+                let data = s.get().data;
+                check_state(&model, &data)?;
+                data
+            }
+            _ => Data::new(&model, g, v)?,
+        };
+        Ok(Self {
+            plant: data.plant,
+            steps: data.steps,
+            halted: data.halted,
+            events: Vec::new(),
+            initial_gait: g,
+            initial_speed: v,
+            strict,
+            names,
+            model,
+        })
+    }
+
+    /// Advances one step of `params.dt` under `command` (a `Command`: your own or a
+    /// controller's) and returns the new `Observation`. A step that falls (or slips) sets
+    /// `halted`, or raises `SimulationError` if the plant is strict; stepping a stopped
+    /// plant always raises it (call `reset()`).
+    fn step(&mut self, command: &Bound<'_, PyAny>) -> Result<PyObservation> {
+        let cmd = command.cast::<PyCommand>().map_err(|_| {
+            Error::type_error(
+                "command",
+                format!(
+                    "command must be a quadgait.Command, got {}",
+                    type_name(command)
+                ),
+            )
+        })?;
+        if let Some(h) = self.halted {
+            return Err(Error::Step(quadgait_core::StepError::Halted(h)));
+        }
+        let mut events = quadgait_core::Events::new();
+        let outcome = quadgait_core::step_plant(
+            &self.model,
+            &mut self.plant,
+            &cmd.get().command,
+            &mut events,
+        );
+        self.steps = self.steps.saturating_add(1);
+        let time = self.steps as f64 * self.model.params().dt;
+        if let Err(h) = outcome {
+            let _ = events.push(quadgait_core::Event::Halt(h));
+            self.halted = Some(h);
+        }
+        self.events = events
+            .iter()
+            .map(|e| EventRecord {
+                time,
+                step: self.steps,
+                speed_command: f64::NAN,
+                event: *e,
+            })
+            .collect();
+        if let (Err(h), true) = (outcome, self.strict) {
+            return Err(Error::Fell { reason: h, time });
+        }
+        Ok(PyObservation {
+            inner: self.plant.observe(),
+        })
+    }
+
+    /// What a controller observes now (`Observation`).
+    fn observation(&self) -> PyObservation {
+        PyObservation {
+            inner: self.plant.observe(),
+        }
+    }
+
+    /// The touch-downs, lift-offs and halt of the last step (`Event` list).
+    #[getter]
+    fn events(&self) -> Vec<PyEvent> {
+        self.events
+            .iter()
+            .map(|e| PyEvent::new(e, &self.names))
+            .collect()
+    }
+
+    /// Back to the steady state of `gait` at `speed` (m/s), time 0; by default the gait and
+    /// speed the plant was created with.
+    #[pyo3(signature = (gait = None, speed = None))]
+    fn reset(
+        &mut self,
+        gait: Option<&Bound<'_, PyAny>>,
+        speed: Option<&Bound<'_, PyAny>>,
+    ) -> Result<()> {
+        let g = match gait {
+            Some(obj) if !obj.is_none() => gait_index(&self.model, obj, &self.names)?,
+            _ => self.initial_gait,
+        };
+        let v = match speed {
+            Some(obj) if !obj.is_none() => speed_value(obj, "speed")?,
+            _ => self.initial_speed,
+        };
+        self.plant = Data::new(&self.model, g, v)?.plant;
+        self.steps = 0;
+        self.halted = None;
+        self.events.clear();
+        Ok(())
+    }
+
+    /// An independent copy (same parameters, same state).
+    fn copy(&self) -> Self {
+        Self {
+            model: self.model.clone(),
+            plant: self.plant,
+            steps: self.steps,
+            halted: self.halted,
+            events: self.events.clone(),
+            initial_gait: self.initial_gait,
+            initial_speed: self.initial_speed,
+            strict: self.strict,
+            names: self.names.clone(),
+        }
+    }
+
+    fn __copy__(&self) -> Self {
+        self.copy()
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.copy()
+    }
+
+    /// Pickling: rebuilt by `Plant._restore` from the parameters and the state (a
+    /// restored plant continues bit for bit like the original; the last step's events are
+    /// not kept).
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (PyParams, Bound<'py, PyAny>))> {
+        let me = slf.borrow();
+        let d = toml_to_py(slf.py(), &to_toml_value(&me.state())?)?;
+        Ok((slf.get_type().getattr("_restore")?, (me.params(), d)))
+    }
+
+    /// A plant from the pieces `__reduce__` makes (for pickle).
+    #[staticmethod]
+    fn _restore(params: &Bound<'_, PyParams>, state: &Bound<'_, PyAny>) -> Result<Self> {
+        let model = Model::new(params.get().inner.clone())?;
+        let s: PlantState = from_state(state, "plant")?;
+        let names: std::sync::Arc<[String]> = gait_names(&model).into();
+        if s.initial_gait >= names.len() {
+            return Err(Error::value(
+                "plant.initial_gait",
+                s.initial_gait as f64,
+                format!(
+                    "plant.initial_gait must be an index below {}, got {}",
+                    names.len(),
+                    s.initial_gait
+                ),
+            ));
+        }
+        let me = Self {
+            model,
+            plant: s.plant,
+            steps: s.steps,
+            halted: s.halted,
+            events: Vec::new(),
+            initial_gait: s.initial_gait,
+            initial_speed: s.initial_speed,
+            strict: s.strict,
+            names,
+        };
+        check_state(&me.model, &me.as_data()?)?;
+        // The initial speed, as `reset()` will use it.
+        Data::new(&me.model, me.initial_gait, me.initial_speed)?;
+        Ok(me)
+    }
+
+    /// Simulated time, s: steps times `params.dt`.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.steps as f64 * self.model.params().dt
+    }
+
+    /// Steps taken.
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Trunk pose (X, Y, psi): m, m, rad (psi from the downward vertical, pi/2 level).
+    #[getter]
+    fn position(&self) -> (f64, f64, f64) {
+        let p = self.plant.position;
+        (p[0], p[1], p[2])
+    }
+
+    /// Trunk velocity (Xdot, Ydot, psidot): m/s, m/s, rad/s.
+    #[getter]
+    fn velocity(&self) -> (f64, f64, f64) {
+        let v = self.plant.velocity;
+        (v[0], v[1], v[2])
+    }
+
+    /// Leg angles theta (LF, RF, LH, RH), rad.
+    #[getter]
+    fn theta(&self) -> (f64, f64, f64, f64) {
+        t4(self.plant.legs.map(|l| l.theta))
+    }
+
+    /// Leg lengths r, m.
+    #[getter]
+    fn length(&self) -> (f64, f64, f64, f64) {
+        t4(self.plant.legs.map(|l| l.length))
+    }
+
+    /// Foot positions along X of the stance legs, m (stale for swing legs).
+    #[getter]
+    fn foot_x(&self) -> (f64, f64, f64, f64) {
+        t4(self.plant.legs.map(|l| l.foot_x))
+    }
+
+    /// Whether each foot is on the ground.
+    #[getter]
+    fn contact(&self) -> (bool, bool, bool, bool) {
+        t4(self.plant.legs.map(|l| l.contact))
+    }
+
+    /// Why the plant stopped (a fall, a slip, a diverged state), or None while it runs.
+    #[getter]
+    fn halted(&self) -> Option<String> {
+        self.halted.map(|h| h.to_string())
+    }
+
+    /// Whether a fall raises `SimulationError`.
+    #[getter]
+    fn strict(&self) -> bool {
+        self.strict
+    }
+
+    /// The parameters (`Params`).
+    #[getter]
+    fn params(&self) -> PyParams {
+        PyParams {
+            inner: self.model.params().clone(),
+        }
+    }
+
+    /// Names of the ladder's gaits, slowest first.
+    #[getter]
+    fn gait_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, self.names.iter())
+    }
+
+    fn __repr__(&self) -> String {
+        let p = self.plant.position;
+        format!(
+            "Plant(time={}, X={}, Y={}, psi={}, halted={:?})",
+            self.time(),
+            p[0],
+            p[1],
+            p[2],
+            self.halted()
         )
     }
 }

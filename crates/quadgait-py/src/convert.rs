@@ -202,3 +202,81 @@ pub fn finite_arg(obj: &Bound<'_, PyAny>, field: &str) -> Result<f64> {
         ))
     }
 }
+
+/// Equality that compares floats by their bits (NaN equals NaN, 0.0 differs from -0.0):
+/// the equality of the frozen value types (`State`, `Event`, `StepResult`, `Command`,
+/// `Observation`, `Params` and its sections, `Model`), on their serde values, so that an
+/// unpickled copy equals its original and `__hash__` ([`bits_hash`]) agrees with `==`.
+pub fn bits_eq(a: &toml::Value, b: &toml::Value) -> bool {
+    use toml::Value as V;
+    match (a, b) {
+        (V::Float(x), V::Float(y)) => x.to_bits() == y.to_bits(),
+        (V::Array(x), V::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(p, q)| bits_eq(p, q))
+        }
+        (V::Table(x), V::Table(y)) => {
+            x.len() == y.len()
+                && x.iter()
+                    .all(|(k, v)| y.get(k).is_some_and(|w| bits_eq(v, w)))
+        }
+        _ => a == b,
+    }
+}
+
+/// A hash of a serde value consistent with [`bits_eq`]: floats by their bits, tables by
+/// their sorted keys. Deterministic across processes (no random seed).
+pub fn bits_hash(v: &toml::Value) -> u64 {
+    use std::hash::{Hash, Hasher};
+    fn feed(v: &toml::Value, h: &mut std::collections::hash_map::DefaultHasher) {
+        use toml::Value as V;
+        match v {
+            V::Float(f) => (0u8, f.to_bits()).hash(h),
+            V::Integer(i) => (1u8, *i).hash(h),
+            V::Boolean(b) => (2u8, *b).hash(h),
+            V::String(s) => (3u8, s).hash(h),
+            V::Datetime(d) => (4u8, d.to_string()).hash(h),
+            V::Array(a) => {
+                (5u8, a.len()).hash(h);
+                a.iter().for_each(|x| feed(x, h));
+            }
+            V::Table(t) => {
+                (6u8, t.len()).hash(h);
+                let mut keys: Vec<&String> = t.keys().collect();
+                keys.sort();
+                for k in keys {
+                    k.hash(h);
+                    feed(&t[k.as_str()], h);
+                }
+            }
+        }
+    }
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    feed(v, &mut h);
+    h.finish()
+}
+
+/// `bits_eq` of two serializable values (false if either does not serialize).
+pub fn serde_bits_eq<T: Serialize>(a: &T, b: &T) -> bool {
+    match (to_toml_value(a), to_toml_value(b)) {
+        (Ok(a), Ok(b)) => bits_eq(&a, &b),
+        _ => false,
+    }
+}
+
+/// `bits_hash` of a serializable value.
+pub fn serde_bits_hash<T: Serialize>(v: &T) -> Result<u64> {
+    Ok(bits_hash(&to_toml_value(v)?))
+}
+
+/// What `__reduce__` returns for a value rebuilt from its serde dict: the class's
+/// constructor method `ctor` (looked up on the object's type, so a subclass stays one)
+/// and the dict of `state`.
+pub fn reduce_to<'py, T: Serialize>(
+    slf: &Bound<'py, PyAny>,
+    ctor: &str,
+    state: &T,
+) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+    let f = slf.get_type().getattr(ctor)?;
+    let d = toml_to_py(slf.py(), &to_toml_value(state)?)?;
+    Ok((f, (d,)))
+}

@@ -1,19 +1,26 @@
 //! `quadgait.Event`: one touch-down, lift-off, gait switch or halt, with its time.
 
+use crate::convert::{
+    from_toml_value, py_to_toml, reduce_to, serde_bits_eq, serde_bits_hash, type_name,
+};
+use crate::errors::{Error, Result};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use quadgait_core::Event;
 use quadgait_scenario::EventRecord;
+use serde::{Deserialize, Serialize};
 
 /// Something that happened during a run: `kind` is "touch_down", "lift_off", "switch" or
 /// "halt"; `time` (s) is the end of the step that reported it. Fields that do not apply to
-/// the kind are None.
+/// the kind are None. Immutable and hashable; `==` compares every value by its bits (NaN
+/// equals NaN); pickles and copies.
 #[pyclass(frozen, name = "Event", module = "quadgait._core")]
-#[derive(Clone)]
+#[derive(Clone, Serialize, Deserialize)]
 pub struct PyEvent {
     pub(crate) time: f64,
     pub(crate) event: Event,
     /// Gait names of a switch (from, to).
+    #[serde(default)]
     pub(crate) names: Option<(String, String)>,
 }
 
@@ -204,13 +211,43 @@ impl PyEvent {
         }
     }
 
+    /// Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0).
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
             .cast::<PyEvent>()
-            .map(|o| {
-                let o = o.get();
-                o.time == self.time && o.event == self.event
-            })
+            .map(|o| serde_bits_eq(o.get(), self))
             .unwrap_or(false)
+    }
+
+    /// A hash of the values' bits, consistent with `==`.
+    fn __hash__(&self) -> Result<u64> {
+        serde_bits_hash(self)
+    }
+
+    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
+        slf
+    }
+
+    /// Pickling: rebuilt by `Event._from_state` from its serde dict.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+        reduce_to(slf.as_any(), "_from_state", slf.get())
+    }
+
+    /// The event from the dict `__reduce__` makes (for pickle).
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> Result<Self> {
+        if !state.is_instance_of::<PyDict>() {
+            return Err(Error::type_error(
+                "event",
+                format!("event state must be a dict, got {}", type_name(state)),
+            ));
+        }
+        from_toml_value(py_to_toml(state, "event")?, "event")
     }
 }

@@ -103,6 +103,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyObservation>()?;
     m.add_class::<controller::PyCommand>()?;
     m.add_class::<controller::PyController>()?;
+    m.add_class::<controller::PyPlant>()?;
     m.add_class::<sweep::PySweep>()?;
     m.add_class::<sweep::PySweepResult>()?;
     m.add_function(wrap_pyfunction!(scenario::_run_scenario, m)?)?;

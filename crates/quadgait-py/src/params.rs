@@ -7,7 +7,8 @@
 //! units in their docstrings.
 
 use crate::convert::{
-    from_toml_text, from_toml_value, py_to_toml, to_toml_value, toml_to_py, type_name,
+    from_toml_text, from_toml_value, py_to_toml, reduce_to, serde_bits_eq, serde_bits_hash,
+    to_toml_value, toml_to_py, type_name,
 };
 use crate::errors::{Error, Result};
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
@@ -78,11 +79,17 @@ macro_rules! section_class {
                 format!("{}({})", $pyname, parts.join(", "))
             }
 
+            /// Bit-for-bit equality of every value (0.0 differs from -0.0).
             fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
                 other
                     .cast::<$ty>()
-                    .map(|o| o.get().inner == self.inner)
+                    .map(|o| serde_bits_eq(&o.get().inner, &self.inner))
                     .unwrap_or(false)
+            }
+
+            /// A hash of the values' bits, consistent with `==`.
+            fn __hash__(&self) -> Result<u64> {
+                serde_bits_hash(&self.inner)
             }
 
             fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
@@ -94,6 +101,31 @@ macro_rules! section_class {
                 _memo: &Bound<'py, PyAny>,
             ) -> PyRef<'py, Self> {
                 slf
+            }
+
+            /// Pickling: rebuilt by `from_dict` from `to_dict()`.
+            fn __reduce__<'py>(
+                slf: &Bound<'py, Self>,
+            ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+                reduce_to(slf.as_any(), "from_dict", &slf.get().inner)
+            }
+
+            /// The section from a dict of its TOML table (`to_dict()` output, the way it
+            /// unpickles). Types and keys are checked, values are not: a section is read
+            /// only, `Params` checks the values it is built with.
+            #[classmethod]
+            fn from_dict(
+                _cls: &Bound<'_, pyo3::types::PyType>,
+                d: &Bound<'_, PyAny>,
+            ) -> Result<Self> {
+                if !d.is_instance_of::<PyDict>() {
+                    return Err(Error::type_error(
+                        $key,
+                        format!("from_dict expects a dict, got {}", type_name(d)),
+                    ));
+                }
+                let inner: $core = from_toml_value(py_to_toml(d, $key)?, $key)?;
+                Ok(Self { inner })
             }
         }
 
@@ -586,11 +618,17 @@ impl PyParams {
         PyModel::from_params(&self.inner)
     }
 
+    /// Bit-for-bit equality of every value (0.0 differs from -0.0).
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
             .cast::<PyParams>()
-            .map(|o| o.get().inner == self.inner)
+            .map(|o| serde_bits_eq(&o.get().inner, &self.inner))
             .unwrap_or(false)
+    }
+
+    /// A hash of the values' bits, consistent with `==`.
+    fn __hash__(&self) -> Result<u64> {
+        serde_bits_hash(&self.inner)
     }
 
     /// `Params(...)` with only the fields that differ from the defaults.
@@ -833,6 +871,33 @@ impl PyModel {
         PyParams {
             inner: self.model.params().clone(),
         }
+    }
+
+    /// Models compare by value: equal when their parameters are (bit for bit), since
+    /// everything else is derived from them.
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyModel>()
+            .map(|o| serde_bits_eq(o.get().model.params(), self.model.params()))
+            .unwrap_or(false)
+    }
+
+    /// A hash of the parameters' bits, consistent with `==`.
+    fn __hash__(&self) -> Result<u64> {
+        serde_bits_hash(self.model.params())
+    }
+
+    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
+        slf
+    }
+
+    /// Pickling: rebuilt as `Model(params)`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (PyParams,))> {
+        Ok((slf.get_type().into_any(), (slf.get().params(),)))
     }
 
     fn __repr__(&self) -> String {

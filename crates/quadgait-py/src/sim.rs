@@ -1,8 +1,10 @@
 //! `quadgait.Simulator` (the Rust part: `quadgait.Simulator` in Python subclasses it and
 //! wraps `_run` into a `RunResult`), `quadgait.State` and `quadgait.StepResult`.
 
+use crate::controller::PyCommand;
 use crate::convert::{
-    float_arg, from_toml_value, py_to_toml, to_toml_value, toml_to_py, type_name,
+    float_arg, from_toml_value, py_to_toml, reduce_to, serde_bits_eq, serde_bits_hash,
+    to_toml_value, toml_to_py, type_name,
 };
 use crate::errors::{Error, Result};
 use crate::events::PyEvent;
@@ -11,10 +13,11 @@ use crate::profile::PySpeedProfile;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use quadgait_core::{
-    step, Data, Diagnostics, Event, HaltReason, Model, RunError, StepReport, NUM_LEGS,
+    step_with_output, ControlOutput, Data, Diagnostics, Event, HaltReason, Model, RunError,
+    StepReport, NUM_LEGS,
 };
 use quadgait_scenario::{EventRecord, Recorder, RunSummary, SpeedProfile, TRACE_COLUMNS};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Most trace values (rows x columns) one `run` may hold in memory: 2.5e8 floats, 2 GB.
 pub const MAX_TRACE_VALUES: u64 = 250_000_000;
@@ -184,18 +187,17 @@ impl PyState {
         Ok((ctor, (slf.get().to_dict(slf.py())?,)))
     }
 
-    /// Bit-for-bit equality of every state value.
+    /// Bit-for-bit equality of every state value (NaN equals NaN, 0.0 differs from -0.0).
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
             .cast::<PyState>()
-            .map(|o| {
-                let (a, b) = (to_toml_value(&o.get().data), to_toml_value(&self.data));
-                match (a, b) {
-                    (Ok(a), Ok(b)) => bits_eq(&a, &b),
-                    _ => false,
-                }
-            })
+            .map(|o| serde_bits_eq(&o.get().data, &self.data))
             .unwrap_or(false)
+    }
+
+    /// A hash of the values' bits, consistent with `==`.
+    fn __hash__(&self) -> Result<u64> {
+        serde_bits_hash(&self.data)
     }
 
     fn __repr__(&self) -> String {
@@ -212,26 +214,9 @@ impl PyState {
     }
 }
 
-/// Equality that compares floats by their bits (NaN equals NaN, 0.0 differs from -0.0).
-fn bits_eq(a: &toml::Value, b: &toml::Value) -> bool {
-    use toml::Value as V;
-    match (a, b) {
-        (V::Float(x), V::Float(y)) => x.to_bits() == y.to_bits(),
-        (V::Array(x), V::Array(y)) => {
-            x.len() == y.len() && x.iter().zip(y).all(|(p, q)| bits_eq(p, q))
-        }
-        (V::Table(x), V::Table(y)) => {
-            x.len() == y.len()
-                && x.iter()
-                    .all(|(k, v)| y.get(k).is_some_and(|w| bits_eq(v, w)))
-        }
-        _ => a == b,
-    }
-}
-
 /// Checks that `data` can be stepped with `model`: the core's [`Data::validate`], its
 /// field named under `state.` as Python users address it.
-fn check_state(model: &Model, data: &Data) -> Result<()> {
+pub(crate) fn check_state(model: &Model, data: &Data) -> Result<()> {
     data.validate(model).map_err(|e| {
         let field = format!("state.{}", e.path());
         Error::value(field.clone(), e.value, format!("state.{e}"))
@@ -241,12 +226,53 @@ fn check_state(model: &Model, data: &Data) -> Result<()> {
 // ---------------------------------------------------------------------------------------
 // StepResult
 
-/// What one `Simulator.step` reports: the step's diagnostics and events.
+/// What one `Simulator.step` reports: the step's diagnostics, its events and the
+/// controller's `command` that drove the plant. Immutable and hashable; `==` compares
+/// every value by its bits (NaN equals NaN); pickles and copies.
 #[pyclass(frozen, name = "StepResult", module = "quadgait._core")]
 pub struct PyStepResult {
     d: Diagnostics,
     events: Vec<EventRecord>,
+    out: ControlOutput,
     names: std::sync::Arc<[String]>,
+}
+
+/// An event record as `StepResult` pickles it.
+#[derive(Serialize, Deserialize)]
+struct EventState {
+    time: f64,
+    step: u64,
+    speed_command: f64,
+    event: Event,
+}
+
+/// Everything a `StepResult` holds, as it pickles and compares.
+#[derive(Serialize, Deserialize)]
+struct StepResultState {
+    diagnostics: Diagnostics,
+    events: Vec<EventState>,
+    output: ControlOutput,
+    names: Vec<String>,
+}
+
+impl PyStepResult {
+    fn state(&self) -> StepResultState {
+        StepResultState {
+            diagnostics: self.d,
+            events: self
+                .events
+                .iter()
+                .map(|e| EventState {
+                    time: e.time,
+                    step: e.step,
+                    speed_command: e.speed_command,
+                    event: e.event,
+                })
+                .collect(),
+            output: self.out,
+            names: self.names.to_vec(),
+        }
+    }
 }
 
 #[pymethods]
@@ -371,6 +397,73 @@ impl PyStepResult {
         self.events
             .iter()
             .any(|e| matches!(e.event, Event::Halt(h) if h.is_fall()))
+    }
+
+    /// The controller's output of the step: the actuator command that drove the plant
+    /// (hip targets, contact schedule, efforts) and its telemetry (`Command`). Giving
+    /// these commands to a `Plant` from the same start reproduces the run bit for bit.
+    #[getter]
+    fn command(&self) -> PyCommand {
+        PyCommand {
+            command: self.out.command,
+            telemetry: Some(self.out.telemetry),
+            names: self.names.clone(),
+        }
+    }
+
+    /// Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0).
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyStepResult>()
+            .map(|o| serde_bits_eq(&o.get().state(), &self.state()))
+            .unwrap_or(false)
+    }
+
+    /// A hash of the values' bits, consistent with `==`.
+    fn __hash__(&self) -> Result<u64> {
+        serde_bits_hash(&self.state())
+    }
+
+    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
+        slf
+    }
+
+    /// Pickling: rebuilt by `StepResult._from_state` from its serde dict.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+        reduce_to(slf.as_any(), "_from_state", &slf.get().state())
+    }
+
+    /// The step result from the dict `__reduce__` makes (for pickle).
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> Result<Self> {
+        if !state.is_instance_of::<PyDict>() {
+            return Err(Error::type_error(
+                "step_result",
+                format!("step result state must be a dict, got {}", type_name(state)),
+            ));
+        }
+        let s: StepResultState = from_toml_value(py_to_toml(state, "step_result")?, "step_result")?;
+        Ok(Self {
+            d: s.diagnostics,
+            events: s
+                .events
+                .into_iter()
+                .map(|e| EventRecord {
+                    time: e.time,
+                    step: e.step,
+                    speed_command: e.speed_command,
+                    event: e.event,
+                })
+                .collect(),
+            out: s.output,
+            names: s.names.into(),
+        })
     }
 
     /// Every value as a dict (per-leg values as lists of four).
@@ -564,7 +657,7 @@ pub(crate) fn gait_index(
 }
 
 /// A speed in m/s that must lie in [0, MAX_SPEED] (the core's range).
-fn speed_value(obj: &Bound<'_, PyAny>, field: &str) -> Result<f64> {
+pub(crate) fn speed_value(obj: &Bound<'_, PyAny>, field: &str) -> Result<f64> {
     let v = float_arg(obj, field)?;
     if (0.0..=quadgait_core::MAX_SPEED).contains(&v) {
         Ok(v)
@@ -581,10 +674,10 @@ fn speed_value(obj: &Bound<'_, PyAny>, field: &str) -> Result<f64> {
 }
 
 impl PySimulator {
-    fn step_report(&mut self, speed: f64) -> Result<StepReport> {
-        let report = step(&self.model, &mut self.data, speed)?;
+    fn step_report(&mut self, speed: f64) -> Result<(StepReport, ControlOutput)> {
+        let out = step_with_output(&self.model, &mut self.data, speed)?;
         self.speed = speed;
-        Ok(report)
+        Ok(out)
     }
 }
 
@@ -650,7 +743,7 @@ impl PySimulator {
             None => self.speed,
             Some(obj) => float_arg(obj, "speed")?,
         };
-        let report = self.step_report(v)?;
+        let (report, out) = self.step_report(v)?;
         if self.strict {
             if let Some(h) = report.halt() {
                 return Err(Error::Fell {
@@ -672,6 +765,7 @@ impl PySimulator {
                     event: *e,
                 })
                 .collect(),
+            out,
             names: self.names.clone(),
         })
     }
@@ -895,6 +989,60 @@ impl PySimulator {
             speed: self.speed,
             strict: self.strict,
         })
+    }
+
+    /// Pickling: rebuilt by `_restore` from the parameters, the state, the initial gait
+    /// and speed, the last commanded speed and the strictness (a restored simulator
+    /// continues bit for bit like the original); a subclass's instance dict goes along.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>, Bound<'py, PyAny>)> {
+        let py = slf.py();
+        let ctor = slf.get_type().getattr("_restore")?;
+        let me = slf.borrow();
+        let args = (
+            me.params.clone_ref(py),
+            PyState { data: me.data },
+            me.initial_gait,
+            me.initial_speed,
+            me.speed,
+            me.strict,
+        )
+            .into_pyobject(py)?;
+        let dict = match slf.getattr("__dict__") {
+            Ok(d) if d.len().unwrap_or(0) > 0 => d,
+            _ => py.None().into_bound(py),
+        };
+        Ok((ctor, args, dict))
+    }
+
+    /// A simulator from the pieces `__reduce__` makes (for pickle).
+    #[classmethod]
+    #[allow(clippy::too_many_arguments)]
+    fn _restore<'py>(
+        cls: &Bound<'py, pyo3::types::PyType>,
+        params: &Bound<'py, PyAny>,
+        state: &Bound<'py, PyAny>,
+        initial_gait: &Bound<'py, PyAny>,
+        initial_speed: &Bound<'py, PyAny>,
+        speed: &Bound<'py, PyAny>,
+        strict: bool,
+    ) -> Result<Bound<'py, PyAny>> {
+        let py = cls.py();
+        let mut built = Self::py_new(
+            py,
+            Some(params),
+            Some(initial_gait),
+            Some(initial_speed),
+            strict,
+        )?;
+        built.set_state(state)?;
+        built.speed = speed_value(speed, "speed")?;
+        // `__new__` without `__init__`: a subclass's own constructor is not called.
+        let obj = cls.call_method1("__new__", (cls,))?;
+        *obj.cast::<PySimulator>().map_err(PyErr::from)?.borrow_mut() = built;
+        Ok(obj)
     }
 
     /// The parameters (`Params`).
