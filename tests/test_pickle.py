@@ -11,7 +11,7 @@ import math
 import multiprocessing
 import pickle
 import struct
-from typing import Any, List, Tuple
+from typing import Any, List
 
 import numpy as np
 import pytest
@@ -171,25 +171,37 @@ def test_a_damaged_pickle_is_refused_naming_the_field() -> None:
 
 # -- through a real process pool (spawn: everything crosses as a pickle) -----------------
 
+# The function the workers run, in a module of its own: under pytest's importlib mode
+# this test module is not importable by name in a fresh (spawned) interpreter, a module
+# on sys.path is (spawned workers start with the parent's sys.path).
+WORKER = """
+import quadgait as qg
 
-def _run_in_worker(job: Tuple[qg.Simulator, float]) -> Tuple[Any, ...]:
+
+def run_in_worker(job):
     sim, duration = job
     res = sim.run(duration, speed=3.0)
     step = sim.step()
     return res, res.events, step, step.command, sim.state, sim
+"""
 
 
-def test_results_travel_through_a_spawned_process_pool() -> None:
+def test_results_travel_through_a_spawned_process_pool(tmp_path, monkeypatch) -> None:
+    (tmp_path / "qg_pickle_worker.py").write_text(WORKER)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import qg_pickle_worker as w
+
     sims = [qg.Simulator(gait="walk", speed=v) for v in (1.0, 1.5)]
     for s in sims:
         s.run(0.1)
     jobs = [(s, 0.6) for s in sims]
     ctx = multiprocessing.get_context("spawn")
     with cf.ProcessPoolExecutor(max_workers=2, mp_context=ctx) as pool:
-        remote = list(pool.map(_run_in_worker, jobs))
+        remote = list(pool.map(w.run_in_worker, jobs))
     for (sim, duration), got in zip(jobs, remote):
-        want = _run_in_worker((sim.copy(), duration))
+        want = w.run_in_worker((sim.copy(), duration))
         res, events, step, cmd, state, moved = got
+        assert type(res) is qg.RunResult and type(moved) is qg.Simulator
         assert res.trace.tobytes() == want[0].trace.tobytes()
         assert res.summary == want[0].summary
         assert events == want[1] and any(e.kind == "switch" for e in events)
