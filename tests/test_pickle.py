@@ -42,7 +42,8 @@ def _values() -> List[Any]:
     p = qg.Params.preset("dog", friction=0.8)
     return [step, step.command, cmd, switch, res.events[0], sim.state,
             sim.state.observation(), p, p.body, p.control, p.cpg, p.energy, p.switching,
-            p.gaits[1], qg.Model(p), qg.Params()]
+            p.gaits[1], qg.Model(p), qg.Params(),
+            qg.SpeedProfile.steps(1.0, [(2.0, 3.0)])]
 
 
 @pytest.mark.parametrize("obj", _values(), ids=lambda o: type(o).__name__)

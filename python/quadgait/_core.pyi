@@ -324,6 +324,9 @@ class SpeedProfile:
     @overload
     def at(self, t: Union[Sequence[float], npt.NDArray[np.float64]]) -> npt.NDArray[np.float64]: ...
     def __call__(self, t: Any) -> Any: ...
+    def __eq__(self, other: object) -> bool:
+        """Bit-for-bit equality of every value (0.0 differs from -0.0)."""
+    def __hash__(self) -> int: ...
 
 class Event:
     """A touch-down, lift-off, switch or halt with its time (s)."""

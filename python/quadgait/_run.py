@@ -359,7 +359,10 @@ class Simulator(_core.Simulator):
     - ``reset(gait=None, speed=None)`` goes back to a steady start at time 0.
 
     With ``strict=True`` a fall raises ``SimulationError``; otherwise results say so
-    (``result.fell``, ``result.halted``).
+    (``result.fell``, ``result.halted``). Simulators pickle and copy through their
+    parameters and state (a restored one continues bit for bit), and so do their results,
+    so runs travel through ``concurrent.futures.ProcessPoolExecutor.map``. To drive the
+    same body with a controller of your own, see ``quadgait.Plant``.
     """
 
     def run(

@@ -2,7 +2,10 @@
 //! points), wrapping `quadgait_scenario::SpeedProfile` so that `at(t)` is the very code
 //! the CLI runs.
 
-use crate::convert::{from_toml_value, py_to_toml, to_toml_value, toml_to_py, type_name};
+use crate::convert::{
+    from_toml_value, py_to_toml, serde_bits_eq, serde_bits_hash, to_toml_value, toml_to_py,
+    type_name,
+};
 use crate::errors::{Error, Result};
 use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
@@ -224,11 +227,17 @@ impl PySpeedProfile {
         }
     }
 
+    /// Bit-for-bit equality of every value (0.0 differs from -0.0).
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
             .cast::<PySpeedProfile>()
-            .map(|o| o.get().inner == self.inner)
+            .map(|o| serde_bits_eq(&o.get().inner, &self.inner))
             .unwrap_or(false)
+    }
+
+    /// A hash of the values' bits, consistent with `==`.
+    fn __hash__(&self) -> Result<u64> {
+        serde_bits_hash(&self.inner)
     }
 
     fn __reduce__<'py>(
