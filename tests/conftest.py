@@ -7,6 +7,7 @@ import logging
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,17 @@ import pytest
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(autouse=True)
+def _close_pyplot_figures():
+    """The plot functions make their figures through pyplot (so that a notebook shows
+    them), which keeps each open until closed: close them after every test, so that the
+    suite does not pile up figures (and matplotlib's more-than-20-figures warning)."""
+    yield
+    plt = sys.modules.get("matplotlib.pyplot")  # never imported here for a test that did not
+    if plt is not None:
+        plt.close("all")
 
 
 @pytest.fixture(scope="session")

@@ -1,9 +1,14 @@
 """The paper's figures from Python, with matplotlib (``pip install quadgait[plot]``).
 
-Every function draws on ``ax`` when given, else on a new ``matplotlib.figure.Figure``
-(no pyplot, no GUI backend: safe under Agg, in scripts, on servers), and returns the Axes
-(``transition`` returns its Figure). matplotlib is imported when a function is called,
-so ``import quadgait`` and ``import quadgait.plot`` work without it.
+Every function draws on ``ax`` when given, else on a new figure made through pyplot
+(``plt.subplots``), and returns the Axes (``transition`` returns its Figure; its
+``.figure`` for the others). A pyplot figure is what a notebook shows: the inline backend
+displays the figures a cell opened when the cell ends (end the line with ``;`` to hide the
+Axes' text repr), and ``plt.show()`` shows them in a script. pyplot keeps every figure it
+made open until it is closed: in a loop, ``plt.close(ax.figure)`` after saving (or pass
+``ax=`` of a figure you made). Without a display, matplotlib falls back to Agg by itself.
+matplotlib is imported when a function is called, so ``import quadgait`` and
+``import quadgait.plot`` work without it.
 
 - ``hip_angles(result)``: the four leg (hip) angles theta over time (Figs. 9-13).
 - ``speed(result)``: measured and commanded speed with the gaits as coloured bands.
@@ -45,23 +50,21 @@ _LEG_STYLES = ("-", "--", "-", "--")
 _LEG_COLORS: Tuple[str, ...] = tuple(_core.LEG_COLORS)
 
 
-def _matplotlib() -> Any:
+def _pyplot() -> Any:
     try:
-        import matplotlib  # noqa: F401
-        from matplotlib.figure import Figure
+        import matplotlib.pyplot as plt
     except ImportError as e:
         raise ImportError(
             "quadgait.plot needs matplotlib: pip install 'quadgait[plot]'"
         ) from e
-    return Figure
+    return plt
 
 
 def _axes(ax: Optional["Axes"], figsize: Tuple[float, float] = (8.0, 3.5)) -> "Axes":
     if ax is not None:
         return ax
-    Figure = _matplotlib()
-    fig = Figure(figsize=figsize, layout="constrained")
-    axes: "Axes" = fig.add_subplot()
+    # Through pyplot, so that a notebook's inline backend (and plt.show) sees the figure.
+    _, axes = _pyplot().subplots(figsize=figsize, layout="constrained")
     return axes
 
 
@@ -196,8 +199,7 @@ def transition(result: "RunResult", fig: Optional["Figure"] = None,
     """Speed (with gait bands) above the four hip angles and the footfall diagram: the
     layout of the paper's Figs. 10-13."""
     if fig is None:
-        Figure = _matplotlib()
-        fig = Figure(figsize=(8.0, 7.0), layout="constrained")
+        fig = _pyplot().figure(figsize=(8.0, 7.0), layout="constrained")
     a, b, c = fig.subplots(3, 1, sharex=True, height_ratios=[2, 2, 1])
     speed(result, a)
     hip_angles(result, b)
