@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import tomllib
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11: the backport (tomli, in the test extra)
+    import tomli as tomllib
 from pathlib import Path
 
 import quadgait

@@ -5,7 +5,10 @@ from __future__ import annotations
 import copy
 import math
 import pickle
-import tomllib
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11: the backport (tomli, in the test extra)
+    import tomli as tomllib
 from pathlib import Path
 
 import numpy as np

@@ -5,7 +5,10 @@ the presets' values against the dynamic-similarity rule of docs/MODEL.md section
 from __future__ import annotations
 
 import math
-import tomllib
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11: the backport (tomli, in the test extra)
+    import tomli as tomllib
 from pathlib import Path
 
 import pytest
