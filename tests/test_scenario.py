@@ -21,8 +21,8 @@ def read_trace_csv(path: Path) -> dict[str, np.ndarray]:
     assert body, f"{path}: no data rows"
     assert all(len(r) == len(header) for r in body), f"{path}: a row of the wrong length"
     # float() of Rust's shortest round-trip form recovers the exact bits.
-    cols = list(zip(*[[float(x) for x in r] for r in body], strict=True))
-    return {name: np.array(c, dtype=np.float64) for name, c in zip(header, cols, strict=True)}
+    cols = list(zip(*[[float(x) for x in r] for r in body]))
+    return {name: np.array(c, dtype=np.float64) for name, c in zip(header, cols)}
 
 
 def same_bits(a: np.ndarray, b: np.ndarray) -> bool:

@@ -47,9 +47,9 @@ def test_step_returns_the_step_s_diagnostics() -> None:
     # are active, two of them, and the two swing legs get no effort.
     assert r.active == before and sum(before) == 2
     assert before[0] == before[3] and before[1] == before[2], "a diagonal pair"
-    swing = [t for c, t in zip(r.active, r.tau, strict=True) if not c]
+    swing = [t for c, t in zip(r.active, r.tau) if not c]
     assert swing == [(0.0, 0.0, 0.0)] * 2
-    assert all(t != (0.0, 0.0, 0.0) for c, t in zip(r.active, r.tau, strict=True) if c)
+    assert all(t != (0.0, 0.0, 0.0) for c, t in zip(r.active, r.tau) if c)
     d = r.to_dict()
     assert d["gait_name"] == "trot" and d["halted"] is None
     r2 = sim.step(3.5)

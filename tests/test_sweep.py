@@ -279,7 +279,9 @@ def test_to_pandas_matches_the_csv(serial: qg.SweepResult) -> None:
     tm, ct = serial.to_pandas()
     for df, text, cols in ((tm, serial.transition_csv(), serial.transition_map),
                            (ct, serial.cost_csv(), serial.cost_table)):
-        back = pd.read_csv(io.StringIO(text), keep_default_na=False)
+        # round_trip: the default float parser of pandas 2.x ("high") can be an ulp off
+        # (pandas 2.3.3, the newest for Python 3.9); Python's own float() is exact.
+        back = pd.read_csv(io.StringIO(text), keep_default_na=False, float_precision="round_trip")
         assert list(df.columns) == list(back.columns) == list(cols)
         assert len(df) == len(back) == len(cols["point"])
         for c in df.columns:
@@ -514,8 +516,8 @@ def test_task_estimates_are_the_simulated_steps() -> None:
     tasks = sw.tasks()
     est = _sweep._task_seconds(sw.to_dict(), tasks)
     kinds = [t["kind"] for t in tasks]
-    tr = {e for e, k in zip(est, kinds, strict=True) if k == "transition"}
-    co = {e for e, k in zip(est, kinds, strict=True) if k == "cost"}
+    tr = {e for e, k in zip(est, kinds) if k == "transition"}
+    co = {e for e, k in zip(est, kinds) if k == "cost"}
     assert len(tr) == 1 and len(co) == 1
     steps_tr, steps_co = (3 * 2.0 + 2 * 20.0) / 0.001, 4.0 / 0.001
     assert tr.pop() / co.pop() == pytest.approx(steps_tr / steps_co, rel=1e-12)

@@ -300,9 +300,13 @@ def _run_on(executor: cf.Executor, sweep_json: str, batches: List[List[Dict[str,
         for f in cf.as_completed(futures, timeout=timeout):
             out.extend(f.result())
             bar.update(futures[f])
-    except BaseException:
+    except BaseException as e:
         for f in futures:
             f.cancel()
+        if isinstance(e, cf.TimeoutError) and not isinstance(e, TimeoutError):
+            # Python < 3.11: concurrent.futures' own TimeoutError, not the builtin one
+            # documented (the two are one class from 3.11).
+            raise TimeoutError(str(e)) from e
         raise
     return out
 
