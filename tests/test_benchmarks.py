@@ -6,7 +6,7 @@ or `--benchmark-disable` (each runs once, untimed, on small grids: a smoke test)
 from __future__ import annotations
 
 import quadgait as qg
-from quadgait import _core
+from quadgait import _core, _sweep
 
 
 def test_bench_run_10s(benchmark) -> None:
@@ -122,7 +122,8 @@ def _toml(d: dict) -> str:
 def pools():
     # Warm pools (their workers started and the package imported), so that the figures
     # are the sweep's throughput, not the pool's start-up (timed apart: "cold").
-    out = {n: _cf.ProcessPoolExecutor(n) for n in (1, 2)}
+    ctx = _sweep._pool_context()  # as qg.sweep's own pool: never a fork
+    out = {n: _cf.ProcessPoolExecutor(n, mp_context=ctx) for n in (1, 2)}
     js = qg.Sweep(_bench_definition("cost", False)).to_json()
     for n, p in out.items():
         list(p.map(qg.run_sweep_tasks, [js] * 2 * n, [[]] * 2 * n))  # no task: imports only

@@ -138,7 +138,7 @@ def test_any_executor_gives_the_serial_tables(serial: qg.SweepResult) -> None:
     with cf.ThreadPoolExecutor(2) as threads:  # the GIL is released while tasks run
         same_tables(qg.sweep(SMALL, executor=threads, progress=False, timeout=TIMEOUT),
                     serial)
-    with cf.ProcessPoolExecutor(2) as procs:
+    with cf.ProcessPoolExecutor(2, mp_context=_sweep._pool_context()) as procs:
         same_tables(qg.sweep(SMALL, executor=procs, progress=False, timeout=TIMEOUT), serial)
 
 
@@ -731,9 +731,10 @@ class InlinePool(InlineExecutor):
 
     made: list["InlinePool"] = []
 
-    def __init__(self, max_workers: Optional[int] = None) -> None:
+    def __init__(self, max_workers: Optional[int] = None, mp_context: Any = None) -> None:
         super().__init__(max_workers)
         self.max_workers = max_workers
+        self.mp_context = mp_context
         self.shutdowns: list[tuple[Any, Any]] = []
         InlinePool.made.append(self)
 
@@ -744,7 +745,7 @@ class InlinePool(InlineExecutor):
 class PendingPool(PendingExecutor):
     made: list["PendingPool"] = []
 
-    def __init__(self, max_workers: Optional[int] = None) -> None:
+    def __init__(self, max_workers: Optional[int] = None, mp_context: Any = None) -> None:
         super().__init__(max_workers)
         PendingPool.made.append(self)
 
@@ -760,6 +761,8 @@ def test_the_default_pool_has_a_worker_per_core_or_jobs(serial: qg.SweepResult,
         same_tables(qg.sweep(SMALL, jobs=jobs, progress=False), serial)
         pool = InlinePool.made[-1]
         assert pool.max_workers == workers
+        # Workers never forked from this (threaded) process: forkserver, or spawn.
+        assert pool.mp_context.get_start_method() in ("forkserver", "spawn")
         assert [b for _, b in pool.calls] == _sweep._batches(
             sw.tasks(), seconds, workers, _sweep._MIN_BATCH_SECONDS["executor"])
         assert pool.shutdowns == [(True, False)], "waited for, once the results are in"

@@ -12,6 +12,7 @@ identical, bit for bit, whoever ran the tasks, and equal to the CLI's ``quadgait
 from __future__ import annotations
 
 import concurrent.futures as cf
+import multiprocessing
 import os
 import sys
 import time
@@ -311,6 +312,15 @@ def _run_on(executor: cf.Executor, sweep_json: str, batches: List[List[Dict[str,
     return out
 
 
+def _pool_context() -> Any:
+    """The start method of the default pool's workers: "forkserver" where the platform has
+    it, else "spawn". Not "fork" (Linux's default before Python 3.14): forking a process
+    that runs threads (tqdm's monitor, a Dask client, pool threads) can deadlock the
+    child, and Python 3.12+ warns about it (DeprecationWarning)."""
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+
+
 def sweep(
     definition: SweepSource,
     *,
@@ -332,9 +342,10 @@ def sweep(
     Where the tasks run:
 
     - default: a ``concurrent.futures.ProcessPoolExecutor`` of ``jobs`` workers (default:
-      every core); ``jobs=1`` runs them here, one after the other, without a pool. (With
-      the "spawn" or "forkserver" start method, call from under
-      ``if __name__ == "__main__":``.)
+      every core); ``jobs=1`` runs them here, one after the other, without a pool. The
+      workers start by "forkserver" where there is one (Linux, macOS), else "spawn", never
+      by forking this process (threads here make a fork unsafe; Python 3.12 warns): so
+      call from under ``if __name__ == "__main__":`` in a script.
     - ``executor=``: any ``concurrent.futures.Executor`` (a process pool you keep, a
       ``ThreadPoolExecutor``: the model runs with the GIL released, so threads scale too,
       ``client.get_executor()`` of Dask, ...). It is not shut down.
@@ -387,7 +398,7 @@ def sweep(
             else:
                 workers = jobs or os.cpu_count() or 1
                 batches = _batches(tasks, seconds, workers, _MIN_BATCH_SECONDS["executor"])
-                pool = cf.ProcessPoolExecutor(max_workers=workers)
+                pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context())
                 try:
                     results = _run_on(pool, sweep_json, batches, bar, timeout)
                 except BaseException:
