@@ -38,7 +38,10 @@ while [ $# -gt 0 ]; do
 done
 
 T0=$SECONDS
-WHEEL=$(ls target/wheels-test/quadgait-*.whl 2>/dev/null | head -n 1 || true)
+# target/wheels-test holds a wheel per Python tested (or one abi3 wheel): take $PY's.
+TAG=$("$PY" -c 'import sys; print("cp%d%d" % sys.version_info[:2])')
+WHEEL=$(ls target/wheels-test/quadgait-*-abi3-*.whl target/wheels-test/quadgait-*-"$TAG"-"$TAG"-*.whl \
+  2>/dev/null | head -n 1 || true)
 if [ "$REBUILD" = 1 ] || [ -z "$WHEEL" ]; then
   echo "== maturin build --release"
   rm -rf target/wheels-mutants

@@ -1,21 +1,27 @@
 #!/usr/bin/env bash
-# Tests the Python package as a user gets it: builds the wheel with maturin, installs it
-# with its test extras into a fresh virtual environment (.venv-test, recreated on every
-# run), and runs pytest on tests/ against the installed package, from a folder where the
-# source tree (python/) is not importable. Exits non-zero on any failure.
+# Tests the Python package as a user gets it: builds the wheel with maturin (pip-installed
+# into a build venv, target/venv-build, so nothing but Python and Rust is needed), installs
+# it with its test extras into a fresh virtual environment per interpreter tested
+# (.venv-test-3.X, recreated on every run), and runs pytest on tests/ against the
+# installed package, from a folder where the source tree (python/) is not importable.
+# Exits non-zero on any failure.
+#
+# Interpreters: the oldest and the newest CPython >= 3.9 found (python3, python3.9 ...
+# python3.14 on PATH, and pyenv's versions when pyenv is there); one when only one is
+# found. An abi3 wheel (`*-abi3-*.whl`) is built once and tested on both; otherwise maturin
+# builds one wheel per interpreter.
 #
 #   scripts/test-python.sh               # the test suite (benchmarks deselected: they
 #                                        # measure, they do not pass or fail)
 #   scripts/test-python.sh --bench       # first time the benchmarks (pytest-benchmark,
-#                                        # --benchmark-only), then the test suite
+#                                        # --benchmark-only, on the newest), then the suite
 #   scripts/test-python.sh -k scenario   # extra arguments go to pytest
 #
-# Environment: PYTHON (interpreter, default python3), QUADGAIT_CLI (CLI binary for the
+# Environment: PYTHON (test this interpreter only), QUADGAIT_CLI (CLI binary for the
 # bit-for-bit test; default target/release/quadgait, built here when the crate exists).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
-PY=${PYTHON:-python3}
 
 BENCH=0
 ARGS=()
@@ -23,13 +29,68 @@ for a in "$@"; do
   if [ "$a" = "--bench" ]; then BENCH=1; else ARGS+=("$a"); fi
 done
 
+# --- Interpreters: "version path" of each usable CPython >= 3.9 (with venv and pip).
+probe() {  # prints "MAJOR.MINOR EXECUTABLE" when $1 is usable, nothing otherwise
+  "$1" - <<'EOF' 2>/dev/null || true
+import sys
+if sys.implementation.name == "cpython" and sys.version_info >= (3, 9):
+    import ensurepip, venv  # noqa: F401  (a venv with pip)
+    print("%d.%d %s" % (sys.version_info[0], sys.version_info[1], sys.executable))
+EOF
+}
+if [ -n "${PYTHON:-}" ]; then
+  CANDIDATES=("$PYTHON")
+else
+  CANDIDATES=(python3)
+  for m in 9 10 11 12 13 14; do
+    command -v "python3.$m" >/dev/null 2>&1 && CANDIDATES+=("python3.$m")
+  done
+  if command -v pyenv >/dev/null 2>&1; then
+    for p in "$(pyenv root)"/versions/*/bin/python3; do [ -x "$p" ] && CANDIDATES+=("$p"); done
+  fi
+fi
+FOUND=$(for c in "${CANDIDATES[@]}"; do probe "$c"; done | sort -t. -k1,1n -k2,2n -s)
+# Sorted by version (stable); one interpreter per minor version, the first found.
+FOUND=$(printf '%s\n' "$FOUND" | awk 'NF && !seen[$1]++')
+if [ -z "$FOUND" ]; then
+  echo "error: no CPython >= 3.9 with venv and pip found (tried: ${CANDIDATES[*]})" >&2
+  exit 1
+fi
+OLDEST=$(printf '%s\n' "$FOUND" | head -n1)
+NEWEST=$(printf '%s\n' "$FOUND" | tail -n1)
+SELECTED=("$OLDEST")
+[ "$NEWEST" != "$OLDEST" ] && SELECTED+=("$NEWEST")
+echo "== Pythons found: $(printf '%s\n' "$FOUND" | awk '{print $1}' | paste -sd' ')"
+echo "== testing on: $(printf '%s\n' "${SELECTED[@]}" | awk '{print $1 " (" $2 ")"}' | paste -sd' ')"
+
+# --- maturin, from PyPI into a build venv (kept between runs; pip only checks the pin).
+T0=$SECONDS
+BUILD_VENV=$ROOT/target/venv-build
+BUILD_PY=${NEWEST#* }
+if [ ! -x "$BUILD_VENV/bin/python" ]; then
+  echo "== build venv $BUILD_VENV (maturin from PyPI)"
+  "$BUILD_PY" -m venv "$BUILD_VENV"
+fi
+"$BUILD_VENV/bin/python" -m pip install --quiet --disable-pip-version-check "maturin>=1.9.4,<2"
+MATURIN=$BUILD_VENV/bin/maturin
+T_MATURIN=$((SECONDS - T0))
+
+# --- The wheel(s): one maturin run for every interpreter selected.
 T0=$SECONDS
 WHEELS=$ROOT/target/wheels-test
 rm -rf "$WHEELS"
-echo "== maturin build --release"
-maturin build --release --interpreter "$PY" --out "$WHEELS"
-WHEEL=$(ls "$WHEELS"/quadgait-*.whl)
+INTERPRETERS=()
+for s in "${SELECTED[@]}"; do INTERPRETERS+=("${s#* }"); done
+echo "== $("$MATURIN" --version) build --release --interpreter ${INTERPRETERS[*]}"
+"$MATURIN" build --release --interpreter "${INTERPRETERS[@]}" --out "$WHEELS"
 T_WHEEL=$((SECONDS - T0))
+wheel_for() {  # the wheel for Python $1 (MAJOR.MINOR): the abi3 one if built, else cpXY's
+  local abi3 tag
+  abi3=$(ls "$WHEELS"/quadgait-*-abi3-*.whl 2>/dev/null | head -n1 || true)
+  if [ -n "$abi3" ]; then echo "$abi3"; return; fi
+  tag=cp${1/./}
+  ls "$WHEELS"/quadgait-*-"$tag"-"$tag"-*.whl 2>/dev/null | head -n1 || true
+}
 
 T0=$SECONDS
 if [ -z "${QUADGAIT_CLI:-}" ] && [ -d crates/quadgait-cli ]; then
@@ -39,29 +100,47 @@ if [ -z "${QUADGAIT_CLI:-}" ] && [ -d crates/quadgait-cli ]; then
 fi
 T_CLI=$((SECONDS - T0))
 
-T0=$SECONDS
-VENV=$ROOT/.venv-test
-echo "== fresh virtual environment $VENV"
-rm -rf "$VENV"
-"$PY" -m venv "$VENV"
-"$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "$WHEEL[test]"
-T_VENV=$((SECONDS - T0))
-
 # Run from a scratch folder: neither the repository root nor python/ is on sys.path, so
 # `import quadgait` can only find the installed wheel (tests/test_install.py checks it).
 RUN=$(mktemp -d)
 trap 'rm -rf "$RUN"' EXIT
-cd "$RUN"
 export MPLBACKEND=Agg
-PYTEST=("$VENV/bin/python" -m pytest "$ROOT/tests" --import-mode=importlib -p no:cacheprovider -q)
-if [ "$BENCH" = 1 ]; then
-  echo "== pytest --benchmark-only"
-  "${PYTEST[@]}" --benchmark-only --benchmark-json="$ROOT/target/python-benchmarks.json" \
-    --benchmark-columns=min,median,mean,stddev,rounds "${ARGS[@]+"${ARGS[@]}"}"
+TIMES="maturin ${T_MATURIN} s, wheel ${T_WHEEL} s, CLI ${T_CLI} s"
+FAILED=()
+for s in "${SELECTED[@]}"; do
+  VER=${s%% *}
+  PY=${s#* }
+  WHEEL=$(wheel_for "$VER")
+  if [ -z "$WHEEL" ]; then
+    echo "error: maturin built no wheel for Python $VER: $(ls "$WHEELS")" >&2
+    exit 1
+  fi
+  T0=$SECONDS
+  VENV=$ROOT/.venv-test-$VER
+  echo "== Python $VER: fresh virtual environment $VENV, $(basename "$WHEEL")"
+  rm -rf "$VENV"
+  "$PY" -m venv "$VENV"
+  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "$WHEEL[test]"
+  T_VENV=$((SECONDS - T0))
+
+  PYTEST=("$VENV/bin/python" -m pytest "$ROOT/tests" --import-mode=importlib -p no:cacheprovider -q)
+  if [ "$BENCH" = 1 ] && [ "$s" = "$NEWEST" ]; then
+    echo "== Python $VER: pytest --benchmark-only"
+    (cd "$RUN" && "${PYTEST[@]}" --benchmark-only \
+      --benchmark-json="$ROOT/target/python-benchmarks.json" \
+      --benchmark-columns=min,median,mean,stddev,rounds "${ARGS[@]+"${ARGS[@]}"}")
+  fi
+  echo "== Python $VER: pytest"
+  T0=$SECONDS
+  # tests/conftest.py deselects the benchmarks from this run. A failure does not stop the
+  # run: every interpreter is tested, and the script fails at the end.
+  (cd "$RUN" && "${PYTEST[@]}" "${ARGS[@]+"${ARGS[@]}"}") || FAILED+=("$VER")
+  T_PYTEST=$((SECONDS - T0))
+  TIMES="$TIMES; Python $VER: venv ${T_VENV} s, pytest ${T_PYTEST} s"
+done
+echo "== tested on Python $(printf '%s\n' "${SELECTED[@]}" | awk '{print $1}' | paste -sd' ')"
+echo "== wall time: $TIMES"
+if [ ${#FAILED[@]} -gt 0 ]; then
+  echo "== FAILED on Python ${FAILED[*]}" >&2
+  exit 1
 fi
-echo "== pytest"
-T0=$SECONDS
-# tests/conftest.py deselects the benchmarks from this run.
-"${PYTEST[@]}" "${ARGS[@]+"${ARGS[@]}"}"
-T_PYTEST=$((SECONDS - T0))
-echo "== wall time: wheel ${T_WHEEL} s, CLI ${T_CLI} s, venv ${T_VENV} s, pytest ${T_PYTEST} s"
