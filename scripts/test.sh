@@ -4,6 +4,34 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# Prerequisites, all checked before anything runs, so that one line names everything a
+# fresh machine lacks: the Rust toolchain (rustup adds rustfmt, clippy and the thumbv7em
+# target below; without rustup they must be there already) and a CPython >= 3.9 with venv
+# and pip (scripts/test-python.sh installs maturin and the test packages from PyPI).
+MISSING=()
+for t in cargo rustc; do
+  command -v "$t" >/dev/null 2>&1 || MISSING+=("$t (the Rust toolchain: https://rustup.rs)")
+done
+if command -v cargo >/dev/null 2>&1 && ! command -v rustup >/dev/null 2>&1; then
+  cargo fmt --version >/dev/null 2>&1 || MISSING+=("rustfmt (or rustup to add it)")
+  cargo clippy --version >/dev/null 2>&1 || MISSING+=("clippy (or rustup to add it)")
+  [ -d "$(rustc --print target-libdir --target thumbv7em-none-eabihf 2>/dev/null)" ] \
+    || MISSING+=("the thumbv7em-none-eabihf target (or rustup to add it)")
+fi
+PY=${PYTHON:-python3}
+PYV=$("$PY" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null || true)
+if [ -z "$PYV" ]; then
+  MISSING+=("$PY (CPython >= 3.9)")
+elif ! "$PY" -c 'import sys; sys.exit(sys.version_info < (3, 9))'; then
+  MISSING+=("CPython >= 3.9 ($PY is $PYV)")
+elif ! "$PY" -c 'import venv, ensurepip' >/dev/null 2>&1; then
+  MISSING+=("venv and pip for $PY (Debian, Ubuntu: apt install python3-venv)")
+fi
+if [ ${#MISSING[@]} -gt 0 ]; then
+  printf 'scripts/test.sh: missing: %s\n' "$(IFS=';'; echo "${MISSING[*]}" | sed 's/;/; /g')" >&2
+  exit 1
+fi
+
 # What the README promises of the code itself: formatted, lint-free (workspace lints in
 # Cargo.toml), documented without broken links. rustup adds the components when missing.
 if command -v rustup >/dev/null 2>&1; then
