@@ -18,6 +18,32 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 REPO = Path(__file__).resolve().parents[1]
 
 
+# Python 3.12+ warns (DeprecationWarning) when a process that runs threads forks: the child
+# can deadlock. The sweep's pools start their workers by forkserver or spawn; a fork
+# anywhere in the suite fails the run. (A filterwarnings "error" cannot do it: os.fork
+# drops the exception its warning would raise.)
+_FORK_WARNING = "is multi-threaded, use of fork()"
+_FORKED_IN: list[str] = []
+
+
+def pytest_warning_recorded(warning_message, when, nodeid, location) -> None:  # noqa: ANN001
+    if _FORK_WARNING in str(warning_message.message):
+        _FORKED_IN.append(nodeid or when)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    if _FORKED_IN:
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+def pytest_terminal_summary(terminalreporter) -> None:  # noqa: ANN001
+    if _FORKED_IN:
+        terminalreporter.write_line(
+            f"FAILED: a multi-threaded process forked (Python's DeprecationWarning) in: "
+            f"{', '.join(sorted(set(_FORKED_IN)))}", red=True)
+
+
 @pytest.fixture(autouse=True)
 def _close_pyplot_figures():
     """The plot functions make their figures through pyplot (so that a notebook shows
