@@ -280,8 +280,10 @@ def test_to_pandas_matches_the_csv(serial: qg.SweepResult) -> None:
     for df, text, cols in ((tm, serial.transition_csv(), serial.transition_map),
                            (ct, serial.cost_csv(), serial.cost_table)):
         # round_trip: the default float parser of pandas 2.x ("high") can be an ulp off
-        # (pandas 2.3.3, the newest for Python 3.9); Python's own float() is exact.
-        back = pd.read_csv(io.StringIO(text), keep_default_na=False, float_precision="round_trip")
+        # (pandas 2.3.3, the newest for Python 3.9); pandas 3 parses exactly by default and
+        # deprecates the argument.
+        exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+        back = pd.read_csv(io.StringIO(text), keep_default_na=False, **exact)
         assert list(df.columns) == list(back.columns) == list(cols)
         assert len(df) == len(back) == len(cols["point"])
         for c in df.columns:
