@@ -7,6 +7,7 @@ import logging
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,43 @@ import pytest
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 REPO = Path(__file__).resolve().parents[1]
+
+
+# Python 3.12+ warns (DeprecationWarning) when a process that runs threads forks: the child
+# can deadlock. The sweep's pools start their workers by forkserver or spawn; a fork
+# anywhere in the suite fails the run. (A filterwarnings "error" cannot do it: os.fork
+# drops the exception its warning would raise.)
+_FORK_WARNING = "is multi-threaded, use of fork()"
+_FORKED_IN: list[str] = []
+
+
+def pytest_warning_recorded(warning_message, when, nodeid, location) -> None:  # noqa: ANN001
+    if _FORK_WARNING in str(warning_message.message):
+        _FORKED_IN.append(nodeid or when)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    if _FORKED_IN:
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+def pytest_terminal_summary(terminalreporter) -> None:  # noqa: ANN001
+    if _FORKED_IN:
+        terminalreporter.write_line(
+            f"FAILED: a multi-threaded process forked (Python's DeprecationWarning) in: "
+            f"{', '.join(sorted(set(_FORKED_IN)))}", red=True)
+
+
+@pytest.fixture(autouse=True)
+def _close_pyplot_figures():
+    """The plot functions make their figures through pyplot (so that a notebook shows
+    them), which keeps each open until closed: close them after every test, so that the
+    suite does not pile up figures (and matplotlib's more-than-20-figures warning)."""
+    yield
+    plt = sys.modules.get("matplotlib.pyplot")  # never imported here for a test that did not
+    if plt is not None:
+        plt.close("all")
 
 
 @pytest.fixture(scope="session")

@@ -138,7 +138,7 @@ def test_any_executor_gives_the_serial_tables(serial: qg.SweepResult) -> None:
     with cf.ThreadPoolExecutor(2) as threads:  # the GIL is released while tasks run
         same_tables(qg.sweep(SMALL, executor=threads, progress=False, timeout=TIMEOUT),
                     serial)
-    with cf.ProcessPoolExecutor(2) as procs:
+    with cf.ProcessPoolExecutor(2, mp_context=_sweep._pool_context()) as procs:
         same_tables(qg.sweep(SMALL, executor=procs, progress=False, timeout=TIMEOUT), serial)
 
 
@@ -279,7 +279,11 @@ def test_to_pandas_matches_the_csv(serial: qg.SweepResult) -> None:
     tm, ct = serial.to_pandas()
     for df, text, cols in ((tm, serial.transition_csv(), serial.transition_map),
                            (ct, serial.cost_csv(), serial.cost_table)):
-        back = pd.read_csv(io.StringIO(text), keep_default_na=False)
+        # round_trip: the default float parser of pandas 2.x ("high") can be an ulp off
+        # (pandas 2.3.3, the newest for Python 3.9); pandas 3 parses exactly by default and
+        # deprecates the argument.
+        exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+        back = pd.read_csv(io.StringIO(text), keep_default_na=False, **exact)
         assert list(df.columns) == list(back.columns) == list(cols)
         assert len(df) == len(back) == len(cols["point"])
         for c in df.columns:
@@ -514,8 +518,8 @@ def test_task_estimates_are_the_simulated_steps() -> None:
     tasks = sw.tasks()
     est = _sweep._task_seconds(sw.to_dict(), tasks)
     kinds = [t["kind"] for t in tasks]
-    tr = {e for e, k in zip(est, kinds, strict=True) if k == "transition"}
-    co = {e for e, k in zip(est, kinds, strict=True) if k == "cost"}
+    tr = {e for e, k in zip(est, kinds) if k == "transition"}
+    co = {e for e, k in zip(est, kinds) if k == "cost"}
     assert len(tr) == 1 and len(co) == 1
     steps_tr, steps_co = (3 * 2.0 + 2 * 20.0) / 0.001, 4.0 / 0.001
     assert tr.pop() / co.pop() == pytest.approx(steps_tr / steps_co, rel=1e-12)
@@ -729,9 +733,10 @@ class InlinePool(InlineExecutor):
 
     made: list["InlinePool"] = []
 
-    def __init__(self, max_workers: Optional[int] = None) -> None:
+    def __init__(self, max_workers: Optional[int] = None, mp_context: Any = None) -> None:
         super().__init__(max_workers)
         self.max_workers = max_workers
+        self.mp_context = mp_context
         self.shutdowns: list[tuple[Any, Any]] = []
         InlinePool.made.append(self)
 
@@ -742,7 +747,7 @@ class InlinePool(InlineExecutor):
 class PendingPool(PendingExecutor):
     made: list["PendingPool"] = []
 
-    def __init__(self, max_workers: Optional[int] = None) -> None:
+    def __init__(self, max_workers: Optional[int] = None, mp_context: Any = None) -> None:
         super().__init__(max_workers)
         PendingPool.made.append(self)
 
@@ -758,6 +763,8 @@ def test_the_default_pool_has_a_worker_per_core_or_jobs(serial: qg.SweepResult,
         same_tables(qg.sweep(SMALL, jobs=jobs, progress=False), serial)
         pool = InlinePool.made[-1]
         assert pool.max_workers == workers
+        # Workers never forked from this (threaded) process: forkserver, or spawn.
+        assert pool.mp_context.get_start_method() in ("forkserver", "spawn")
         assert [b for _, b in pool.calls] == _sweep._batches(
             sw.tasks(), seconds, workers, _sweep._MIN_BATCH_SECONDS["executor"])
         assert pool.shutdowns == [(True, False)], "waited for, once the results are in"

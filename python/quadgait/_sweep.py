@@ -12,6 +12,7 @@ identical, bit for bit, whoever ran the tasks, and equal to the CLI's ``quadgait
 from __future__ import annotations
 
 import concurrent.futures as cf
+import multiprocessing
 import os
 import sys
 import time
@@ -300,11 +301,24 @@ def _run_on(executor: cf.Executor, sweep_json: str, batches: List[List[Dict[str,
         for f in cf.as_completed(futures, timeout=timeout):
             out.extend(f.result())
             bar.update(futures[f])
-    except BaseException:
+    except BaseException as e:
         for f in futures:
             f.cancel()
+        if isinstance(e, cf.TimeoutError) and not isinstance(e, TimeoutError):
+            # Python < 3.11: concurrent.futures' own TimeoutError, not the builtin one
+            # documented (the two are one class from 3.11).
+            raise TimeoutError(str(e)) from e
         raise
     return out
+
+
+def _pool_context() -> Any:
+    """The start method of the default pool's workers: "forkserver" where the platform has
+    it, else "spawn". Not "fork" (Linux's default before Python 3.14): forking a process
+    that runs threads (tqdm's monitor, a Dask client, pool threads) can deadlock the
+    child, and Python 3.12+ warns about it (DeprecationWarning)."""
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
 
 
 def sweep(
@@ -329,9 +343,10 @@ def sweep(
     Where the tasks run:
 
     - default: a ``concurrent.futures.ProcessPoolExecutor`` of ``jobs`` workers (default:
-      every core); ``jobs=1`` runs them here, one after the other, without a pool. (With
-      the "spawn" or "forkserver" start method, call from under
-      ``if __name__ == "__main__":``.)
+      every core); ``jobs=1`` runs them here, one after the other, without a pool. The
+      workers start by "forkserver" where there is one (Linux, macOS), else "spawn", never
+      by forking this process (threads here make a fork unsafe; Python 3.12 warns): so
+      call from under ``if __name__ == "__main__":`` in a script.
     - ``executor=``: any ``concurrent.futures.Executor`` (a process pool you keep, a
       ``ThreadPoolExecutor``: the model runs with the GIL released, so threads scale too,
       ``client.get_executor()`` of Dask, ...). It is not shut down.
@@ -384,7 +399,7 @@ def sweep(
             else:
                 workers = jobs or os.cpu_count() or 1
                 batches = _batches(tasks, seconds, workers, _MIN_BATCH_SECONDS["executor"])
-                pool = cf.ProcessPoolExecutor(max_workers=workers)
+                pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context())
                 try:
                     results = _run_on(pool, sweep_json, batches, bar, timeout)
                 except BaseException:

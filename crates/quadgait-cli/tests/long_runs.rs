@@ -398,6 +398,8 @@ fn a_long_run_on_a_terminal_shows_its_progress_and_eta() {
     let cmd = format!("{BIN} run {} -o out/tty", f.display());
     let out = Command::new("script")
         .current_dir(&d)
+        // A CI shell may have no TERM; the bar draws on a terminal that names itself.
+        .env("TERM", "xterm-256color")
         .args(["-qec", &cmd, "/dev/null"])
         .output()
         .expect("script (util-linux) runs the command on a terminal");
