@@ -65,6 +65,15 @@ cargo build --release -p quadgait-core --no-default-features --features serde --
 # registry of the packages made so far (target/package/tmp-registry). quadgait-py is
 # publish = false (a Python extension: it ships as the Python package, not as a crate).
 echo "== cargo package --workspace --exclude quadgait-py"
+# Package from scratch. Cargo treats a registry crate of a given version as immutable: it
+# reuses an earlier run's extraction of the local registry's crates ($CARGO_HOME/registry/
+# src/) and their compiled artifacts (target/debug, where verification builds), so a run
+# verified the CLI against the previous commit's quadgait-scenario. Only quadgait's own
+# crates are removed; third-party dependencies stay compiled.
+rm -rf target/package target/debug/.fingerprint/quadgait-* target/debug/build/quadgait-* \
+  target/debug/deps/*quadgait*
+rm -rf "${CARGO_HOME:-$HOME/.cargo}"/registry/src/*/quadgait-*-0.* \
+  "${CARGO_HOME:-$HOME/.cargo}"/registry/cache/*/quadgait-*-0.*.crate
 cargo package --workspace --exclude quadgait-py --allow-dirty --quiet
 
 # Mutation testing is not part of this run (about 50 min per model crate): run
