@@ -592,3 +592,46 @@ def test_the_scalar_columns_are_what_their_names_say() -> None:
     assert (res.muscle_hip_per_m[-1], res.muscle_theta_per_m[-1], res.cot[-1]) == (
         e["muscle_hip_per_m"], e["muscle_theta_per_m"], e["cost_of_transport"])
     assert res.basal_per_m[-1] == pytest.approx(e["basal_per_m"], rel=1e-15)
+
+
+def test_profile_times_are_the_simulators_clock_in_a_continued_run() -> None:
+    # One meaning, stated in SpeedProfile's docstring: absolute time, not time since the
+    # call. After 1 s, a step at 1.5 s lands half a second into the second run.
+    sim = qg.Simulator(gait="walk", speed=1.0)
+    sim.run(1.0)
+    r = sim.run(1.0, speed=qg.SpeedProfile.steps(1.0, [(1.5, 2.0)]), every=1)
+    t, v = r.time, r.speed_command
+    # Row k ends the step that began at t[k] - dt, commanded with the profile there.
+    began = t - sim.params.dt
+    assert np.all(v[began < 1.5 - 1e-9] == 1.0) and np.all(v[began > 1.5 + 1e-9] == 2.0)
+    assert 0.49 < t[np.argmax(v == 2.0)] - 1.0 < 0.51
+    assert "simulator's clock" in qg.SpeedProfile.__doc__
+
+
+def test_restoring_a_state_restores_the_commanded_speed_too() -> None:
+    # A branch taken at 3 m/s continues at 3 m/s after the simulator was commanded 5.
+    sim = qg.Simulator(gait="trot", speed=3.0)
+    sim.run(0.5)
+    saved = sim.state
+    assert saved.speed_command == 3.0
+    reference = sim.copy()
+    sim.run(0.5, speed=5.0)
+    assert sim.speed == 5.0
+    sim.state = saved
+    assert sim.speed == 3.0
+    a, b = sim.run(0.5), reference.run(0.5)
+    assert np.array_equal(a.trace, b.trace)
+    # Through a dict and a pickle the command comes along; a dict without it (a state
+    # written before) leaves the simulator's command as it is.
+    d = saved.to_dict()
+    assert d["speed_command"] == 3.0 and qg.State.from_dict(d) == saved
+    assert pickle.loads(pickle.dumps(saved)) == saved
+    del d["speed_command"]
+    old = qg.State.from_dict(d)
+    assert old.speed_command is None and old != saved
+    sim.speed = 4.0
+    sim.state = old
+    assert sim.speed == 4.0
+    with pytest.raises(qg.ParamError) as e:
+        qg.State.from_dict(dict(saved.to_dict(), speed_command=-1.0))
+    assert e.value.field == "state.speed_command"

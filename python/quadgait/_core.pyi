@@ -302,7 +302,8 @@ class Model:
     def energy_from_amplitude(self, theta: ArrayLike) -> Any: ...
 
 class SpeedProfile:
-    """Forward speed command over time (a scenario's ``[speed]`` table)."""
+    """Forward speed command over time (a scenario's ``[speed]`` table). Times are the
+    simulator's clock (``sim.time``), also in a run that continues an earlier one."""
 
     @classmethod
     def constant(cls, value: float) -> SpeedProfile: ...
@@ -465,10 +466,15 @@ class Controller:
     def params(self) -> Params: ...
 
 class State:
-    """Immutable snapshot of everything that changes during a run."""
+    """Immutable snapshot of everything that changes during a run, with the simulator's
+    last commanded speed (``sim.state = saved`` restores both)."""
 
     @property
     def time(self) -> float: ...
+    @property
+    def speed_command(self) -> Optional[float]:
+        """The simulator's last commanded speed when the snapshot was taken, m/s (None for
+        a state built otherwise)."""
     @property
     def steps(self) -> int: ...
     @property

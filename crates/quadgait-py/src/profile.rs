@@ -15,8 +15,10 @@ use quadgait_scenario::SpeedProfile;
 /// A forward speed command over time, m/s as a function of s, as in a scenario's
 /// `[speed]` table. Build one with `SpeedProfile.constant(v)`, `.steps(initial, steps)`,
 /// `.ramps(initial, ramps)`, `.points(points)` or `.from_dict(d)`; evaluate it with
-/// `at(t)`. Times are seconds from the start of a run; before the first step, ramp or
-/// point the speed is the initial one, after the last it holds.
+/// `at(t)`. Times are the simulator's clock (`sim.time`, s; 0 at its start), in a run
+/// that continues an earlier one too: `sim.run(1.0, speed=SpeedProfile.steps(1.0, [(1.5,
+/// 2.0)]))` after one second steps at t = 1.5 s, half a second into the call. Before the
+/// first step, ramp or point the speed is the initial one, after the last it holds.
 #[pyclass(frozen, name = "SpeedProfile", module = "quadgait._core")]
 #[derive(Clone)]
 pub struct PySpeedProfile {

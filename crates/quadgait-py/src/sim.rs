@@ -37,14 +37,17 @@ fn tuple4<T: Copy>(f: impl Fn(usize) -> T) -> (T, T, T, T) {
 // ---------------------------------------------------------------------------------------
 // State
 
-/// A snapshot of everything that changes during a run (the core's `Data`): immutable, so
-/// it can be kept, compared and restored (`sim.state = saved`) for branching experiments.
-/// Two simulators restored to the same state and given the same commands stay
-/// bit-identical.
+/// A snapshot of everything that changes during a run (the core's `Data`), and the
+/// simulator's last commanded speed: immutable, so it can be kept, compared and restored
+/// (`sim.state = saved` restores the command too) for branching experiments. Two
+/// simulators restored to the same state and given the same commands stay bit-identical.
 #[pyclass(frozen, name = "State", module = "quadgait._core")]
 #[derive(Clone)]
 pub struct PyState {
     pub(crate) data: Data,
+    /// The simulator's last commanded speed when the snapshot was taken, m/s (`None` for a
+    /// state that did not come from a simulator).
+    pub(crate) speed_command: Option<f64>,
 }
 
 #[pymethods]
@@ -150,21 +153,44 @@ impl PyState {
         }
     }
 
-    /// The state as a nested dict (round-trips through `State.from_dict`).
+    /// The simulator's last commanded speed when the snapshot was taken, m/s (None for a
+    /// state built otherwise); restoring the state restores it.
+    #[getter]
+    fn speed_command(&self) -> Option<f64> {
+        self.speed_command
+    }
+
+    /// The state as a nested dict (round-trips through `State.from_dict`), the commanded
+    /// speed under `speed_command` when there is one.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(toml_to_py(py, &to_toml_value(&self.data)?)?)
+        let d = toml_to_py(py, &to_toml_value(&self.data)?)?;
+        if let Some(v) = self.speed_command {
+            d.set_item("speed_command", v)?;
+        }
+        Ok(d)
     }
 
     /// A state from `to_dict()` output. What needs no model is checked here (the step
     /// count, a halt naming a leg of the body); the rest when it is given to a simulator.
     #[classmethod]
     fn from_dict(_cls: &Bound<'_, pyo3::types::PyType>, d: &Bound<'_, PyAny>) -> Result<Self> {
-        let data: Data = from_toml_value(py_to_toml(d, "state")?, "state")?;
+        let mut value = py_to_toml(d, "state")?;
+        let speed_command = match value.as_table_mut().and_then(|t| t.remove("speed_command")) {
+            Some(v) => Some(speed_value(
+                &toml_to_py(d.py(), &v)?,
+                "state.speed_command",
+            )?),
+            None => None,
+        };
+        let data: Data = from_toml_value(value, "state")?;
         data.validate_fields().map_err(|e| {
             let field = format!("state.{}", e.path());
             Error::value(field.clone(), e.value, format!("state.{e}"))
         })?;
-        Ok(Self { data })
+        Ok(Self {
+            data,
+            speed_command,
+        })
     }
 
     /// The same state (states are immutable).
@@ -191,13 +217,21 @@ impl PyState {
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
             .cast::<PyState>()
-            .map(|o| serde_bits_eq(&o.get().data, &self.data))
+            .map(|o| {
+                let o = o.get();
+                serde_bits_eq(&o.data, &self.data)
+                    && o.speed_command.map(f64::to_bits) == self.speed_command.map(f64::to_bits)
+            })
             .unwrap_or(false)
     }
 
     /// A hash of the values' bits, consistent with `==`.
     fn __hash__(&self) -> Result<u64> {
-        serde_bits_hash(&self.data)
+        let speed = self.speed_command.map_or(u64::MAX, f64::to_bits);
+        Ok(
+            serde_bits_hash(&self.data)?
+                ^ speed.rotate_left(29).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+        )
     }
 
     fn __repr__(&self) -> String {
@@ -924,10 +958,14 @@ impl PySimulator {
         Ok((matrix, events, summary))
     }
 
-    /// The current state (a `State` snapshot); assign a saved one to restore it.
+    /// The current state (a `State` snapshot, with the last commanded speed); assign a
+    /// saved one to restore both.
     #[getter]
     fn get_state(&self) -> PyState {
-        PyState { data: self.data }
+        PyState {
+            data: self.data,
+            speed_command: Some(self.speed),
+        }
     }
 
     #[setter]
@@ -941,6 +979,9 @@ impl PySimulator {
         let data = s.get().data;
         check_state(&self.model, &data)?;
         self.data = data;
+        if let Some(v) = s.get().speed_command {
+            self.speed = v;
+        }
         Ok(())
     }
 
@@ -1003,7 +1044,10 @@ impl PySimulator {
         let me = slf.borrow();
         let args = (
             me.params.clone_ref(py),
-            PyState { data: me.data },
+            PyState {
+                data: me.data,
+                speed_command: None,
+            },
             me.initial_gait,
             me.initial_speed,
             me.speed,
