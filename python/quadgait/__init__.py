@@ -60,6 +60,10 @@ from ._core import (
     scenarios,
     sweeps,
 )
+from ._schema import install as _install_schema
+
+_install_schema()
+
 from ._helpers import paper_speed_steps, speed_step, switch_speed_ratios
 from ._run import RunResult, Simulator, run_scenario
 from ._sweep import SweepFrames, SweepResult, run_sweep_task, run_sweep_tasks, sweep

@@ -75,16 +75,18 @@ impl From<GaitIndex> for usize {
 /// A gait name, stored inline (at most [`MAX_GAIT_NAME`] bytes of UTF-8).
 pub type GaitName = heapless::String<MAX_GAIT_NAME>;
 
-/// One rung of the ladder.
-#[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
-pub struct Gait {
-    /// Name shown in reports, for example `"walk"`.
-    pub name: GaitName,
-    /// Duty factor beta: the fraction of a cycle each leg is on the ground, in
-    /// [[`MIN_BETA`], [`MAX_BETA`]] = [0.01, 0.99].
-    pub beta: f64,
+crate::section! {
+    /// One rung of the ladder.
+    #[derive(Clone, Debug, PartialEq)]
+    #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+    #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+    pub struct Gait: "gaits" {
+        /// Name shown in reports, for example "walk"; at most 16 bytes.
+        pub name: GaitName,
+        /// Duty factor beta: the fraction of a cycle each leg is on the ground, in
+        /// [0.01, 0.99] (`MIN_BETA`, `MAX_BETA`).
+        pub beta: f64,
+    }
 }
 
 /// Smallest accepted duty factor: below it eq (1)'s basal term K2 / (rho v) and the

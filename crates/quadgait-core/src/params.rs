@@ -9,150 +9,109 @@
 use crate::energy;
 use crate::error::{ParamError, Rule};
 use crate::gait::GaitLadder;
+use crate::schema::{FieldType, SchemaType};
+use crate::section;
 use crate::NUM_LEGS;
 use core::f64::consts::PI;
 
-/// The trunk and the leg attachment points.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct Body {
-    /// Trunk mass m, kg, in [1e-3, 1e6]. Default 500.
-    pub mass: f64,
-    /// Trunk pitch moment of inertia I about the centre of mass, kg m^2, in [1e-9, 1e9].
-    /// Default 130.
-    pub inertia: f64,
-    /// Hip offsets l_i along the trunk axis, m, legs LF, RF, LH, RH; positive fore,
-    /// negative hind; 1e-3 <= |l_i| <= 100. Default (0.6, 0.6, -0.6, -0.6).
-    pub hip_offset: [f64; NUM_LEGS],
-    /// Gravitational acceleration g, m/s^2, in [0.01, 1000]. Default 9.81.
-    pub gravity: f64,
-    /// Coefficient of friction mu between foot and ground, dimensionless. Default none:
-    /// unlimited, the paper's no-slip assumption. With a value, a step in which a stance
-    /// leg needs a friction ratio |F_X| / F_Y above mu stops the run with a slip halt
-    /// (docs/MODEL.md section 12). In (0, 1000].
-    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
-    pub friction: Option<f64>,
-}
-
-impl Default for Body {
-    fn default() -> Self {
-        Self {
-            mass: 500.0,
-            inertia: 130.0,
-            hip_offset: [0.6, 0.6, -0.6, -0.6],
-            gravity: 9.81,
-            friction: None,
-        }
+section! {
+    /// The trunk and the leg attachment points.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+    #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+    pub struct Body: "body" {
+        /// Trunk mass m, kg, in [1e-3, 1e6]. Default 500.
+        pub mass: f64 = 500.0,
+        /// Trunk pitch moment of inertia I about the centre of mass, kg m^2, in [1e-9, 1e9].
+        /// Default 130.
+        pub inertia: f64 = 130.0,
+        /// Hip offsets l_i along the trunk axis, m, legs LF, RF, LH, RH; positive fore,
+        /// negative hind; 1e-3 <= |l_i| <= 100. Default (0.6, 0.6, -0.6, -0.6).
+        pub hip_offset: [f64; NUM_LEGS] = [0.6, 0.6, -0.6, -0.6],
+        /// Gravitational acceleration g, m/s^2, in [0.01, 1000]. Default 9.81.
+        pub gravity: f64 = 9.81,
+        /// Coefficient of friction mu between foot and ground, dimensionless. Default: none
+        /// (None in Python, absent in TOML): unlimited, the paper's no-slip assumption. With a value, a step in which a stance
+        /// leg needs a friction ratio |F_X| / F_Y above mu stops the run with a slip halt
+        /// (docs/MODEL.md section 12). In (0, 1000].
+        #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+        pub friction: Option<f64> = None,
     }
 }
 
-/// Trunk controller of appendix B: targets and PD gains.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct Control {
-    /// Target trunk height Y_d, m, in [1e-3, 100]. Also the leg scale of eqs (11), (15),
-    /// (20). Default 1.2.
-    pub height: f64,
-    /// Target trunk attitude psi_d, rad from the downward vertical; pi/2 is horizontal.
-    /// Default pi/2.
-    pub pitch: f64,
-    /// Forward damping gain B_X, N s/m, in (0, 1e12]. Default 500.
-    pub b_x: f64,
-    /// Vertical stiffness K_Y, N/m, in (0, 1e12]. Default 5.0e4.
-    pub k_y: f64,
-    /// Vertical damping B_Y, N s/m, in (0, 1e12]. Default 7.0e3.
-    pub b_y: f64,
-    /// Pitch stiffness K_psi, N m/rad, in (0, 1e12]. Default 1.3e4.
-    pub k_psi: f64,
-    /// Pitch damping B_psi, N m s/rad, in (0, 1e12]. Default 1820.
-    pub b_psi: f64,
-    /// Whether stance legs have an ankle torque (3 actuators per leg). Without it (2
-    /// actuators: hip and knee) the model walks and trots but cannot hold pitch in the
-    /// bound. Default true.
-    pub ankle_torque: bool,
-}
-
-impl Default for Control {
-    fn default() -> Self {
-        Self {
-            height: 1.2,
-            pitch: PI / 2.0,
-            b_x: 500.0,
-            k_y: 5.0e4,
-            b_y: 7.0e3,
-            k_psi: 1.3e4,
-            b_psi: 1820.0,
-            ankle_torque: true,
-        }
+section! {
+    /// Trunk controller of appendix B: targets and PD gains.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+    #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+    pub struct Control: "control" {
+        /// Target trunk height Y_d, m, in [1e-3, 100]. Also the leg scale of eqs (11), (15),
+        /// (20). Default 1.2.
+        pub height: f64 = 1.2,
+        /// Target trunk attitude psi_d, rad from the downward vertical; pi/2 is horizontal.
+        /// Default pi/2.
+        pub pitch: f64 = PI / 2.0,
+        /// Forward damping gain B_X, N s/m, in (0, 1e12]. Default 500.
+        pub b_x: f64 = 500.0,
+        /// Vertical stiffness K_Y, N/m, in (0, 1e12]. Default 5.0e4.
+        pub k_y: f64 = 5.0e4,
+        /// Vertical damping B_Y, N s/m, in (0, 1e12]. Default 7.0e3.
+        pub b_y: f64 = 7.0e3,
+        /// Pitch stiffness K_psi, N m/rad, in (0, 1e12]. Default 1.3e4.
+        pub k_psi: f64 = 1.3e4,
+        /// Pitch damping B_psi, N m s/rad, in (0, 1e12]. Default 1820.
+        pub b_psi: f64 = 1820.0,
+        /// Whether stance legs have an ankle torque (3 actuators per leg). Without it (2
+        /// actuators: hip and knee) the model walks and trots but cannot hold pitch in the
+        /// bound. Default true.
+        pub ankle_torque: bool = true,
     }
 }
 
-/// The central pattern generator (section 4.1) and the legs' swing behaviour.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct Cpg {
-    /// Swing time T_sw, s, in [1e-3, 100], the same for every gait: period
-    /// T = T_sw / (1 - beta). Default 0.35.
-    pub swing_time: f64,
-    /// Oscillator coupling gain K_c, rad/s, in (0, 1e6]. Default 5.
-    pub coupling_gain: f64,
-    /// Also couple the diagonal pairs (LF-RH, RF-LH), not only the ladder graph of Fig. 7.
-    /// Default false.
-    pub diagonal_coupling: bool,
-    /// Time-scale factor k_D of the target dynamics (18), (19), 1/s, in (0, 1e6]; 1 is the
-    /// paper literally. Default 3.
-    pub k_d: f64,
-    /// Duty factor beta_0 at which the D1 potential (17) flips, in (0, 1) and strictly
-    /// between the ladder's last two rungs: as in the paper, only the fastest gait moves
-    /// left and right legs in phase (the bound). Default 0.375.
-    pub beta0: f64,
-    /// Nudge d_kick, rad, given at a switch to a target that sits on a fixed point that has
-    /// just become unstable. Default 0.1.
-    pub d_kick: f64,
-    /// Time constant tau_sw of the swing leg's first-order lag behind its hip target, s,
-    /// in [1e-6, 100]. Default 0.01.
-    pub swing_lag: f64,
-    /// Swing leg length as a fraction of Y_d. Default 0.9.
-    pub swing_length_ratio: f64,
-}
-
-impl Default for Cpg {
-    fn default() -> Self {
-        Self {
-            swing_time: 0.35,
-            coupling_gain: 5.0,
-            diagonal_coupling: false,
-            k_d: 3.0,
-            beta0: 0.375,
-            d_kick: 0.1,
-            swing_lag: 0.01,
-            swing_length_ratio: 0.9,
-        }
+section! {
+    /// The central pattern generator (section 4.1) and the legs' swing behaviour.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+    #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+    pub struct Cpg: "cpg" {
+        /// Swing time T_sw, s, in [1e-3, 100], the same for every gait: period
+        /// T = T_sw / (1 - beta). Default 0.35.
+        pub swing_time: f64 = 0.35,
+        /// Oscillator coupling gain K_c, rad/s, in (0, 1e6]. Default 5.
+        pub coupling_gain: f64 = 5.0,
+        /// Also couple the diagonal pairs (LF-RH, RF-LH), not only the ladder graph of Fig. 7.
+        /// Default false.
+        pub diagonal_coupling: bool = false,
+        /// Time-scale factor k_D of the target dynamics (18), (19), 1/s, in (0, 1e6]; 1 is the
+        /// paper literally. Default 3.
+        pub k_d: f64 = 3.0,
+        /// Duty factor beta_0 at which the D1 potential (17) flips, in (0, 1) and strictly
+        /// between the ladder's last two rungs: as in the paper, only the fastest gait moves
+        /// left and right legs in phase (the bound). Default 0.375.
+        pub beta0: f64 = 0.375,
+        /// Nudge d_kick, rad, given at a switch to a target that sits on a fixed point that has
+        /// just become unstable. Default 0.1.
+        pub d_kick: f64 = 0.1,
+        /// Time constant tau_sw of the swing leg's first-order lag behind its hip target, s,
+        /// in [1e-6, 100]. Default 0.01.
+        pub swing_lag: f64 = 0.01,
+        /// Swing leg length as a fraction of Y_d. Default 0.9.
+        pub swing_length_ratio: f64 = 0.9,
     }
 }
 
-/// Energy model of section 3.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct Energy {
-    /// Muscle viscosity b, N m s/rad, in [1e-9, 1e12]; K1 = 4 b / Y_d^2 (eqs 11, 12).
-    /// Default 60.
-    pub viscosity: f64,
-    /// Basal coefficient K2 of eq (14), J/s (energy per unit time at rho = 1), in
-    /// [1e-9, 1e15]. Default 1500.
-    pub basal: f64,
-}
-
-impl Default for Energy {
-    fn default() -> Self {
-        Self {
-            viscosity: 60.0,
-            basal: 1500.0,
-        }
+section! {
+    /// Energy model of section 3.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+    #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+    pub struct Energy: "energy" {
+        /// Muscle viscosity b, N m s/rad, in [1e-9, 1e12]; K1 = 4 b / Y_d^2 (eqs 11, 12).
+        /// Default 60.
+        pub viscosity: f64 = 60.0,
+        /// Basal coefficient K2 of eq (14), J/s (energy per unit time at rho = 1), in
+        /// [1e-9, 1e15]. Default 1500.
+        pub basal: f64 = 1500.0,
     }
 }
 
@@ -168,66 +127,49 @@ pub enum SpeedSource {
     Commanded,
 }
 
-/// The energy-based switching rule of section 5.2.1.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct Switching {
-    /// Whether the rule runs at all (off: the gait stays fixed). Default true.
-    pub enabled: bool,
-    /// E_sw / (2 sqrt(K1 K2)), dimensionless, at most 1000. Must exceed the ladder's
-    /// chatter bound (2/sqrt(3) = 1.1547 for the default ladder). Default 1.2.
-    pub ratio: f64,
-    /// Cycles of the new gait during which no further switch happens, in [0, 1e6].
-    /// Default 1.
-    pub dwell_cycles: f64,
-    /// Speed the rule reads. Default measured.
-    pub speed_source: SpeedSource,
+impl SchemaType for SpeedSource {
+    const TYPE: FieldType = FieldType::Choice(&["measured", "commanded"]);
 }
 
-impl Default for Switching {
-    fn default() -> Self {
-        Self {
-            enabled: true,
-            ratio: 1.2,
-            dwell_cycles: 1.0,
-            speed_source: SpeedSource::Measured,
-        }
+section! {
+    /// The energy-based switching rule of section 5.2.1.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+    #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+    pub struct Switching: "switching" {
+        /// Whether the rule runs at all (off: the gait stays fixed). Default true.
+        pub enabled: bool = true,
+        /// E_sw / (2 sqrt(K1 K2)), dimensionless, at most 1000. Must exceed the ladder's
+        /// chatter bound (2/sqrt(3) = 1.1547 for the default ladder). Default 1.2.
+        pub ratio: f64 = 1.2,
+        /// Cycles of the new gait during which no further switch happens, in [0, 1e6].
+        /// Default 1.
+        pub dwell_cycles: f64 = 1.0,
+        /// Speed the rule reads. Default measured.
+        pub speed_source: SpeedSource = SpeedSource::Measured,
     }
 }
 
-/// Everything that describes a run and stays constant during it.
-#[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct Params {
-    /// Fixed time step, s. Default 0.001.
-    pub dt: f64,
-    /// Trunk and legs.
-    pub body: Body,
-    /// Trunk controller.
-    pub control: Control,
-    /// Oscillators and swing.
-    pub cpg: Cpg,
-    /// Energy model.
-    pub energy: Energy,
-    /// Switching rule.
-    pub switching: Switching,
-    /// The gait ladder, slowest first.
-    pub gaits: GaitLadder,
-}
-
-impl Default for Params {
-    fn default() -> Self {
-        Self {
-            dt: 0.001,
-            body: Body::default(),
-            control: Control::default(),
-            cpg: Cpg::default(),
-            energy: Energy::default(),
-            switching: Switching::default(),
-            gaits: GaitLadder::default(),
-        }
+section! {
+    /// Everything that describes a run and stays constant during it.
+    #[derive(Clone, Debug, PartialEq)]
+    #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+    #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+    pub struct Params: "params" {
+        /// Fixed time step, s. Accepted in [1e-6, 0.01]. Default 0.001.
+        pub dt: f64 = 0.001,
+        /// Trunk and legs. Default: a horse-like body of 500 kg.
+        pub body: Body = Body::default(),
+        /// Trunk controller. Default: the gains of appendix B.
+        pub control: Control = Control::default(),
+        /// Oscillators and swing. Default: section 4.1.
+        pub cpg: Cpg = Cpg::default(),
+        /// Energy model. Default: section 3.
+        pub energy: Energy = Energy::default(),
+        /// Switching rule. Default: section 5.2.1.
+        pub switching: Switching = Switching::default(),
+        /// The gait ladder, slowest first. Default: walk 0.75, trot 0.5, gallop 0.25.
+        pub gaits: GaitLadder = GaitLadder::default(),
     }
 }
 

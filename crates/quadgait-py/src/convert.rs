@@ -17,6 +17,86 @@ use serde::Serialize;
 /// four levels deep): deeper is an error, not a stack overflow of the conversion.
 pub const MAX_DEPTH: usize = 32;
 
+/// A serde value as a Python object through pythonize, the serde bridge made for pyo3:
+/// structs and maps to dicts, every sequence to a list (fixed-size arrays too, which
+/// pythonize makes tuples), so the dict has the TOML layout, value for value.
+pub fn to_py<'py, T: Serialize>(py: Python<'py>, v: &T) -> Result<Bound<'py, PyAny>> {
+    let obj = pythonize::pythonize(py, v)
+        .map_err(|e| Error::invalid("", format!("cannot convert: {e}")))?;
+    Ok(tuples_to_lists(obj)?)
+}
+
+/// Replaces every tuple inside dicts and lists by a list. Recursive, over values this
+/// binding serialized itself (a few levels deep).
+fn tuples_to_lists(obj: Bound<'_, PyAny>) -> PyResult<Bound<'_, PyAny>> {
+    if let Ok(d) = obj.cast::<PyDict>() {
+        for (k, v) in d.iter() {
+            if v.is_instance_of::<PyDict>()
+                || v.is_instance_of::<PyList>()
+                || v.is_instance_of::<PyTuple>()
+            {
+                d.set_item(k, tuples_to_lists(v)?)?;
+            }
+        }
+        return Ok(obj);
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let items = obj
+            .try_iter()?
+            .map(|x| x.and_then(tuples_to_lists))
+            .collect::<PyResult<Vec<_>>>()?;
+        return Ok(PyList::new(obj.py(), items)?.into_any());
+    }
+    Ok(obj)
+}
+
+/// A serde value from a Python object, through pythonize, after [`check_depth`]; a
+/// mismatch names its key path after `path` (for example `initial.theta[2]`).
+pub fn from_py<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, path: &str) -> Result<T> {
+    check_depth(obj, path)?;
+    let mut de = pythonize::Depythonizer::from_object(obj);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let inner = e.path().to_string();
+        let at = match (path.is_empty(), inner == ".") {
+            (true, _) => inner,
+            (false, true) => path.to_string(),
+            (false, false) => format!("{path}.{inner}"),
+        };
+        let message = format!("{at}: {}", e.into_inner());
+        Error::type_error(at, message)
+    })
+}
+
+/// Refuses a value nested deeper than [`MAX_DEPTH`] lists or dicts, walking it without
+/// recursion, so that a list nested 15,000 deep is an error and not a stack overflow of
+/// the (recursive) conversion that follows.
+pub fn check_depth(obj: &Bound<'_, PyAny>, path: &str) -> Result<()> {
+    let mut stack: Vec<(Bound<'_, PyAny>, usize)> = vec![(obj.clone(), 0)];
+    while let Some((v, depth)) = stack.pop() {
+        if depth > MAX_DEPTH {
+            let at = if path.is_empty() { "the value" } else { path };
+            return Err(Error::invalid(
+                path.chars().take(60).collect::<String>(),
+                format!(
+                    "{} is nested deeper than {MAX_DEPTH} levels of lists or dicts: \
+                     parameters are numbers, bools, strings and short lists or dicts",
+                    at.chars().take(60).collect::<String>()
+                ),
+            ));
+        }
+        if let Ok(d) = v.cast::<PyDict>() {
+            for (_, item) in d.iter() {
+                stack.push((item, depth + 1));
+            }
+        } else if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+            for item in v.try_iter()? {
+                stack.push((item?, depth + 1));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Python object to a TOML value; `path` names it in errors.
 pub fn py_to_toml(obj: &Bound<'_, PyAny>, path: &str) -> Result<toml::Value> {
     to_toml(obj, path, 0)

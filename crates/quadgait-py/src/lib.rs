@@ -24,6 +24,7 @@ pub mod events;
 pub mod params;
 pub mod profile;
 pub mod scenario;
+pub mod schema;
 pub mod sim;
 pub mod sweep;
 
@@ -107,6 +108,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyPlant>()?;
     m.add_class::<sweep::PySweep>()?;
     m.add_class::<sweep::PySweepResult>()?;
+    m.add_function(wrap_pyfunction!(params::_schema, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::_run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::default_scenario, m)?)?;

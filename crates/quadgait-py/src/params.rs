@@ -1,51 +1,27 @@
 //! `quadgait.Params` and its read-only sections, and `quadgait.Model` (derived constants
 //! and the closed forms of section 3).
 //!
-//! The Python face keeps no second copy of the parameter list: values go in and out
-//! through the core's serde schema (see [`crate::convert`]), and are validated by the
-//! core's `Params::validate`. The section classes only give attribute access with the
-//! units in their docstrings.
+//! The binding holds no list of the parameters. Each section's fields, their types and
+//! their docs come from the core's schema (`Section::FIELDS`, written once above each Rust
+//! field); the Python package turns them into the attributes of these classes
+//! (`quadgait/_schema.py`), and scripts/gen_stubs.py into their stubs. Values are checked
+//! against that schema ([`crate::schema`]), cross the serde bridge (pythonize) and are
+//! validated by the core's `Params::validate`.
 
-use crate::convert::{
-    from_toml_text, from_toml_value, py_to_toml, reduce_to, serde_bits_eq, serde_bits_hash,
-    to_toml_value, toml_to_py, type_name,
-};
+use crate::convert::{from_py, from_toml_text, serde_bits_eq, serde_bits_hash, to_py, type_name};
 use crate::errors::{Error, Result};
+use crate::schema::{check_value, docstring, merge_section, python_type, shown, suggestion};
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::{PyDict, PyList, PyTuple};
 use quadgait_core as core;
+use quadgait_core::schema::{Field, FieldType, Section};
 
-/// The sections of the schema, in order.
-pub const SECTIONS: [&str; 5] = ["body", "control", "cpg", "energy", "switching"];
-
-/// Every field name of every section is unique across sections, so `replace(mass=400)` is
-/// unambiguous. Returns the section of a field name.
-fn section_of(field: &str) -> Option<&'static str> {
-    Some(match field {
-        "mass" | "inertia" | "hip_offset" | "gravity" | "friction" => "body",
-        "height" | "pitch" | "b_x" | "k_y" | "b_y" | "k_psi" | "b_psi" | "ankle_torque" => {
-            "control"
-        }
-        "swing_time" | "coupling_gain" | "diagonal_coupling" | "k_d" | "beta0" | "d_kick"
-        | "swing_lag" | "swing_length_ratio" => "cpg",
-        "viscosity" | "basal" => "energy",
-        "enabled" | "ratio" | "dwell_cycles" | "speed_source" => "switching",
-        _ => return None,
-    })
-}
-
-/// The fields whose default is "absent" (`None` in Python): `replace(friction=None)` and
-/// a section dict `{"friction": None}` restore the default.
-const OPTIONAL_FIELDS: [&str; 1] = ["friction"];
-
+/// A frozen Python class around a section of the schema: its attributes are installed
+/// from `Section::FIELDS` by the package (`_get` reads one), so this macro lists none.
 macro_rules! section_class {
-    (
-        $(#[doc = $cdoc:literal])*
-        $ty:ident, $pyname:literal, $core:ty, $key:literal,
-        { $( $(#[doc = $doc:literal])* $name:ident : $ret:ty = |$s:ident| $e:expr ; )* }
-    ) => {
-        $(#[doc = $cdoc])*
+    ($ty:ident, $pyname:literal, $core:ty) => {
+        #[doc = concat!("`quadgait.", $pyname, "`: a read-only section of the parameters.")]
         #[pyclass(frozen, name = $pyname, module = "quadgait._core")]
         #[derive(Clone)]
         pub struct $ty {
@@ -53,30 +29,23 @@ macro_rules! section_class {
         }
 
         #[pymethods]
-        #[allow(clippy::needless_question_mark)]
         impl $ty {
-            $(
-                $(#[doc = $doc])*
-                #[getter]
-                fn $name(&self) -> $ret {
-                    let $s = &self.inner;
-                    $e
-                }
-            )*
-
-            /// The section as a dict (the TOML layout of its `[section]` table).
-            fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-                Ok(toml_to_py(py, &to_toml_value(&self.inner)?)?)
+            /// The value of the field `name` (what the attribute of that name returns).
+            fn _get<'py>(&self, py: Python<'py>, name: &str) -> Result<Bound<'py, PyAny>> {
+                field_value(py, &self.inner, <$core as Section>::FIELDS, name)
             }
 
-            fn __repr__(&self) -> String {
-                let mut parts = Vec::new();
-                if let Ok(toml::Value::Table(t)) = to_toml_value(&self.inner) {
-                    for (k, v) in t {
-                        parts.push(format!("{k}={}", repr_value(&v)));
-                    }
-                }
-                format!("{}({})", $pyname, parts.join(", "))
+            /// The section as a dict (the layout of its TOML table).
+            fn to_dict<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
+                to_py(py, &self.inner)
+            }
+
+            fn __repr__(&self, py: Python<'_>) -> Result<String> {
+                Ok(format!(
+                    "{}({})",
+                    stringify!($ty),
+                    fields_repr(py, &self.inner, <$core as Section>::FIELDS)?
+                ))
             }
 
             /// Bit-for-bit equality of every value (0.0 differs from -0.0).
@@ -106,191 +75,167 @@ macro_rules! section_class {
             /// Pickling: rebuilt by `from_dict` from `to_dict()`.
             fn __reduce__<'py>(
                 slf: &Bound<'py, Self>,
-            ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
-                reduce_to(slf.as_any(), "from_dict", &slf.get().inner)
+            ) -> Result<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+                let ctor = slf.get_type().getattr("from_dict")?;
+                Ok((ctor, (to_py(slf.py(), &slf.get().inner)?,)))
             }
 
             /// The section from a dict of its TOML table (`to_dict()` output, the way it
-            /// unpickles). Types and keys are checked, values are not: a section is read
-            /// only, `Params` checks the values it is built with.
+            /// unpickles); missing fields take their defaults. Types and keys are checked,
+            /// ranges are not: a section is read only, `Params` checks the values it is
+            /// built with.
             #[classmethod]
             fn from_dict(
                 _cls: &Bound<'_, pyo3::types::PyType>,
                 d: &Bound<'_, PyAny>,
             ) -> Result<Self> {
-                if !d.is_instance_of::<PyDict>() {
-                    return Err(Error::type_error(
-                        $key,
-                        format!("from_dict expects a dict, got {}", type_name(d)),
-                    ));
-                }
-                let inner: $core = from_toml_value(py_to_toml(d, $key)?, $key)?;
-                Ok(Self { inner })
+                let key = <$core as Section>::KEY;
+                let table = PyDict::new(d.py());
+                merge_section(&table, d, key, <$core as Section>::FIELDS)?;
+                Ok(Self {
+                    inner: from_py(table.as_any(), key)?,
+                })
             }
-        }
-
-        impl $ty {
-            /// The schema key of this section.
-            pub const KEY: &'static str = $key;
         }
     };
 }
 
-fn repr_value(v: &toml::Value) -> String {
-    match v {
-        toml::Value::Float(f) => py_float(*f),
-        toml::Value::Boolean(b) => {
-            if *b {
-                "True".into()
-            } else {
-                "False".into()
-            }
+section_class!(Body, "Body", core::Body);
+section_class!(Control, "Control", core::Control);
+section_class!(Cpg, "Cpg", core::Cpg);
+section_class!(Energy, "Energy", core::Energy);
+section_class!(Switching, "Switching", core::Switching);
+section_class!(Gait, "Gait", core::Gait);
+
+/// The sections of `Params`: the one place that pairs a `Params` field with its class.
+/// Everything else (keys, fields, types, docs) comes from the core's schema.
+macro_rules! params_sections {
+    ($($key:ident: $ty:ident),* $(,)?) => {
+        /// Each section of `Params`: its key and its fields.
+        pub const PARAM_SECTIONS: &[(&str, &[Field])] = &[
+            $((<core::$ty as Section>::KEY, <core::$ty as Section>::FIELDS)),*
+        ];
+
+        /// The section called `key` of `p`, as its Python class.
+        fn section_object<'py>(
+            py: Python<'py>,
+            p: &core::Params,
+            key: &str,
+        ) -> PyResult<Option<Bound<'py, PyAny>>> {
+            $(
+                if key == <core::$ty as Section>::KEY {
+                    return Ok(Some(Bound::new(py, $ty { inner: p.$key })?.into_any()));
+                }
+            )*
+            Ok(None)
         }
-        toml::Value::String(s) => format!("{s:?}"),
-        toml::Value::Integer(i) => i.to_string(),
-        toml::Value::Array(a) => format!(
-            "({})",
-            a.iter().map(repr_value).collect::<Vec<_>>().join(", ")
-        ),
-        toml::Value::Table(t) => format!(
-            "{{{}}}",
-            t.iter()
-                .map(|(k, v)| format!("{k:?}: {}", repr_value(v)))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        toml::Value::Datetime(d) => format!("{:?}", d.to_string()),
-    }
-}
 
-/// A float as Python's `repr` writes it (`1.0`, not `1`).
-fn py_float(f: f64) -> String {
-    if f.is_nan() {
-        "nan".into()
-    } else if f.is_infinite() {
-        if f > 0.0 {
-            "inf".into()
-        } else {
-            "-inf".into()
+        /// A section object (`Body`, `Control`...) as its dict; `None` for anything else.
+        fn section_dict<'py>(v: &Bound<'py, PyAny>) -> Result<Option<Bound<'py, PyAny>>> {
+            $(
+                if let Ok(s) = v.cast::<$ty>() {
+                    return Ok(Some(to_py(v.py(), &s.get().inner)?));
+                }
+            )*
+            Ok(None)
         }
-    } else if f == f.trunc() && f.abs() < 1e16 {
-        format!("{f:.1}")
-    } else {
-        format!("{f}")
-    }
+
+        /// The schema of every class whose attributes the package installs: (class name,
+        /// section key, class doc, fields).
+        fn classes() -> Vec<(&'static str, &'static str, &'static str, &'static [Field])> {
+            vec![
+                ("Params", "", <core::Params as Section>::DOC, <core::Params as Section>::FIELDS),
+                $((
+                    <core::$ty as Section>::NAME,
+                    <core::$ty as Section>::KEY,
+                    <core::$ty as Section>::DOC,
+                    <core::$ty as Section>::FIELDS,
+                ),)*
+                (
+                    <core::Gait as Section>::NAME,
+                    <core::Gait as Section>::KEY,
+                    <core::Gait as Section>::DOC,
+                    <core::Gait as Section>::FIELDS,
+                ),
+            ]
+        }
+    };
 }
 
-type Leg4 = (f64, f64, f64, f64);
+params_sections!(
+    body: Body,
+    control: Control,
+    cpg: Cpg,
+    energy: Energy,
+    switching: Switching,
+);
 
-section_class! {
-    /// The trunk and the leg attachment points (read-only; change with `Params.replace`).
-    Body, "Body", core::Body, "body",
-    {
-        /// Trunk mass m, kg. Default 500.
-        mass: f64 = |b| b.mass;
-        /// Trunk pitch moment of inertia I about the centre of mass, kg m^2. Default 130.
-        inertia: f64 = |b| b.inertia;
-        /// Hip offsets l_i along the trunk axis, m, legs (LF, RF, LH, RH); positive fore,
-        /// negative hind. Default (0.6, 0.6, -0.6, -0.6).
-        hip_offset: Leg4 = |b| (b.hip_offset[0], b.hip_offset[1], b.hip_offset[2], b.hip_offset[3]);
-        /// Gravitational acceleration g, m/s^2. Default 9.81.
-        gravity: f64 = |b| b.gravity;
-        /// Coefficient of friction mu between foot and ground, dimensionless. Default None:
-        /// unlimited, the paper's no-slip assumption. With a value, a step in which a stance
-        /// leg needs a friction ratio |F_X| / F_Y above mu stops the run with a slip halt.
-        friction: Option<f64> = |b| b.friction;
-    }
+/// The Python value of field `name` of a serializable value described by `fields`:
+/// numbers, bools, strs, tuples for per-leg values, `None` for an absent optional one.
+fn field_value<'py, T: serde::Serialize>(
+    py: Python<'py>,
+    v: &T,
+    fields: &[Field],
+    name: &str,
+) -> Result<Bound<'py, PyAny>> {
+    let Some(f) = fields.iter().find(|f| f.name == name) else {
+        return Err(Error::type_error(name, format!("no field {name:?}")));
+    };
+    pick(&to_py(py, v)?, f)
 }
 
-section_class! {
-    /// The trunk controller of appendix B: targets and PD gains (read-only).
-    Control, "Control", core::Control, "control",
-    {
-        /// Target trunk height Y_d, m; also the leg scale of eqs (11), (15), (20). Default 1.2.
-        height: f64 = |c| c.height;
-        /// Target trunk attitude psi_d, rad from the downward vertical (pi/2 = horizontal).
-        /// Default pi/2.
-        pitch: f64 = |c| c.pitch;
-        /// Forward damping gain B_X, N s/m. Default 500.
-        b_x: f64 = |c| c.b_x;
-        /// Vertical stiffness K_Y, N/m. Default 5.0e4.
-        k_y: f64 = |c| c.k_y;
-        /// Vertical damping B_Y, N s/m. Default 7.0e3.
-        b_y: f64 = |c| c.b_y;
-        /// Pitch stiffness K_psi, N m/rad. Default 1.3e4.
-        k_psi: f64 = |c| c.k_psi;
-        /// Pitch damping B_psi, N m s/rad. Default 1820.
-        b_psi: f64 = |c| c.b_psi;
-        /// Whether stance legs have an ankle torque (3 actuators per leg). Default True.
-        ankle_torque: bool = |c| c.ankle_torque;
-    }
+/// Field `f` of a section's dict, as its attribute shows it.
+fn pick<'py>(d: &Bound<'py, PyAny>, f: &Field) -> Result<Bound<'py, PyAny>> {
+    let py = d.py();
+    let Some(x) = d
+        .cast::<PyDict>()
+        .ok()
+        .and_then(|d| d.get_item(f.name).ok().flatten())
+    else {
+        return Ok(py.None().into_bound(py));
+    };
+    Ok(match f.ty {
+        FieldType::PerLeg => {
+            PyTuple::new(py, x.try_iter()?.collect::<PyResult<Vec<_>>>()?)?.into_any()
+        }
+        _ => x,
+    })
 }
 
-section_class! {
-    /// The central pattern generator (section 4.1) and the swing legs (read-only).
-    Cpg, "Cpg", core::Cpg, "cpg",
-    {
-        /// Swing time T_sw, s, the same for every gait: period T = T_sw / (1 - beta).
-        /// Default 0.35.
-        swing_time: f64 = |c| c.swing_time;
-        /// Oscillator coupling gain K_c, rad/s. Default 5.
-        coupling_gain: f64 = |c| c.coupling_gain;
-        /// Also couple the diagonal pairs (LF-RH, RF-LH). Default False.
-        diagonal_coupling: bool = |c| c.diagonal_coupling;
-        /// Time-scale factor k_D of the target dynamics (18), (19), 1/s. Default 3.
-        k_d: f64 = |c| c.k_d;
-        /// Duty factor beta_0 at which the D1 potential (17) flips, dimensionless, strictly
-        /// between the ladder's last two rungs (only the fastest gait is in phase). Default 0.375.
-        beta0: f64 = |c| c.beta0;
-        /// Nudge d_kick, rad, given at a switch to a target on a just-unstable fixed point.
-        /// Default 0.1.
-        d_kick: f64 = |c| c.d_kick;
-        /// Time constant tau_sw of the swing leg's lag behind its hip target, s. Default 0.01.
-        swing_lag: f64 = |c| c.swing_lag;
-        /// Swing leg length as a fraction of Y_d, dimensionless. Default 0.9.
-        swing_length_ratio: f64 = |c| c.swing_length_ratio;
+/// `mass=500.0, inertia=130.0, ...`: every field as Python writes it.
+fn fields_repr<T: serde::Serialize>(py: Python<'_>, v: &T, fields: &[Field]) -> Result<String> {
+    let mut parts = Vec::new();
+    for f in fields {
+        let x = field_value(py, v, fields, f.name)?;
+        parts.push(format!("{}={}", f.name, x.repr()?));
     }
+    Ok(parts.join(", "))
 }
 
-section_class! {
-    /// The energy model of section 3 (read-only).
-    Energy, "Energy", core::Energy, "energy",
-    {
-        /// Muscle viscosity b, N m s/rad; K1 = 4 b / Y_d^2 (eqs 11, 12). Default 60.
-        viscosity: f64 = |e| e.viscosity;
-        /// Basal coefficient K2 of eq (14), J/s. Default 1500.
-        basal: f64 = |e| e.basal;
+/// The schema as the package reads it (`quadgait._schema` installs the attributes from
+/// it, scripts/gen_stubs.py writes the stubs): one dict per class, with `name`, `key`,
+/// `doc` and `fields`, a list of dicts with `name`, `type` (the Python annotation) and
+/// `doc`.
+#[pyfunction]
+pub fn _schema(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let out = PyList::empty(py);
+    for (name, key, doc, fields) in classes() {
+        let c = PyDict::new(py);
+        c.set_item("name", name)?;
+        c.set_item("key", key)?;
+        c.set_item("doc", docstring(doc))?;
+        let fl = PyList::empty(py);
+        for f in fields {
+            let d = PyDict::new(py);
+            d.set_item("name", f.name)?;
+            d.set_item("type", python_type(f.ty))?;
+            d.set_item("doc", docstring(f.doc))?;
+            fl.append(d)?;
+        }
+        c.set_item("fields", fl)?;
+        out.append(c)?;
     }
-}
-
-section_class! {
-    /// The energy-based switching rule of section 5.2.1 (read-only).
-    Switching, "Switching", core::Switching, "switching",
-    {
-        /// Whether the rule runs at all (False: the gait stays fixed). Default True.
-        enabled: bool = |s| s.enabled;
-        /// E_sw / (2 sqrt(K1 K2)), dimensionless; must exceed the ladder's chatter bound
-        /// (2/sqrt(3) = 1.1547 for walk/trot/gallop). Default 1.2.
-        ratio: f64 = |s| s.ratio;
-        /// Cycles of the new gait during which no further switch happens. Default 1.
-        dwell_cycles: f64 = |s| s.dwell_cycles;
-        /// Speed the rule reads: "measured" (trunk Xdot) or "commanded". Default "measured".
-        speed_source: &'static str = |s| match s.speed_source {
-            core::SpeedSource::Measured => "measured",
-            core::SpeedSource::Commanded => "commanded",
-        };
-    }
-}
-
-section_class! {
-    /// One rung of the gait ladder (read-only).
-    Gait, "Gait", core::Gait, "gaits",
-    {
-        /// Name shown in reports, for example "walk" (at most 16 bytes).
-        name: String = |g| g.name.as_str().to_string();
-        /// Duty factor beta: the fraction of a cycle each leg is on the ground, in (0, 1).
-        beta: f64 = |g| g.beta;
-    }
+    Ok(out)
 }
 
 /// Every parameter of a run (docs/MODEL.md section 10 defaults), validated on construction and
@@ -299,14 +244,43 @@ section_class! {
 /// Sections mirror the TOML layout: `dt`, `body`, `control`, `cpg`, `energy`, `switching`,
 /// `gaits`. Keyword arguments (here and in `replace`) are either field names, which are
 /// unique across sections (`Params(mass=400, ratio=1.3)`), or whole sections as dicts
-/// (`Params(body={"mass": 400})`), or `dt`, or `gaits` (a list of `Gait`, `(name, beta)`
-/// pairs or `{"name", "beta"}` dicts, or a dict `{name: beta}`, slowest first).
+/// (`Params(body={"mass": 400})`) or section objects, or `dt`, or `gaits` (a list of
+/// `Gait`, `(name, beta)` pairs or `{"name", "beta"}` dicts, or a dict `{name: beta}`,
+/// slowest first). `None` for an optional field (`friction=None`) restores its default.
 /// Invalid values raise `ParamError` naming the field and the value; values of the wrong
 /// type raise `TypeError`.
 #[pyclass(frozen, name = "Params", module = "quadgait._core")]
 #[derive(Clone)]
 pub struct PyParams {
     pub(crate) inner: core::Params,
+}
+
+/// The section whose fields include `name`, if any (names are unique across sections).
+fn section_of_field(name: &str) -> Option<(&'static str, &'static Field)> {
+    PARAM_SECTIONS
+        .iter()
+        .find_map(|(key, fields)| fields.iter().find(|f| f.name == name).map(|f| (*key, f)))
+}
+
+fn section_fields(key: &str) -> Option<&'static [Field]> {
+    PARAM_SECTIONS
+        .iter()
+        .find(|(k, _)| *k == key)
+        .map(|(_, f)| *f)
+}
+
+/// Every name a keyword may take, for suggestions.
+fn keyword_names() -> Vec<&'static str> {
+    let mut names: Vec<&str> = <core::Params as Section>::FIELDS
+        .iter()
+        .map(|f| f.name)
+        .collect();
+    names.extend(
+        PARAM_SECTIONS
+            .iter()
+            .flat_map(|(_, f)| f.iter().map(|f| f.name)),
+    );
+    names
 }
 
 impl PyParams {
@@ -321,126 +295,171 @@ impl PyParams {
         let Some(changes) = changes else {
             return Ok(self.clone());
         };
-        let mut root = match to_toml_value(&self.inner)? {
-            toml::Value::Table(t) => t,
-            _ => {
-                return Err(Error::invalid(
-                    "",
-                    "parameters did not serialize to a table",
-                ))
-            }
-        };
+        let root = to_py(changes.py(), &self.inner)?
+            .cast_into::<PyDict>()
+            .map_err(|_| Error::invalid("", "parameters did not convert to a dict"))?;
         for (k, v) in changes.iter() {
             let key: String = k.extract()?;
-            if SECTIONS.contains(&key.as_str()) {
-                if let Some(whole) = section_object(&v)? {
-                    // A section object replaces the section, absent fields included.
-                    root.insert(key.clone(), toml::Value::Table(whole));
-                    continue;
-                }
-                let d = v.cast::<PyDict>().map_err(|_| {
-                    Error::type_error(
-                        key.clone(),
-                        format!("{key} must be a dict of fields, got {}", type_name(&v)),
-                    )
-                })?;
-                let table = root
-                    .entry(key.clone())
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-                if let toml::Value::Table(t) = table {
-                    for (fk, fv) in d.iter() {
-                        let fk: String = fk.extract().map_err(|_| {
-                            Error::type_error(key.clone(), format!("{key}: keys must be str"))
-                        })?;
-                        if fv.is_none() && OPTIONAL_FIELDS.contains(&fk.as_str()) {
-                            t.remove(&fk);
-                        } else {
-                            let path = format!("{key}.{fk}");
-                            t.insert(fk, py_to_toml(&fv, &path)?);
-                        }
-                    }
-                }
-            } else if key == "dt" {
-                root.insert(key.clone(), py_to_toml(&v, "dt")?);
-            } else if key == "gaits" {
-                root.insert(key.clone(), gaits_value(&v)?);
-            } else if let Some(section) = section_of(&key) {
-                let table = root
-                    .entry(section)
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-                if let toml::Value::Table(t) = table {
-                    if v.is_none() && OPTIONAL_FIELDS.contains(&key.as_str()) {
-                        // None: the field's default, "absent" (unlimited friction).
-                        t.remove(&key);
-                    } else {
-                        t.insert(key.clone(), py_to_toml(&v, &format!("{section}.{key}"))?);
-                    }
-                }
-            } else {
-                return Err(Error::type_error(
-                    key.clone(),
-                    format!(
-                        "unknown parameter {key:?}: expected a field name (mass, ratio, ...), \
-                         a section (body, control, cpg, energy, switching), dt or gaits"
-                    ),
-                ));
-            }
+            apply(&root, &key, &v, Keywords::Fields)?;
         }
-        let p: core::Params = from_toml_value(toml::Value::Table(root), "")?;
-        Self::new_checked(p)
+        Self::new_checked(from_py(root.as_any(), "")?)
+    }
+
+    /// Parameters from a dict of the TOML layout (missing keys take their defaults).
+    fn from_layout(d: &Bound<'_, PyAny>) -> Result<Self> {
+        let Ok(d) = d.cast::<PyDict>() else {
+            return Err(Error::type_error(
+                "params",
+                format!("from_dict expects a dict, got {}", type_name(d)),
+            ));
+        };
+        let root = to_py(d.py(), &core::Params::default())?
+            .cast_into::<PyDict>()
+            .map_err(|_| Error::invalid("", "parameters did not convert to a dict"))?;
+        for (k, v) in d.iter() {
+            let key: String = k.extract().map_err(|_| {
+                Error::type_error("params", format!("keys must be str, got {}", type_name(&k)))
+            })?;
+            apply(&root, &key, &v, Keywords::Layout)?;
+        }
+        Self::new_checked(from_py(root.as_any(), "")?)
     }
 }
 
-/// A section object (`Body`, `Control`...) as its TOML table; `None` for anything else.
-fn section_object(v: &Bound<'_, PyAny>) -> Result<Option<toml::Table>> {
-    let value = if let Ok(b) = v.cast::<Body>() {
-        to_toml_value(&b.get().inner)?
-    } else if let Ok(c) = v.cast::<Control>() {
-        to_toml_value(&c.get().inner)?
-    } else if let Ok(c) = v.cast::<Cpg>() {
-        to_toml_value(&c.get().inner)?
-    } else if let Ok(e) = v.cast::<Energy>() {
-        to_toml_value(&e.get().inner)?
-    } else if let Ok(s) = v.cast::<Switching>() {
-        to_toml_value(&s.get().inner)?
-    } else {
-        return Ok(None);
+/// What a top-level key may be.
+#[derive(Clone, Copy, PartialEq)]
+enum Keywords {
+    /// The constructor's keywords: a section, `dt`, `gaits` or any field name.
+    Fields,
+    /// The TOML layout (`from_dict`): a section, `dt` or `gaits` only.
+    Layout,
+}
+
+/// Applies the change `key = v` to the parameters' dict `root`, checked against the
+/// schema.
+fn apply(root: &Bound<'_, PyDict>, key: &str, v: &Bound<'_, PyAny>, kw: Keywords) -> Result<()> {
+    let py = root.py();
+    let top = <core::Params as Section>::FIELDS;
+    if let Some(fields) = section_fields(key) {
+        // A section object replaces the section, absent fields included; a dict changes
+        // the fields it names (the TOML layout: fields it leaves out keep their defaults).
+        if let Some(whole) = section_dict(v)? {
+            root.set_item(key, whole)?;
+            return Ok(());
+        }
+        let table = match root.get_item(key)? {
+            Some(t) => t
+                .cast_into::<PyDict>()
+                .map_err(|_| Error::invalid(key, "a section did not convert to a dict"))?,
+            None => PyDict::new(py),
+        };
+        let table = table.copy()?;
+        merge_section(&table, v, key, fields)?;
+        root.set_item(key, table)?;
+        return Ok(());
+    }
+    match top.iter().find(|f| f.name == key) {
+        Some(f) if f.ty == FieldType::Ladder => {
+            root.set_item(key, gaits_list(v)?)?;
+            return Ok(());
+        }
+        Some(f) => {
+            if let Some(x) = check_value(v, f.ty, key)? {
+                root.set_item(key, x)?;
+            }
+            return Ok(());
+        }
+        None => {}
+    }
+    if kw == Keywords::Fields {
+        if let Some((section, f)) = section_of_field(key) {
+            let table = root
+                .get_item(section)?
+                .and_then(|t| t.cast_into::<PyDict>().ok())
+                .map(|t| t.copy())
+                .transpose()?
+                .unwrap_or_else(|| PyDict::new(py));
+            let path = format!("{section}.{key}");
+            match check_value(v, f.ty, &path)? {
+                Some(x) => table.set_item(key, x)?,
+                None => {
+                    if table.contains(key)? {
+                        table.del_item(key)?;
+                    }
+                }
+            }
+            root.set_item(section, table)?;
+            return Ok(());
+        }
+        let hint = suggestion(key, keyword_names())
+            .map(|s| format!(" (did you mean {s}?)"))
+            .unwrap_or_default();
+        return Err(Error::type_error(
+            key,
+            format!(
+                "unknown parameter {key:?}{hint}: expected a field name (mass, ratio, ...), \
+                 a section ({}), dt or gaits",
+                PARAM_SECTIONS
+                    .iter()
+                    .map(|(k, _)| *k)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ));
+    }
+    // The layout: a field name at the top level is a likely slip for its section.
+    let hint = match section_of_field(key) {
+        Some((section, _)) => format!(": did you mean {section}.{key}?"),
+        None => suggestion(key, top.iter().map(|f| f.name))
+            .map(|s| format!(": did you mean {s}?"))
+            .unwrap_or_default(),
     };
-    match value {
-        toml::Value::Table(t) => Ok(Some(t)),
-        _ => Err(Error::invalid("", "a section did not serialize to a table")),
-    }
+    Err(Error::invalid(
+        key,
+        format!(
+            "unknown key {key:?}{hint} (keys: {})",
+            top.iter().map(|f| f.name).collect::<Vec<_>>().join(", ")
+        ),
+    ))
 }
 
-/// The ladder from the accepted Python forms.
-fn gaits_value(v: &Bound<'_, PyAny>) -> Result<toml::Value> {
-    let mut out = Vec::new();
+/// The ladder from the accepted Python forms, as a list of `{"name", "beta"}` dicts.
+fn gaits_list<'py>(v: &Bound<'py, PyAny>) -> Result<Bound<'py, PyList>> {
+    let py = v.py();
+    let fields = <core::Gait as Section>::FIELDS;
+    let out = PyList::empty(py);
+    let pair = |name: &Bound<'py, PyAny>,
+                beta: &Bound<'py, PyAny>,
+                path: &str|
+     -> Result<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let raw = PyDict::new(py);
+        raw.set_item("name", name)?;
+        raw.set_item("beta", beta)?;
+        merge_section(&d, raw.as_any(), path, fields)?;
+        Ok(d)
+    };
     if let Ok(d) = v.cast::<PyDict>() {
         for (i, (name, beta)) in d.iter().enumerate() {
-            let mut t = toml::Table::new();
-            t.insert(
-                "name".into(),
-                py_to_toml(&name, &format!("gaits[{i}].name"))?,
-            );
-            t.insert(
-                "beta".into(),
-                py_to_toml(&beta, &format!("gaits[{i}].beta"))?,
-            );
-            out.push(toml::Value::Table(t));
+            out.append(pair(&name, &beta, &format!("gaits[{i}]"))?)?;
         }
-        return Ok(toml::Value::Array(out));
+        return Ok(out);
     }
     if v.is_instance_of::<pyo3::types::PyString>() || !v.hasattr("__iter__")? {
         return Err(Error::type_error(
             "gaits",
-            format!("gaits must be a list of gaits, got {}", type_name(v)),
+            format!(
+                "gaits must be a list of gaits, got {} {}",
+                type_name(v),
+                shown(v)
+            ),
         ));
     }
     for (i, item) in v.try_iter()?.enumerate() {
         let item = item?;
         let path = format!("gaits[{i}]");
         if let Ok(g) = item.cast::<Gait>() {
-            out.push(to_toml_value(&g.get().inner)?);
+            out.append(to_py(py, &g.get().inner)?)?;
         } else if let Ok(t) = item.cast::<PyTuple>() {
             if t.len() != 2 {
                 return Err(Error::type_error(
@@ -448,21 +467,31 @@ fn gaits_value(v: &Bound<'_, PyAny>) -> Result<toml::Value> {
                     format!("{path} must be a (name, beta) pair, got {} items", t.len()),
                 ));
             }
-            let mut tab = toml::Table::new();
-            tab.insert(
-                "name".into(),
-                py_to_toml(&t.get_item(0)?, &format!("{path}.name"))?,
-            );
-            tab.insert(
-                "beta".into(),
-                py_to_toml(&t.get_item(1)?, &format!("{path}.beta"))?,
-            );
-            out.push(toml::Value::Table(tab));
+            out.append(pair(&t.get_item(0)?, &t.get_item(1)?, &path)?)?;
+        } else if item.is_instance_of::<PyDict>() {
+            let d = PyDict::new(py);
+            merge_section(&d, &item, &path, fields)?;
+            for f in fields {
+                if !d.contains(f.name)? {
+                    return Err(Error::invalid(
+                        format!("{path}.{}", f.name),
+                        format!("{path} needs a {}", f.name),
+                    ));
+                }
+            }
+            out.append(d)?;
         } else {
-            out.push(py_to_toml(&item, &path)?);
+            return Err(Error::type_error(
+                path.clone(),
+                format!(
+                    "{path} must be a Gait, a (name, beta) pair or a dict, got {} {}",
+                    type_name(&item),
+                    shown(&item)
+                ),
+            ));
         }
     }
-    Ok(toml::Value::Array(out))
+    Ok(out)
 }
 
 #[pymethods]
@@ -503,18 +532,11 @@ impl PyParams {
         self.with_changes(changes)
     }
 
-    /// Parameters from a dict of the TOML layout (missing keys take their defaults,
-    /// unknown keys are refused).
+    /// Parameters from a dict of the TOML layout: `dt`, `gaits` and the sections as dicts
+    /// (missing keys take their defaults, unknown keys are refused).
     #[classmethod]
     fn from_dict(_cls: &Bound<'_, pyo3::types::PyType>, d: &Bound<'_, PyAny>) -> Result<Self> {
-        if !d.is_instance_of::<PyDict>() {
-            return Err(Error::type_error(
-                "params",
-                format!("from_dict expects a dict, got {}", type_name(d)),
-            ));
-        }
-        let p: core::Params = from_toml_value(py_to_toml(d, "")?, "")?;
-        Self::new_checked(p)
+        Self::from_layout(d)
     }
 
     /// Parameters from a TOML file with the sections `dt`, `[body]`, `[control]`, `[cpg]`,
@@ -538,8 +560,8 @@ impl PyParams {
     }
 
     /// Every parameter as a nested dict (the TOML layout).
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(toml_to_py(py, &to_toml_value(&self.inner)?)?)
+    fn to_dict<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
+        to_py(py, &self.inner)
     }
 
     /// Every parameter as TOML text; `Params.from_toml_str(p.to_toml()) == p`.
@@ -547,63 +569,26 @@ impl PyParams {
         toml::to_string(&self.inner).map_err(|e| Error::invalid("", e.to_string()))
     }
 
-    /// Fixed time step, s. Default 0.001.
-    #[getter]
-    fn dt(&self) -> f64 {
-        self.inner.dt
-    }
-
-    /// Trunk and legs (`Body`).
-    #[getter]
-    fn body(&self) -> Body {
-        Body {
-            inner: self.inner.body,
+    /// The value of the top-level field `name` (what the attribute of that name returns):
+    /// `dt` a float, a section its class, `gaits` a tuple of `Gait`.
+    fn _get<'py>(&self, py: Python<'py>, name: &str) -> Result<Bound<'py, PyAny>> {
+        if let Some(s) = section_object(py, &self.inner, name)? {
+            return Ok(s);
         }
-    }
-
-    /// Trunk controller (`Control`).
-    #[getter]
-    fn control(&self) -> Control {
-        Control {
-            inner: self.inner.control,
+        let top = <core::Params as Section>::FIELDS;
+        match top.iter().find(|f| f.name == name).map(|f| f.ty) {
+            Some(FieldType::Ladder) => {
+                let items: Vec<Gait> = self
+                    .inner
+                    .gaits
+                    .gaits()
+                    .iter()
+                    .map(|g| Gait { inner: g.clone() })
+                    .collect();
+                Ok(PyTuple::new(py, items)?.into_any())
+            }
+            _ => field_value(py, &self.inner, top, name),
         }
-    }
-
-    /// Oscillators and swing (`Cpg`).
-    #[getter]
-    fn cpg(&self) -> Cpg {
-        Cpg {
-            inner: self.inner.cpg,
-        }
-    }
-
-    /// Energy model (`Energy`).
-    #[getter]
-    fn energy(&self) -> Energy {
-        Energy {
-            inner: self.inner.energy,
-        }
-    }
-
-    /// Switching rule (`Switching`).
-    #[getter]
-    fn switching(&self) -> Switching {
-        Switching {
-            inner: self.inner.switching,
-        }
-    }
-
-    /// The gait ladder, slowest first: a tuple of `Gait`.
-    #[getter]
-    fn gaits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        let items: Vec<Gait> = self
-            .inner
-            .gaits
-            .gaits()
-            .iter()
-            .map(|g| Gait { inner: g.clone() })
-            .collect();
-        PyTuple::new(py, items)
     }
 
     /// Names of the gaits of the ladder, slowest first.
@@ -632,39 +617,38 @@ impl PyParams {
     }
 
     /// `Params(...)` with only the fields that differ from the defaults.
-    fn __repr__(&self) -> String {
+    fn __repr__(&self, py: Python<'_>) -> Result<String> {
         let d = core::Params::default();
-        let (Ok(toml::Value::Table(now)), Ok(toml::Value::Table(def))) =
-            (to_toml_value(&self.inner), to_toml_value(&d))
-        else {
-            return "Params(...)".into();
-        };
         let mut parts = Vec::new();
-        for (k, v) in &now {
-            match (v, def.get(k)) {
-                (toml::Value::Table(t), Some(toml::Value::Table(dt))) => {
-                    for (fk, fv) in t {
-                        if dt.get(fk) != Some(fv) {
-                            parts.push(format!("{fk}={}", repr_value(fv)));
-                        }
-                    }
+        if self.inner.dt.to_bits() != d.dt.to_bits() {
+            parts.push(format!(
+                "dt={}",
+                field_value(py, &self.inner, <core::Params as Section>::FIELDS, "dt")?.repr()?
+            ));
+        }
+        let now = to_py(py, &self.inner)?;
+        let def = to_py(py, &d)?;
+        for (key, fields) in PARAM_SECTIONS {
+            let a = now.get_item(key)?;
+            let b = def.get_item(key)?;
+            for f in *fields {
+                let x = pick(&a, f)?;
+                if x.repr()?.to_string() != pick(&b, f)?.repr()?.to_string() {
+                    parts.push(format!("{}={}", f.name, x.repr()?));
                 }
-                (v, Some(dv)) if v == dv => {}
-                (toml::Value::Array(a), _) if k == "gaits" => parts.push(format!(
-                    "gaits=[{}]",
-                    a.iter()
-                        .map(|g| format!(
-                            "({}, {})",
-                            g.get("name").map(repr_value).unwrap_or_default(),
-                            g.get("beta").map(repr_value).unwrap_or_default()
-                        ))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )),
-                (v, _) => parts.push(format!("{k}={}", repr_value(v))),
             }
         }
-        format!("Params({})", parts.join(", "))
+        if self.inner.gaits != d.gaits {
+            let gaits: Vec<String> = self
+                .inner
+                .gaits
+                .gaits()
+                .iter()
+                .map(|g| format!("({:?}, {})", g.name.as_str(), py_float(g.beta)))
+                .collect();
+            parts.push(format!("gaits=[{}]", gaits.join(", ")));
+        }
+        Ok(format!("Params({})", parts.join(", ")))
     }
 
     fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
@@ -678,10 +662,26 @@ impl PyParams {
     /// Pickling: rebuilt from `to_dict()`.
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
-        let py = slf.py();
+    ) -> Result<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
         let ctor = slf.get_type().getattr("from_dict")?;
-        Ok((ctor, (slf.get().to_dict(py)?,)))
+        Ok((ctor, (to_py(slf.py(), &slf.get().inner)?,)))
+    }
+}
+
+/// A float as Python's `repr` writes it (`1.0`, not `1`; the shortest text that reads back).
+pub fn py_float(f: f64) -> String {
+    if f.is_nan() {
+        "nan".into()
+    } else if f.is_infinite() {
+        if f > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        }
+    } else if f == f.trunc() && f.abs() < 1e16 {
+        format!("{f:.1}")
+    } else {
+        format!("{f}")
     }
 }
 
