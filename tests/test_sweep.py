@@ -348,7 +348,7 @@ def test_bad_sweep_files_name_the_file_line_and_key(tmp_path: Path) -> None:
         ("name = \"x\"\n[transition_map]\n[grid]\n\"body.mas\" = [1.0]\n", "grid.body.mas",
          "not a parameter"),
         ("name = \"x\"\n[transition_map]\n[grid]\n\"switching.ratio\" = [1.1]\n",
-         "grid.switching.ratio", "must be > 1.1547"),
+         "grid.switching.ratio", "must be > 1.155, got 1.1"),
     ]
     for i, (text, field, shown) in enumerate(cases):
         p = tmp_path / f"bad{i}.toml"

@@ -626,7 +626,7 @@ fn bad_inputs_give_one_clear_line_and_a_non_zero_exit() {
             what: "E_sw ratio 1.1",
             toml: with("[switching]\nratio = 1.1\n"),
             output: None,
-            expect: &["switching.ratio", "1.1", "1.154"],
+            expect: &["switching.ratio", "1.1", "must be > 1.155, got 1.1"],
         },
         Bad {
             what: "negative speed",

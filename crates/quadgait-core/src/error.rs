@@ -154,21 +154,71 @@ impl fmt::Display for Shown {
     }
 }
 
+/// A bound as a message shows it beside the offending value: as [`Shown`] when that has at
+/// most 6 significant digits (`0.5`, `1000`, `9.81`), else rounded to the fewest significant
+/// digits, from 4 up, that keep it on the same side of the value (`must be > 1.155, got 1.15`
+/// rather than `1.1547005383792515`; `3.707`, not `3.7070000000000003`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShownBound {
+    /// The bound.
+    pub bound: f64,
+    /// The value compared with it.
+    pub value: f64,
+}
+
+impl fmt::Display for ShownBound {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use core::fmt::Write;
+        let b = self.bound;
+        let mut full: heapless::String<48> = heapless::String::new();
+        if write!(full, "{}", Shown(b)).is_err() || !b.is_finite() || b == 0.0 {
+            return write!(f, "{}", Shown(b));
+        }
+        let digits = full
+            .split(['e', 'E'])
+            .next()
+            .unwrap_or("")
+            .chars()
+            .filter(char::is_ascii_digit)
+            .skip_while(|&c| c == '0')
+            .count();
+        let exp = libm::floor(libm::log10(libm::fabs(b))) as i32;
+        if digits <= 6 || !(-6..16).contains(&exp) {
+            return f.write_str(&full);
+        }
+        for p in 4..=16i32 {
+            let decimals = p - 1 - exp;
+            let scale = libm::pow(10.0, decimals as f64);
+            let r = libm::round(b * scale) / scale;
+            let same_side =
+                (r > self.value) == (b > self.value) && (r == self.value) == (b == self.value);
+            if same_side {
+                return write!(f, "{:.*}", decimals.max(0) as usize, r);
+            }
+        }
+        f.write_str(&full)
+    }
+}
+
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.path())?;
         let v = Shown(self.value);
+        let bound = |bound: f64| ShownBound {
+            bound,
+            value: self.value,
+        };
         match self.rule {
             Rule::Finite => write!(f, " must be finite, got {v}"),
             Rule::Positive => write!(f, " must be > 0, got {v}"),
             Rule::NonNegative => write!(f, " must be >= 0, got {v}"),
             Rule::OpenInterval { lo, hi } => {
-                write!(f, " must be in ({}, {}), got {v}", Shown(lo), Shown(hi))
+                write!(f, " must be in ({}, {}), got {v}", bound(lo), bound(hi))
             }
             Rule::ClosedInterval { lo, hi } => {
-                write!(f, " must be in [{}, {}], got {v}", Shown(lo), Shown(hi))
+                write!(f, " must be in [{}, {}], got {v}", bound(lo), bound(hi))
             }
-            Rule::Above { bound } => write!(f, " must be > {}, got {v}", Shown(bound)),
+            Rule::Above { bound: b } => write!(f, " must be > {}, got {v}", bound(b)),
             Rule::BelowPrevious { prev } => write!(
                 f,
                 " must be < {prev} (the previous rung: the ladder is ordered by decreasing duty factor), got {v}"
@@ -178,9 +228,9 @@ impl fmt::Display for ParamError {
             }
             Rule::Index { len } => write!(f, " must be an index below {len}, got {v}"),
             Rule::NonZero => write!(f, " must be non-zero, got {v}"),
-            Rule::AtMost { bound } => write!(f, " must be <= {}, got {v}", Shown(bound)),
+            Rule::AtMost { bound: b } => write!(f, " must be <= {}, got {v}", bound(b)),
             Rule::UnknownGait => f.write_str(" must name a gait of the ladder"),
-            Rule::AtLeast { bound } => write!(f, " must be >= {}, got {v}", Shown(bound)),
+            Rule::AtLeast { bound: b } => write!(f, " must be >= {}, got {v}", bound(b)),
             Rule::Clock { steps } => {
                 write!(f, " must be steps * dt (steps = {steps}), got {v}")
             }

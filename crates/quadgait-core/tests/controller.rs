@@ -434,10 +434,21 @@ fn each_observation_bound_is_where_it_is_written() {
                 Some((path, msg)) => {
                     assert!(!ok, "theta {theta} refused: {msg}");
                     assert_eq!(path, format!("legs[{i}].theta"));
+                    // Bounds shown short (ShownBound), in full where one equals the value.
+                    let inner = msg
+                        .split("must be in (")
+                        .nth(1)
+                        .and_then(|r| r.split(')').next())
+                        .unwrap_or_else(|| panic!("{msg}"));
+                    let (lo, hi) = inner.split_once(", ").unwrap();
+                    let (lo, hi): (f64, f64) = (lo.parse().unwrap(), hi.parse().unwrap());
                     assert!(
-                        msg.contains(&format!("must be in ({}, {half})", -half)),
+                        (lo + half).abs() < 1e-3 && (hi - half).abs() < 1e-3,
                         "{msg}"
                     );
+                    if theta == half {
+                        assert_eq!(hi, half, "{msg}");
+                    }
                 }
             }
         }

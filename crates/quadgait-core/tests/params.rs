@@ -74,7 +74,7 @@ fn a_table_of_invalid_values_is_rejected_by_field() {
     expect_error(
         |p| p.switching.ratio = 1.1,
         "switching.ratio",
-        "must be > 1.1547",
+        "must be > 1.155, got 1.1",
     );
     expect_error(
         |p| p.switching.dwell_cycles = -1.0,
@@ -323,4 +323,26 @@ fn a_run_error_shows_its_cause() {
     );
     let speed: RunError<&str> = RunError::Speed("the profile raised");
     assert_eq!(speed.to_string(), "the profile raised");
+}
+
+#[test]
+fn derived_bounds_are_shown_short_and_on_the_right_side_of_the_value() {
+    use quadgait_core::error::ShownBound;
+    let show = |bound: f64, value: f64| format!("{}", ShownBound { bound, value });
+    let chatter = 2.0 / 3f64.sqrt(); // 1.15470053837925...
+    assert_eq!(show(chatter, 1.1), "1.155");
+    // Rounded to 4 digits the bound would read 1.155 > 1.1547: still the right side.
+    assert_eq!(show(chatter, 1.1547), "1.155");
+    // A value between the bound and its 4-digit rounding (an upper bound broken):
+    // more digits until the bound reads below the value again.
+    assert_eq!(show(chatter, 1.1549), "1.1547");
+    // Short bounds stay as typed; a bound equal to the value is shown in full.
+    assert_eq!(show(0.75, 0.8), "0.75");
+    assert_eq!(show(1e12, 2e12), "1000000000000");
+    assert_eq!(show(chatter, chatter), format!("{chatter}"));
+    // Through a real message: the chatter bound of the default ladder.
+    let mut p = Params::default();
+    p.switching.ratio = 1.1;
+    let msg = p.validate().unwrap_err().to_string();
+    assert_eq!(msg, "switching.ratio must be > 1.155, got 1.1");
 }

@@ -172,7 +172,7 @@ fn bad_sweeps_are_rejected_with_the_key_named() {
     rejected(
         "name = \"x\"\n[transition_map]\n[grid]\n\"switching.ratio\" = [1.1]\n",
         "grid.switching.ratio",
-        "must be > 1.1547",
+        "must be > 1.155, got 1.1",
     );
     rejected(
         "name = \"x\"\n[transition_map]\n[grid]\n\"body\" = [1.0]\n",
