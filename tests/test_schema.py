@@ -157,3 +157,70 @@ def test_the_stubs_are_those_the_schema_generates() -> None:
         timeout=120,
     )
     assert out.returncode == 0, out.stderr
+
+
+def test_a_change_that_makes_a_kept_value_invalid_is_blamed() -> None:
+    # Two gaits: beta0 = 0.375 (the default) no longer lies between the last two rungs.
+    with pytest.raises(qg.ParamError) as e:
+        qg.Params(gaits=[("walk", 0.75), ("trot", 0.5)])
+    msg = str(e.value)
+    assert msg.startswith("cpg.beta0 must be in (0.5, 0.75), got 0.375")
+    assert "the change of gaits makes invalid; set cpg.beta0 as well" in msg
+    assert e.value.field == "cpg.beta0" and e.value.value == 0.375
+    # The field the user set is not blamed on another change.
+    with pytest.raises(qg.ParamError) as e:
+        qg.Params(mass=-3)
+    assert str(e.value) == "body.mass must be > 0, got -3"
+    # Both changed together: fine.
+    assert qg.Params(gaits=[("walk", 0.75), ("trot", 0.5)], beta0=0.6).cpg.beta0 == 0.6
+
+
+def test_toml_text_errors_name_the_line_validation_included(tmp_path: Path) -> None:
+    with pytest.raises(qg.ParamError) as e:
+        qg.Params.from_toml_str("dt = 0.001\n[body]\nmass = -3\n")
+    assert str(e.value) == "<string>:3: body.mass must be > 0, got -3"
+    assert e.value.field == "body.mass" and e.value.value == -3.0
+    f = tmp_path / "p.toml"
+    f.write_text("[control]\nheight = 1.2\nk_y = 0\n")
+    with pytest.raises(qg.ParamError) as e:
+        qg.Params.from_toml(f)
+    assert str(e.value) == f"{f}:3: control.k_y must be > 0, got 0"
+
+
+def test_from_toml_reads_the_parameters_of_a_scenario_file(tmp_path: Path) -> None:
+    f = tmp_path / "s.toml"
+    f.write_text(
+        'name = "s"\nduration = 1.0\npreset = "dog"\n[speed]\nprofile = "constant"\n'
+        "value = 1.0\n[body]\nmass = 30.0\n"
+    )
+    # The preset with the file's keys on top, as `quadgait run` reads it.
+    assert qg.Params.from_toml(f) == qg.Params.preset("dog", mass=30.0)
+    f.write_text(
+        'name = "s"\nduration = 1.0\n[speed]\nprofile = "constant"\nvalue = 1.0\n'
+        "[body]\nmass = -3.0\n"
+    )
+    with pytest.raises(qg.ScenarioError) as e:
+        qg.Params.from_toml(f)
+    assert str(e.value).startswith(f"{f}:7:")
+    assert "body.mass must be > 0, got -3" in str(e.value)
+
+
+def test_closed_forms_broadcast_over_speed_and_duty_factor() -> None:
+    m = qg.Model()
+    v = np.array([1.0, 2.0, 4.0])
+    beta = np.array([[0.75], [0.5], [0.25]])
+    e = m.energy(v, beta)
+    assert e.shape == (3, 3)
+    for i in range(3):
+        for j in range(3):
+            assert e[i, j] == m.energy(float(v[j]), float(beta[i, 0]))
+    # Eq (1) by hand: E = K1 rho v + K2 / (rho v), rho = beta / (1 - beta).
+    rho = 0.5 / 0.5
+    assert m.energy(2.0, 0.5) == pytest.approx(m.k1 * rho * 2.0 + m.k2 / (rho * 2.0), rel=1e-12)
+    assert isinstance(m.energy(2.0, 0.5), float)
+    theta = m.amplitude(v, 0.5)
+    assert np.allclose(m.speed_from_amplitude(theta, 0.5), v, rtol=1e-12)
+    with pytest.raises(qg.ParamError, match="v and beta do not broadcast together"):
+        m.energy(np.ones(3), np.ones(2))
+    with pytest.raises(TypeError, match="beta must be a number or an array"):
+        m.energy(1.0, "walk")

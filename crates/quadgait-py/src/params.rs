@@ -298,11 +298,14 @@ impl PyParams {
         let root = to_py(changes.py(), &self.inner)?
             .cast_into::<PyDict>()
             .map_err(|_| Error::invalid("", "parameters did not convert to a dict"))?;
+        let mut changed = Vec::new();
         for (k, v) in changes.iter() {
             let key: String = k.extract()?;
-            apply(&root, &key, &v, Keywords::Fields)?;
+            changed.push(apply(&root, &key, &v, Keywords::Fields)?);
         }
-        Self::new_checked(from_py(root.as_any(), "")?)
+        let p: core::Params = from_py(root.as_any(), "")?;
+        p.validate().map_err(|e| blame(e, &changed))?;
+        Ok(Self { inner: p })
     }
 
     /// Parameters from a dict of the TOML layout (missing keys take their defaults).
@@ -326,6 +329,28 @@ impl PyParams {
     }
 }
 
+/// A validation error of a field the caller did not change: says which change made the
+/// value it kept invalid (`cpg.beta0 must be in (0.5, 0.75), got 0.375: cpg.beta0 kept its
+/// value, which the change of gaits makes invalid; set cpg.beta0 as well`).
+fn blame(e: core::ParamError, changed: &[String]) -> Error {
+    let path = e.path().to_string();
+    let field = e.field;
+    let covered = changed.iter().any(|c| {
+        field == c.as_str() || field.starts_with(&format!("{c}.")) || path.starts_with(c.as_str())
+    });
+    if covered || changed.is_empty() {
+        return e.into();
+    }
+    Error::value(
+        path,
+        e.value,
+        format!(
+            "{e}: {field} kept its value, which the change of {} makes invalid; set {field} as well",
+            changed.join(", ")
+        ),
+    )
+}
+
 /// What a top-level key may be.
 #[derive(Clone, Copy, PartialEq)]
 enum Keywords {
@@ -337,7 +362,13 @@ enum Keywords {
 
 /// Applies the change `key = v` to the parameters' dict `root`, checked against the
 /// schema.
-fn apply(root: &Bound<'_, PyDict>, key: &str, v: &Bound<'_, PyAny>, kw: Keywords) -> Result<()> {
+/// Returns the dotted path of what it changed (`body.mass`, `gaits`, a whole section `cpg`).
+fn apply(
+    root: &Bound<'_, PyDict>,
+    key: &str,
+    v: &Bound<'_, PyAny>,
+    kw: Keywords,
+) -> Result<String> {
     let py = root.py();
     let top = <core::Params as Section>::FIELDS;
     if let Some(fields) = section_fields(key) {
@@ -345,7 +376,7 @@ fn apply(root: &Bound<'_, PyDict>, key: &str, v: &Bound<'_, PyAny>, kw: Keywords
         // the fields it names (the TOML layout: fields it leaves out keep their defaults).
         if let Some(whole) = section_dict(v)? {
             root.set_item(key, whole)?;
-            return Ok(());
+            return Ok(key.to_string());
         }
         let table = match root.get_item(key)? {
             Some(t) => t
@@ -356,18 +387,18 @@ fn apply(root: &Bound<'_, PyDict>, key: &str, v: &Bound<'_, PyAny>, kw: Keywords
         let table = table.copy()?;
         merge_section(&table, v, key, fields)?;
         root.set_item(key, table)?;
-        return Ok(());
+        return Ok(key.to_string());
     }
     match top.iter().find(|f| f.name == key) {
         Some(f) if f.ty == FieldType::Ladder => {
             root.set_item(key, gaits_list(v)?)?;
-            return Ok(());
+            return Ok(key.to_string());
         }
         Some(f) => {
             if let Some(x) = check_value(v, f.ty, key)? {
                 root.set_item(key, x)?;
             }
-            return Ok(());
+            return Ok(key.to_string());
         }
         None => {}
     }
@@ -389,7 +420,7 @@ fn apply(root: &Bound<'_, PyDict>, key: &str, v: &Bound<'_, PyAny>, kw: Keywords
                 }
             }
             root.set_item(section, table)?;
-            return Ok(());
+            return Ok(path);
         }
         let hint = suggestion(key, keyword_names())
             .map(|s| format!(" (did you mean {s}?)"))
@@ -540,23 +571,22 @@ impl PyParams {
     }
 
     /// Parameters from a TOML file with the sections `dt`, `[body]`, `[control]`, `[cpg]`,
-    /// `[energy]`, `[switching]`, `[[gaits]]` (the scenario files' parameter sections).
-    /// Errors name the file, the line and the key.
+    /// `[energy]`, `[switching]`, `[[gaits]]`, or from a scenario file (its parameters:
+    /// those sections on top of its `preset`, as `quadgait run` reads them). Errors,
+    /// validation included, name the file, the line and the key.
     #[classmethod]
     fn from_toml(_cls: &Bound<'_, pyo3::types::PyType>, path: std::path::PathBuf) -> Result<Self> {
         let text = std::fs::read_to_string(&path).map_err(|source| Error::Io {
             path: path.display().to_string(),
             source,
         })?;
-        let p: core::Params = from_toml_text(&text, &path.display().to_string())?;
-        Self::new_checked(p)
+        params_from_toml(&text, &path.display().to_string())
     }
 
     /// Parameters from TOML text (see `from_toml`).
     #[classmethod]
     fn from_toml_str(_cls: &Bound<'_, pyo3::types::PyType>, text: &str) -> Result<Self> {
-        let p: core::Params = from_toml_text(text, "<string>")?;
-        Self::new_checked(p)
+        params_from_toml(text, "<string>")
     }
 
     /// Every parameter as a nested dict (the TOML layout).
@@ -644,7 +674,13 @@ impl PyParams {
                 .gaits
                 .gaits()
                 .iter()
-                .map(|g| format!("({:?}, {})", g.name.as_str(), py_float(g.beta)))
+                .map(|g| {
+                    let name = pyo3::types::PyString::new(py, g.name.as_str())
+                        .repr()
+                        .map(|r| r.to_string())
+                        .unwrap_or_default();
+                    format!("({name}, {})", py_float(g.beta))
+                })
                 .collect();
             parts.push(format!("gaits=[{}]", gaits.join(", ")));
         }
@@ -666,6 +702,40 @@ impl PyParams {
         let ctor = slf.get_type().getattr("from_dict")?;
         Ok((ctor, (to_py(slf.py(), &slf.get().inner)?,)))
     }
+}
+
+/// Parameters from TOML text: a parameter file, or a scenario file (a key that is not a
+/// parameter section, such as `name`, `duration`, `speed` or `preset`), whose parameters
+/// are read as the CLI reads them. A validation error names `source` and the line of the
+/// key.
+fn params_from_toml(text: &str, source: &str) -> Result<PyParams> {
+    let table: toml::Table = from_toml_text(text, source)?;
+    let top = <core::Params as Section>::FIELDS;
+    if table.keys().any(|k| !top.iter().any(|f| f.name == k)) {
+        use quadgait_scenario::ScenarioError as S;
+        let scenario = quadgait_scenario::Scenario::from_toml_str(text).map_err(|e| match e {
+            S::Syntax(mut l) | S::Invalid(mut l) => {
+                l.file = Some(source.into());
+                Error::Scenario {
+                    field: l.key.as_str().to_string(),
+                    message: l.to_string(),
+                }
+            }
+            other => Error::from(other),
+        })?;
+        return Ok(PyParams {
+            inner: scenario.params(),
+        });
+    }
+    let p: core::Params = from_toml_text(text, source)?;
+    p.validate().map_err(|e| {
+        let at = quadgait_scenario::KeyPath::new(e.path().to_string())
+            .locate_in_toml(text)
+            .map(|(line, _)| format!("{source}:{line}: "))
+            .unwrap_or_default();
+        Error::value(e.path().to_string(), e.value, format!("{at}{e}"))
+    })?;
+    Ok(PyParams { inner: p })
 }
 
 /// A float as Python's `repr` writes it (`1.0`, not `1`; the shortest text that reads back).
@@ -733,6 +803,66 @@ fn map_array<'py>(
     let out = numpy::PyArray::from_owned_array(py, out);
     debug_assert_eq!(out.shape(), shape.as_slice());
     Ok(out.into_any())
+}
+
+/// Applies `f` elementwise to two floats or array-likes broadcast together (numpy's
+/// rules): a float when both are numbers, else an ndarray of the broadcast shape.
+fn map_array2<'py>(
+    x: &Bound<'py, PyAny>,
+    y: &Bound<'py, PyAny>,
+    names: (&str, &str),
+    f: impl Fn(f64, f64) -> f64,
+) -> Result<Bound<'py, PyAny>> {
+    let py = x.py();
+    let scalar = |v: &Bound<'py, PyAny>| -> Result<Option<f64>> {
+        Ok(
+            if v.is_instance_of::<pyo3::types::PyBool>() || v.hasattr("ndim")? {
+                None
+            } else {
+                v.extract::<f64>().ok()
+            },
+        )
+    };
+    if let (Some(a), Some(b)) = (scalar(x)?, scalar(y)?) {
+        return Ok(pyo3::types::PyFloat::new(py, f(a, b)).into_any());
+    }
+    let np = py.import("numpy")?;
+    let as_array = |v: &Bound<'py, PyAny>, name: &str| -> Result<Bound<'py, PyAny>> {
+        np.call_method1("asarray", (v, "float64")).map_err(|_| {
+            Error::type_error(
+                name,
+                format!(
+                    "{name} must be a number or an array of numbers, got {}",
+                    type_name(v)
+                ),
+            )
+        })
+    };
+    let (a, b) = (as_array(x, names.0)?, as_array(y, names.1)?);
+    let pair = np.call_method1("broadcast_arrays", (&a, &b)).map_err(|e| {
+        Error::invalid(
+            format!("{}, {}", names.0, names.1),
+            format!("{} and {} do not broadcast together: {e}", names.0, names.1),
+        )
+    })?;
+    let flat = |i: usize| -> Result<Vec<f64>> {
+        let arr = np.call_method1("ravel", (pair.get_item(i)?,))?;
+        let arr = np.call_method1("ascontiguousarray", (arr, "float64"))?;
+        let arr = arr
+            .cast_into::<numpy::PyArray1<f64>>()
+            .map_err(|_| Error::invalid("", "broadcast did not give a float64 array"))?;
+        Ok(arr
+            .readonly()
+            .as_slice()
+            .map_err(|e| Error::invalid("", e.to_string()))?
+            .to_vec())
+    };
+    let (va, vb) = (flat(0)?, flat(1)?);
+    let out: Vec<f64> = va.iter().zip(&vb).map(|(&p, &q)| f(p, q)).collect();
+    let shape = pair.get_item(0)?.getattr("shape")?;
+    Ok(numpy::PyArray1::from_vec(py, out)
+        .call_method1("reshape", (shape,))?
+        .into_any())
 }
 
 #[pymethods]
@@ -837,26 +967,39 @@ impl PyModel {
             .collect()
     }
 
-    /// Eq (1): energy per unit distance E(v, beta), J/m, elementwise over `v` (m/s).
-    fn energy<'py>(&self, v: &Bound<'py, PyAny>, beta: f64) -> Result<Bound<'py, PyAny>> {
+    /// Eq (1): energy per unit distance E(v, beta), J/m, of a speed `v` (m/s) and a duty
+    /// factor `beta`: numbers or arrays, broadcast together as numpy does.
+    fn energy<'py>(
+        &self,
+        v: &Bound<'py, PyAny>,
+        beta: &Bound<'py, PyAny>,
+    ) -> Result<Bound<'py, PyAny>> {
         let e = self.model.energy();
-        map_array(v, "v", |x| e.energy(x, beta))
+        map_array2(v, beta, ("v", "beta"), |x, b| e.energy(x, b))
     }
 
-    /// Eq (15) solved for the amplitude Theta(v, beta), rad, elementwise over `v` (m/s).
-    fn amplitude<'py>(&self, v: &Bound<'py, PyAny>, beta: f64) -> Result<Bound<'py, PyAny>> {
+    /// Eq (15) solved for the amplitude Theta(v, beta), rad; `v` (m/s) and `beta` numbers or
+    /// arrays, broadcast together.
+    fn amplitude<'py>(
+        &self,
+        v: &Bound<'py, PyAny>,
+        beta: &Bound<'py, PyAny>,
+    ) -> Result<Bound<'py, PyAny>> {
         let e = self.model.energy();
-        map_array(v, "v", |x| e.amplitude(x, beta))
+        map_array2(v, beta, ("v", "beta"), |x, b| e.amplitude(x, b))
     }
 
-    /// Eq (15): speed reached with amplitude `theta` (rad) at duty factor `beta`, m/s.
+    /// Eq (15): speed reached with amplitude `theta` (rad) at duty factor `beta`, m/s;
+    /// numbers or arrays, broadcast together.
     fn speed_from_amplitude<'py>(
         &self,
         theta: &Bound<'py, PyAny>,
-        beta: f64,
+        beta: &Bound<'py, PyAny>,
     ) -> Result<Bound<'py, PyAny>> {
         let e = self.model.energy();
-        map_array(theta, "theta", |x| e.speed_from_amplitude(x, beta))
+        map_array2(theta, beta, ("theta", "beta"), |x, b| {
+            e.speed_from_amplitude(x, b)
+        })
     }
 
     /// Eq (16): energy per unit distance from the amplitude `theta` (rad) alone, J/m.
