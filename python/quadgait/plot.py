@@ -24,7 +24,7 @@ matplotlib is imported when a function is called, so ``import quadgait`` and
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, List, Optional, Sequence, Tuple, Union, cast
 
 import numpy as np
 
@@ -65,7 +65,7 @@ def _axes(ax: Optional["Axes"], figsize: Tuple[float, float] = (8.0, 3.5)) -> "A
         return ax
     # Through pyplot, so that a notebook's inline backend (and plt.show) sees the figure.
     _, axes = _pyplot().subplots(figsize=figsize, layout="constrained")
-    return axes
+    return cast("Axes", axes)
 
 
 def _gait_runs(gait: np.ndarray) -> list[tuple[int, int, int]]:
@@ -229,7 +229,7 @@ def _point_label(result: "SweepResult", point: int) -> str:
 
 
 def _branches(up: Sequence[float], down: Sequence[float], lower: Sequence[int],
-              v_min: float, v_max: float) -> Tuple[Tuple[list, list], Tuple[list, list]]:
+              v_min: float, v_max: float) -> Tuple[Tuple[List[float], List[int]], Tuple[List[float], List[int]]]:
     """Step lines (speeds, gait indices) of the ramp up (from v_min in the slowest gait) and
     the ramp down (from v_max in the gait the ramp up reached), from the switch speeds of
     each rung; a rung without a switch ends the branch."""
