@@ -24,10 +24,11 @@ def test_controller_alone_matches_the_simulator_bit_for_bit() -> None:
         obs = sim.state.observation()
         cmd = ctrl.update(obs, v)
         r = sim.step(v)
-        assert cmd.tau == r.tau, k
-        assert cmd.force == r.force, k
-        assert cmd.hip_target == r.hip_target, k
-        assert cmd.active == r.active, k
+        # Bit for bit: the arrays' bytes.
+        assert cmd.tau.tobytes() == r.tau.tobytes(), k
+        assert cmd.force.tobytes() == r.force.tobytes(), k
+        assert cmd.hip_target.tobytes() == r.hip_target.tobytes(), k
+        assert cmd.active.tolist() == r.active.tolist(), k
         assert cmd.gait == r.gait and cmd.energy == r.energy and cmd.amplitude == r.amplitude
         assert (cmd.switch is not None) == (r.switch is not None)
         if cmd.switch is not None:
@@ -38,7 +39,7 @@ def test_controller_alone_matches_the_simulator_bit_for_bit() -> None:
             # The dwell is counted in steps: one trot period, T = T_sw / (1 - beta) = 0.7 s,
             # is 700 steps of 1 ms, in the controller and in the simulator's state alike.
             assert ctrl.dwell_steps == sim.state.dwell_steps == 700
-        assert tuple(ctrl.phase) == tuple(sim.state.phase)
+        assert ctrl.phase.tobytes() == sim.state.phase.tobytes()
     assert switches == 1 and ctrl.gait_name == "trot"
     # One clock: updates times dt.
     assert ctrl.steps == 3000 and ctrl.time == 3000 * p.dt
@@ -53,11 +54,13 @@ def test_observation_fields_and_command_shapes() -> None:
         length=[1.2, 1.1, 1.2, 1.1],
         contact=[True, False, np.bool_(True), 1],
     )
-    assert obs.contact == (True, False, True, True)
+    assert obs.contact.tolist() == [True, False, True, True] and obs.contact.dtype == bool
+    assert obs.position.tolist() == [0.0, 1.2, math.pi / 2]
     ctrl = qg.Controller()
     cmd = ctrl.update(obs, 1.0)
-    assert len(cmd.tau) == 4 and len(cmd.stance) == 4 and len(cmd.joint_rate) == 4
-    assert cmd.tau[1] == (0.0, 0.0, 0.0), "swing leg: no effort"
+    assert cmd.tau.shape == (4, 3) and cmd.stance.shape == (4,) and cmd.joint_rate.shape == (4, 3)
+    assert cmd.force.shape == (4, 2) and cmd.wrench.shape == (3,)
+    assert cmd.tau[1].tolist() == [0.0, 0.0, 0.0], "swing leg: no effort"
     # The legs in contact carry the PD wrench plus the weight: for a trunk at the target
     # height, at rest vertically and level, the wrench's vertical part is m g (measured:
     # exactly; 1e-12 leaves room for rounding only); the forward part B_X (v - Xdot) and the
@@ -69,7 +72,7 @@ def test_observation_fields_and_command_shapes() -> None:
     ctrl.reset()
     assert ctrl.time == 0.0 and ctrl.steps == 0
     twin = ctrl.copy()
-    assert twin.update(obs, 1.0).tau == ctrl.update(obs, 1.0).tau
+    assert twin.update(obs, 1.0).tau.tobytes() == ctrl.update(obs, 1.0).tau.tobytes()
 
 
 @pytest.mark.parametrize(

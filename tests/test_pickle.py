@@ -137,13 +137,15 @@ def test_a_restored_controller_continues_bit_for_bit() -> None:
         ctrl.update(sim.state.observation(), 2.5)
         sim.step(2.5)
     for back in _roundtrips(ctrl):
-        assert (back.steps, back.phase, back.targets, back.gait, back.dwell_steps) == (
-            ctrl.steps, ctrl.phase, ctrl.targets, ctrl.gait, ctrl.dwell_steps)
+        assert (back.steps, back.gait, back.dwell_steps) == (
+            ctrl.steps, ctrl.gait, ctrl.dwell_steps)
+        assert back.phase.tobytes() == ctrl.phase.tobytes()
+        assert back.targets.tobytes() == ctrl.targets.tobytes()
         twin, obs = ctrl.copy(), sim.state.observation()
         for k in range(200):
             assert twin.update(obs, 2.5) == back.update(obs, 2.5), k
         back.reset()
-        assert back.steps == 0 and back.phase == qg.Controller().phase
+        assert back.steps == 0 and back.phase.tobytes() == qg.Controller().phase.tobytes()
 
 
 def test_a_restored_plant_continues_bit_for_bit() -> None:
@@ -153,7 +155,7 @@ def test_a_restored_plant_continues_bit_for_bit() -> None:
         plant.step(sim.step(1.5).command)
     for back in _roundtrips(plant):
         assert back.observation() == plant.observation() and back.steps == plant.steps
-        assert back.foot_x == plant.foot_x
+        assert back.foot_x.tobytes() == plant.foot_x.tobytes()
         twin, s = plant.copy(), sim.copy()
         for k in range(200):
             c = s.step(1.5).command

@@ -122,9 +122,9 @@ def test_a_command_accepts_sequences_and_arrays() -> None:
     b = qg.Command(np.array([0.1, 0.2, 0.3, 0.4]), np.array([True, False, True, False]),
                    np.array([[1.0, 2.0, 3.0]] * 4))
     assert a == b and hash(a) == hash(b)
-    assert a.hip_target == (0.1, 0.2, 0.3, 0.4)
-    assert a.stance == (True, False, True, False)
-    assert a.tau == [(1.0, 2.0, 3.0)] * 4
+    assert a.hip_target.tolist() == [0.1, 0.2, 0.3, 0.4] and a.hip_target.dtype == np.float64
+    assert a.stance.tolist() == [True, False, True, False] and a.stance.dtype == bool
+    assert a.tau.tolist() == [[1.0, 2.0, 3.0]] * 4 and a.tau.shape == (4, 3)
     # A built command carries no telemetry.
     for name in ("force", "active", "joint_rate", "wrench", "gait", "gait_name", "switch",
                  "speed_read", "energy", "amplitude"):

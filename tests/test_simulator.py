@@ -35,21 +35,19 @@ def test_step_returns_the_step_s_diagnostics() -> None:
     assert isinstance(r, qg.StepResult)
     assert r.time == pytest.approx(0.001) and sim.time == r.time
     assert r.speed_command == 3.0 and r.gait_name == "trot"
-    assert len(r.tau) == 4 and all(len(t) == 3 for t in r.tau)
-    assert len(r.force) == 4 and len(r.hip_target) == 4
+    assert r.tau.shape == (4, 3) and r.force.shape == (4, 2) and r.hip_target.shape == (4,)
     # Force balance: from the steady start (trunk at Y_d, at rest vertically, level) the PD
     # wrench is the weight alone, and the stance legs deliver it exactly (docs/MODEL.md section 6):
     # the vertical forces add up to m g. Measured: exactly (0 error); 1e-12 leaves room for
     # rounding only.
-    fy = sum(f[1] for f in r.force)
+    fy = sum(r.force[:, 1].tolist())
     assert fy == pytest.approx(500 * 9.81, rel=1e-12)
     # The trot stands on one diagonal pair (beta = 1/2): the legs in contact at the start
     # are active, two of them, and the two swing legs get no effort.
-    assert r.active == before and sum(before) == 2
+    assert r.active.tolist() == before.tolist() and before.sum() == 2
     assert before[0] == before[3] and before[1] == before[2], "a diagonal pair"
-    swing = [t for c, t in zip(r.active, r.tau) if not c]
-    assert swing == [(0.0, 0.0, 0.0)] * 2
-    assert all(t != (0.0, 0.0, 0.0) for c, t in zip(r.active, r.tau) if c)
+    assert r.tau[~r.active].tolist() == [[0.0, 0.0, 0.0]] * 2
+    assert all(t.any() for t in r.tau[r.active])
     d = r.to_dict()
     assert d["gait_name"] == "trot" and d["halted"] is None
     r2 = sim.step(3.5)

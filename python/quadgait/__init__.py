@@ -12,7 +12,8 @@ Quick start::
 
     sim = qg.Simulator(gait="walk", speed=1.0)
     result = sim.run(5.0, speed=qg.SpeedProfile.steps(1.0, [(2.0, 3.0)]))
-    result.switches          # [Event(time=..., kind='switch', from='walk', to='trot', ...)]
+    result.switches          # [Event(time=..., kind='switch', from_name='walk', ...)]
+    v = sim.get_state()      # the whole state, a float64 vector: qg.State.layout() names it
     result.theta.shape       # (5000, 4): leg angles, rad, legs LF, RF, LH, RH
     qg.plot.transition(result).savefig("walk-to-trot.png")
 
@@ -42,6 +43,7 @@ from ._core import (
     Energy,
     Event,
     Gait,
+    LegState,
     Model,
     Observation,
     ParamError,
@@ -82,6 +84,7 @@ __all__ = [
     "Energy",
     "Event",
     "Gait",
+    "LegState",
     "Model",
     "Observation",
     "ParamError",

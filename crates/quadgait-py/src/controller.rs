@@ -3,13 +3,14 @@
 //! `Controller::update`).
 
 use crate::convert::{
-    float_arg, from_toml_value, py_to_toml, reduce_to, serde_bits_eq, serde_bits_hash,
-    to_toml_value, toml_to_py, type_name,
+    float_arg, from_toml_value, py_to_toml, to_toml_value, toml_to_py, type_name,
 };
 use crate::errors::{Error, Result};
 use crate::events::PyEvent;
 use crate::params::PyParams;
-use crate::sim::{check_state, gait_index, gait_names, speed_value, PyState};
+use crate::sim::{gait_index, gait_names, speed_value};
+use crate::state::{check_state, PyState};
+use crate::value::{to_value_pyclass, value_class, ToValue, Value};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use quadgait_core::{
@@ -27,7 +28,7 @@ pub const MIN_LEG_LENGTH: f64 = quadgait_core::controller::MIN_LEG_LENGTH;
 /// Longest accepted leg length, m.
 pub const MAX_LEG_LENGTH: f64 = quadgait_core::controller::MAX_LEG_LENGTH;
 
-fn floats<const N: usize>(obj: &Bound<'_, PyAny>, field: &str) -> Result<[f64; N]> {
+pub(crate) fn floats<const N: usize>(obj: &Bound<'_, PyAny>, field: &str) -> Result<[f64; N]> {
     if obj.is_instance_of::<pyo3::types::PyString>() {
         return Err(Error::type_error(
             field,
@@ -59,7 +60,7 @@ fn floats<const N: usize>(obj: &Bound<'_, PyAny>, field: &str) -> Result<[f64; N
     Ok(out)
 }
 
-fn bools(obj: &Bound<'_, PyAny>, field: &str) -> Result<[bool; NUM_LEGS]> {
+pub(crate) fn bools(obj: &Bound<'_, PyAny>, field: &str) -> Result<[bool; NUM_LEGS]> {
     let items: Vec<Bound<'_, PyAny>> = match obj.try_iter() {
         Ok(it) if !obj.is_instance_of::<pyo3::types::PyString>() => it.collect::<PyResult<_>>()?,
         _ => {
@@ -134,118 +135,67 @@ pub struct PyObservation {
     pub(crate) inner: Observation,
 }
 
-#[pymethods]
-impl PyObservation {
-    #[new]
-    fn py_new(
-        position: &Bound<'_, PyAny>,
-        velocity: &Bound<'_, PyAny>,
-        theta: &Bound<'_, PyAny>,
-        length: &Bound<'_, PyAny>,
-        contact: &Bound<'_, PyAny>,
-    ) -> Result<Self> {
-        let position: [f64; 3] = floats(position, "position")?;
-        let velocity: [f64; 3] = floats(velocity, "velocity")?;
-        let theta: [f64; NUM_LEGS] = floats(theta, "theta")?;
-        let length: [f64; NUM_LEGS] = floats(length, "length")?;
-        let contact = bools(contact, "contact")?;
-        let mut legs = [LegObservation::default(); NUM_LEGS];
-        for i in 0..NUM_LEGS {
-            legs[i] = LegObservation {
-                theta: theta[i],
-                length: length[i],
-                contact: contact[i],
-            };
-        }
-        let inner = Observation {
-            position,
-            velocity,
-            legs,
-        };
-        validate_observation(&inner)?;
+impl Value for PyObservation {
+    type State = Observation;
+    const NAME: &'static str = "Observation";
+    const REPR: &'static [&'static str] = &["position", "velocity", "theta", "length", "contact"];
+
+    fn state(&self) -> Observation {
+        self.inner
+    }
+
+    /// As it was: an observation of a fallen state pickles too.
+    fn from_state(inner: Observation) -> Result<Self> {
         Ok(Self { inner })
     }
-    /// Trunk pose (X, Y, psi): m, m, rad.
-    #[getter]
-    fn position(&self) -> (f64, f64, f64) {
-        let p = self.inner.position;
-        (p[0], p[1], p[2])
-    }
+}
 
-    /// Trunk velocity (Xdot, Ydot, psidot): m/s, m/s, rad/s.
-    #[getter]
-    fn velocity(&self) -> (f64, f64, f64) {
-        let v = self.inner.velocity;
-        (v[0], v[1], v[2])
-    }
+to_value_pyclass!(PyObservation, PyCommand);
 
-    /// Leg angles (LF, RF, LH, RH), rad.
-    #[getter]
-    fn theta(&self) -> (f64, f64, f64, f64) {
-        let l = &self.inner.legs;
-        (l[0].theta, l[1].theta, l[2].theta, l[3].theta)
+value_class! {
+    PyObservation as s, py;
+    getters {
+        /// Trunk pose (X, Y, psi), shape (3,): m, m, rad.
+        position => s.inner.position;
+        /// Trunk velocity (Xdot, Ydot, psidot), shape (3,): m/s, m/s, rad/s.
+        velocity => s.inner.velocity;
+        /// Leg angles theta, rad, shape (4,): legs LF, RF, LH, RH.
+        theta => s.inner.legs.map(|l| l.theta);
+        /// Leg lengths r, m, shape (4,).
+        length => s.inner.legs.map(|l| l.length);
+        /// Feet on the ground, bool array of shape (4,).
+        contact => s.inner.legs.map(|l| l.contact);
     }
-
-    /// Leg lengths, m.
-    #[getter]
-    fn length(&self) -> (f64, f64, f64, f64) {
-        let l = &self.inner.legs;
-        (l[0].length, l[1].length, l[2].length, l[3].length)
-    }
-
-    /// Feet on the ground.
-    #[getter]
-    fn contact(&self) -> (bool, bool, bool, bool) {
-        let l = &self.inner.legs;
-        (l[0].contact, l[1].contact, l[2].contact, l[3].contact)
-    }
-
-    /// Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0).
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyObservation>()
-            .map(|o| serde_bits_eq(&o.get().inner, &self.inner))
-            .unwrap_or(false)
-    }
-
-    /// A hash of the values' bits, consistent with `==`.
-    fn __hash__(&self) -> Result<u64> {
-        serde_bits_hash(&self.inner)
-    }
-
-    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
-        slf
-    }
-
-    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
-        slf
-    }
-
-    /// Pickling: rebuilt by `Observation._from_state` from its serde dict (as it was:
-    /// an observation of a fallen state pickles too).
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
-        reduce_to(slf.as_any(), "_from_state", &slf.get().inner)
-    }
-
-    /// The observation from the dict `__reduce__` makes (for pickle).
-    #[staticmethod]
-    fn _from_state(state: &Bound<'_, PyAny>) -> Result<Self> {
-        Ok(Self {
-            inner: from_state(state, "observation")?,
-        })
-    }
-
-    fn __repr__(&self) -> String {
-        format!(
-            "Observation(position={:?}, velocity={:?}, theta={:?}, length={:?}, contact={:?})",
-            self.position(),
-            self.velocity(),
-            self.theta(),
-            self.length(),
-            self.contact()
-        )
+    methods {
+        #[new]
+        fn py_new(
+            position: &Bound<'_, PyAny>,
+            velocity: &Bound<'_, PyAny>,
+            theta: &Bound<'_, PyAny>,
+            length: &Bound<'_, PyAny>,
+            contact: &Bound<'_, PyAny>,
+        ) -> Result<Self> {
+            let position: [f64; 3] = floats(position, "position")?;
+            let velocity: [f64; 3] = floats(velocity, "velocity")?;
+            let theta: [f64; NUM_LEGS] = floats(theta, "theta")?;
+            let length: [f64; NUM_LEGS] = floats(length, "length")?;
+            let contact = bools(contact, "contact")?;
+            let mut legs = [LegObservation::default(); NUM_LEGS];
+            for i in 0..NUM_LEGS {
+                legs[i] = LegObservation {
+                    theta: theta[i],
+                    length: length[i],
+                    contact: contact[i],
+                };
+            }
+            let inner = Observation {
+                position,
+                velocity,
+                legs,
+            };
+            validate_observation(&inner)?;
+            Ok(Self { inner })
+        }
     }
 }
 
@@ -344,14 +294,18 @@ pub struct PyCommand {
 
 /// Everything a `Command` holds, as it pickles and compares.
 #[derive(Serialize, Deserialize)]
-struct CommandState {
+pub struct CommandState {
     command: Command,
     #[serde(default)]
     telemetry: Option<Telemetry>,
     names: Vec<String>,
 }
 
-impl PyCommand {
+impl Value for PyCommand {
+    type State = CommandState;
+    const NAME: &'static str = "Command";
+    const REPR: &'static [&'static str] = &["gait_name", "hip_target", "stance", "tau", "switch"];
+
     fn state(&self) -> CommandState {
         CommandState {
             command: self.command,
@@ -359,131 +313,19 @@ impl PyCommand {
             names: self.names.to_vec(),
         }
     }
-}
 
-fn t4<T: Copy>(a: [T; NUM_LEGS]) -> (T, T, T, T) {
-    (a[0], a[1], a[2], a[3])
-}
-
-#[pymethods]
-impl PyCommand {
-    #[new]
-    fn py_new(
-        hip_target: &Bound<'_, PyAny>,
-        stance: &Bound<'_, PyAny>,
-        tau: &Bound<'_, PyAny>,
-    ) -> Result<Self> {
-        let hip_target: [f64; NUM_LEGS] = command_floats(hip_target, "hip_target", "(4,)")?;
-        let stance_items = items(stance, "stance", NUM_LEGS, "(4,)")?;
-        let mut st = [false; NUM_LEGS];
-        for (i, x) in stance_items.iter().enumerate() {
-            let at = format!("stance[{i}]");
-            st[i] = if let Ok(b) = x.extract::<bool>() {
-                b
-            } else {
-                let v = float_arg(x, &at)?;
-                if v == 0.0 || v == 1.0 {
-                    v == 1.0
-                } else {
-                    return Err(Error::value(
-                        at.clone(),
-                        v,
-                        format!("{at} must be a bool (or 0/1), got {v}"),
-                    ));
-                }
-            };
-        }
-        let rows = items(tau, "tau", NUM_LEGS, "(4, 3)")?;
-        let mut t = [[0.0; 3]; NUM_LEGS];
-        for (i, row) in rows.iter().enumerate() {
-            let at = format!("tau[{i}]");
-            if row.is_instance_of::<pyo3::types::PyString>() || row.try_iter().is_err() {
-                return Err(Error::invalid(
-                    at.clone(),
-                    format!(
-                        "tau must have shape (4, 3), (T_h, T_k, T_a) per leg, got a {} at {at}",
-                        type_name(row)
-                    ),
-                ));
-            }
-            t[i] = command_floats(row, &at, "(3,)")?;
-        }
+    fn from_state(s: CommandState) -> Result<Self> {
         Ok(Self {
-            command: Command {
-                hip_target,
-                stance: st,
-                tau: t,
-            },
-            telemetry: None,
-            names: std::sync::Arc::from(Vec::<String>::new()),
+            command: s.command,
+            telemetry: s.telemetry,
+            names: s.names.into(),
         })
     }
+}
 
-    /// Hip-angle targets theta_d (LF, RF, LH, RH), rad: eq (21) for swing legs (to follow),
-    /// eq (20) for stance legs (a reference).
-    #[getter]
-    fn hip_target(&self) -> (f64, f64, f64, f64) {
-        t4(self.command.hip_target)
-    }
-
-    /// Contact schedule: True = the leg should be in stance.
-    #[getter]
-    fn stance(&self) -> (bool, bool, bool, bool) {
-        t4(self.command.stance)
-    }
-
-    /// Actuator efforts per leg, 4 tuples (T_h, T_k, T_a): N m, N, N m (zero in swing).
-    #[getter]
-    fn tau(&self) -> [(f64, f64, f64); NUM_LEGS] {
-        self.command.tau.map(|t| (t[0], t[1], t[2]))
-    }
-
-    /// Force on the trunk (= ground reaction) per leg, 4 tuples (F_X, F_Y), N; None for a
-    /// command built in Python.
-    #[getter]
-    fn force(&self) -> Option<[(f64, f64); NUM_LEGS]> {
-        self.telemetry.map(|t| t.force.map(|f| (f[0], f[1])))
-    }
-
-    /// Legs in contact kept by the unilateral active set (None for a built command).
-    #[getter]
-    fn active(&self) -> Option<(bool, bool, bool, bool)> {
-        self.telemetry.map(|t| t4(t.active))
-    }
-
-    /// Joint rates of legs in contact, 4 tuples (hip, knee, ankle): rad/s, m/s, rad/s
-    /// (None for a built command).
-    #[getter]
-    fn joint_rate(&self) -> Option<[(f64, f64, f64); NUM_LEGS]> {
-        self.telemetry
-            .map(|t| t.joint_rate.map(|r| (r[0], r[1], r[2])))
-    }
-
-    /// Wrench the legs produce on the trunk (F_X, F_Y, M_psi): N, N, N m (gravity
-    /// excluded; None for a built command).
-    #[getter]
-    fn wrench(&self) -> Option<(f64, f64, f64)> {
-        self.telemetry
-            .map(|t| (t.wrench[0], t.wrench[1], t.wrench[2]))
-    }
-
-    /// Ladder index of the gait in force after this step (None for a built command).
-    #[getter]
-    fn gait(&self) -> Option<usize> {
-        self.telemetry.map(|t| t.gait.index())
-    }
-
-    /// Name of the gait in force after this step (None for a built command).
-    #[getter]
-    fn gait_name(&self) -> Option<String> {
-        self.telemetry
-            .and_then(|t| self.names.get(t.gait.index()).cloned())
-    }
-
-    /// The switch decided in this step as a dict (from_gait, to_gait, from_name, to_name,
-    /// speed m/s, energy J/m, amplitude rad), or None.
-    #[getter]
-    fn switch<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+impl PyCommand {
+    /// The switch decided in this step as a dict, or None.
+    fn switch_dict<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(s) = self.telemetry.and_then(|t| t.switch) else {
             return Ok(None);
         };
@@ -497,81 +339,100 @@ impl PyCommand {
         d.set_item("amplitude", s.amplitude)?;
         Ok(Some(d))
     }
+}
 
-    /// Speed the switching rule read, m/s (None for a built command).
-    #[getter]
-    fn speed_read(&self) -> Option<f64> {
-        self.telemetry.map(|t| t.speed_read)
+value_class! {
+    PyCommand as s, py;
+    getters {
+        /// Hip-angle targets theta_d, rad, shape (4,): legs LF, RF, LH, RH; eq (21) for
+        /// swing legs (to follow), eq (20) for stance legs (a reference).
+        hip_target => s.command.hip_target;
+        /// Contact schedule, bool array of shape (4,): True = the leg should be in stance.
+        stance => s.command.stance;
+        /// Actuator efforts, shape (4, 3): per leg (T_h, T_k, T_a) in N m, N, N m (zero in
+        /// swing).
+        tau => s.command.tau;
+        /// Force on the trunk (= ground reaction), shape (4, 2): per leg (F_X, F_Y), N;
+        /// None for a command built in Python.
+        force => s.telemetry.map(|t| t.force);
+        /// Legs in contact kept by the unilateral active set, bool array of shape (4,)
+        /// (None for a built command).
+        active => s.telemetry.map(|t| t.active);
+        /// Joint rates of legs in contact, shape (4, 3): per leg (hip, knee, ankle) in
+        /// rad/s, m/s, rad/s (None for a built command).
+        joint_rate => s.telemetry.map(|t| t.joint_rate);
+        /// Wrench the legs produce on the trunk (F_X, F_Y, M_psi), shape (3,): N, N, N m
+        /// (gravity excluded; None for a built command).
+        wrench => s.telemetry.map(|t| t.wrench);
+        /// Ladder index of the gait in force after this step (None for a built command).
+        gait => s.telemetry.map(|t| t.gait.index());
+        /// Name of the gait in force after this step (None for a built command).
+        gait_name => s
+            .telemetry
+            .and_then(|t| s.names.get(t.gait.index()).cloned());
+        /// The switch decided in this step as a dict (from_gait, to_gait, from_name,
+        /// to_name, speed m/s, energy J/m, amplitude rad), or None.
+        switch => s.switch_dict(py);
+        /// Speed the switching rule read, m/s (None for a built command).
+        speed_read => s.telemetry.map(|t| t.speed_read);
+        /// Eq (1) at that speed in the gait that was in force, J/m (None for a built
+        /// command).
+        energy => s.telemetry.map(|t| t.energy);
+        /// Eq (15) amplitude at that speed in the gait that was in force, rad (None for a
+        /// built command).
+        amplitude => s.telemetry.map(|t| t.amplitude);
     }
-
-    /// Eq (1) at that speed in the gait that was in force, J/m (None for a built command).
-    #[getter]
-    fn energy(&self) -> Option<f64> {
-        self.telemetry.map(|t| t.energy)
-    }
-
-    /// Eq (15) amplitude at that speed in the gait that was in force, rad (None for a built
-    /// command).
-    #[getter]
-    fn amplitude(&self) -> Option<f64> {
-        self.telemetry.map(|t| t.amplitude)
-    }
-
-    /// Bit-for-bit equality of every value, telemetry included (NaN equals NaN, 0.0
-    /// differs from -0.0): a built command never equals a controller's.
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyCommand>()
-            .map(|o| serde_bits_eq(&o.get().state(), &self.state()))
-            .unwrap_or(false)
-    }
-
-    /// A hash of the values' bits, consistent with `==`.
-    fn __hash__(&self) -> Result<u64> {
-        serde_bits_hash(&self.state())
-    }
-
-    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
-        slf
-    }
-
-    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
-        slf
-    }
-
-    /// Pickling: rebuilt by `Command._from_state` from its serde dict.
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
-        reduce_to(slf.as_any(), "_from_state", &slf.get().state())
-    }
-
-    /// The command from the dict `__reduce__` makes (for pickle).
-    #[staticmethod]
-    fn _from_state(state: &Bound<'_, PyAny>) -> Result<Self> {
-        let s: CommandState = from_state(state, "command")?;
-        Ok(Self {
-            command: s.command,
-            telemetry: s.telemetry,
-            names: s.names.into(),
-        })
-    }
-
-    fn __repr__(&self) -> String {
-        match self.telemetry {
-            Some(t) => format!(
-                "Command(gait='{}', hip_target={:?}, stance={:?}, switch={})",
-                self.gait_name().unwrap_or_default(),
-                self.hip_target(),
-                self.stance(),
-                t.switch.is_some()
-            ),
-            None => format!(
-                "Command(hip_target={:?}, stance={:?}, tau={:?})",
-                self.hip_target(),
-                self.stance(),
-                self.tau()
-            ),
+    methods {
+        #[new]
+        fn py_new(
+            hip_target: &Bound<'_, PyAny>,
+            stance: &Bound<'_, PyAny>,
+            tau: &Bound<'_, PyAny>,
+        ) -> Result<Self> {
+            let hip_target: [f64; NUM_LEGS] = command_floats(hip_target, "hip_target", "(4,)")?;
+            let stance_items = items(stance, "stance", NUM_LEGS, "(4,)")?;
+            let mut st = [false; NUM_LEGS];
+            for (i, x) in stance_items.iter().enumerate() {
+                let at = format!("stance[{i}]");
+                st[i] = if let Ok(b) = x.extract::<bool>() {
+                    b
+                } else {
+                    let v = float_arg(x, &at)?;
+                    if v == 0.0 || v == 1.0 {
+                        v == 1.0
+                    } else {
+                        return Err(Error::value(
+                            at.clone(),
+                            v,
+                            format!("{at} must be a bool (or 0/1), got {v}"),
+                        ));
+                    }
+                };
+            }
+            let rows = items(tau, "tau", NUM_LEGS, "(4, 3)")?;
+            let mut t = [[0.0; 3]; NUM_LEGS];
+            for (i, row) in rows.iter().enumerate() {
+                let at = format!("tau[{i}]");
+                if row.is_instance_of::<pyo3::types::PyString>() || row.try_iter().is_err() {
+                    return Err(Error::invalid(
+                        at.clone(),
+                        format!(
+                            "tau must have shape (4, 3), (T_h, T_k, T_a) per leg, got a {} at {at}",
+                            type_name(row)
+                        ),
+                    ));
+                }
+                t[i] = command_floats(row, &at, "(3,)")?;
+            }
+            Ok(Self {
+                command: Command {
+                    hip_target,
+                    stance: st,
+                    tau: t,
+                },
+                telemetry: None,
+                names: std::sync::Arc::from(Vec::<String>::new()),
+            })
         }
     }
 }
@@ -768,16 +629,16 @@ impl PyController {
         self.ctrl.dwell_steps()
     }
 
-    /// Oscillator phases (LF, RF, LH, RH), rad.
+    /// Oscillator phases, rad, shape (4,): legs LF, RF, LH, RH (a new read-only array).
     #[getter]
-    fn phase(&self) -> (f64, f64, f64, f64) {
-        t4(self.ctrl.cpg().phase)
+    fn phase<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.ctrl.cpg().phase.to_value(py)
     }
 
-    /// Phase-difference targets (D1, D2), rad.
+    /// Phase-difference targets (D1, D2), rad, shape (2,).
     #[getter]
-    fn targets(&self) -> (f64, f64) {
-        (self.ctrl.cpg().d1, self.ctrl.cpg().d2)
+    fn targets<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        [self.ctrl.cpg().d1, self.ctrl.cpg().d2].to_value(py)
     }
 
     /// The parameters (`Params`).
@@ -1107,42 +968,41 @@ impl PyPlant {
         self.steps
     }
 
-    /// Trunk pose (X, Y, psi): m, m, rad (psi from the downward vertical, pi/2 level).
+    /// Trunk pose (X, Y, psi), shape (3,): m, m, rad (psi from the downward vertical,
+    /// pi/2 level). Per-plant arrays are new read-only copies.
     #[getter]
-    fn position(&self) -> (f64, f64, f64) {
-        let p = self.plant.position;
-        (p[0], p[1], p[2])
+    fn position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.plant.position.to_value(py)
     }
 
-    /// Trunk velocity (Xdot, Ydot, psidot): m/s, m/s, rad/s.
+    /// Trunk velocity (Xdot, Ydot, psidot), shape (3,): m/s, m/s, rad/s.
     #[getter]
-    fn velocity(&self) -> (f64, f64, f64) {
-        let v = self.plant.velocity;
-        (v[0], v[1], v[2])
+    fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.plant.velocity.to_value(py)
     }
 
-    /// Leg angles theta (LF, RF, LH, RH), rad.
+    /// Leg angles theta, rad, shape (4,): legs LF, RF, LH, RH.
     #[getter]
-    fn theta(&self) -> (f64, f64, f64, f64) {
-        t4(self.plant.legs.map(|l| l.theta))
+    fn theta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.plant.legs.map(|l| l.theta).to_value(py)
     }
 
-    /// Leg lengths r, m.
+    /// Leg lengths r, m, shape (4,).
     #[getter]
-    fn length(&self) -> (f64, f64, f64, f64) {
-        t4(self.plant.legs.map(|l| l.length))
+    fn length<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.plant.legs.map(|l| l.length).to_value(py)
     }
 
-    /// Foot positions along X of the stance legs, m (stale for swing legs).
+    /// Foot positions along X of the stance legs, m, shape (4,) (stale for swing legs).
     #[getter]
-    fn foot_x(&self) -> (f64, f64, f64, f64) {
-        t4(self.plant.legs.map(|l| l.foot_x))
+    fn foot_x<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.plant.legs.map(|l| l.foot_x).to_value(py)
     }
 
-    /// Whether each foot is on the ground.
+    /// Whether each foot is on the ground, bool array of shape (4,).
     #[getter]
-    fn contact(&self) -> (bool, bool, bool, bool) {
-        t4(self.plant.legs.map(|l| l.contact))
+    fn contact<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.plant.legs.map(|l| l.contact).to_value(py)
     }
 
     /// Why the plant stopped (a fall, a slip, a diverged state), or None while it runs.

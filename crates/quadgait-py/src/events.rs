@@ -1,18 +1,16 @@
 //! `quadgait.Event`: one touch-down, lift-off, gait switch or halt, with its time.
 
-use crate::convert::{
-    from_toml_value, py_to_toml, reduce_to, serde_bits_eq, serde_bits_hash, type_name,
-};
-use crate::errors::{Error, Result};
+use crate::errors::Result;
+use crate::value::{to_value_pyclass, value_class, Value};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use quadgait_core::Event;
+use quadgait_core::{Event, GaitSwitch};
 use quadgait_scenario::EventRecord;
 use serde::{Deserialize, Serialize};
 
 /// Something that happened during a run: `kind` is "touch_down", "lift_off", "switch" or
 /// "halt"; `time` (s) is the end of the step that reported it. Fields that do not apply to
-/// the kind are None. Immutable and hashable; `==` compares every value by its bits (NaN
+/// the kind are None (and left out of the repr). Immutable and hashable; `==` compares every value by its bits (NaN
 /// equals NaN); pickles and copies.
 #[pyclass(frozen, name = "Event", module = "quadgait._core")]
 #[derive(Clone, Serialize, Deserialize)]
@@ -42,18 +40,33 @@ impl PyEvent {
     }
 }
 
-#[pymethods]
-#[allow(clippy::wrong_self_convention)]
-impl PyEvent {
-    /// Time at the end of the step that reported the event, s.
-    #[getter]
-    fn time(&self) -> f64 {
-        self.time
+impl Value for PyEvent {
+    type State = Self;
+    const NAME: &'static str = "Event";
+    const REPR: &'static [&'static str] = &[
+        "time",
+        "kind",
+        "leg_name",
+        "foot_x",
+        "from_name",
+        "to_name",
+        "speed",
+        "reason",
+    ];
+
+    fn state(&self) -> Self {
+        self.clone()
     }
 
-    /// "touch_down", "lift_off", "switch" or "halt".
-    #[getter]
-    fn kind(&self) -> &'static str {
+    fn from_state(s: Self) -> Result<Self> {
+        Ok(s)
+    }
+}
+
+to_value_pyclass!(PyEvent);
+
+impl PyEvent {
+    fn kind_str(&self) -> &'static str {
         match self.event {
             Event::TouchDown { .. } => "touch_down",
             Event::LiftOff { .. } => "lift_off",
@@ -63,10 +76,7 @@ impl PyEvent {
         }
     }
 
-    /// Leg index 0..3 (LF, RF, LH, RH) of a touch-down, a lift-off or a halt that names a
-    /// leg (a fall of its hip or leg, a slip), else None.
-    #[getter]
-    fn leg(&self) -> Option<u8> {
+    fn leg_index(&self) -> Option<u8> {
         match self.event {
             Event::TouchDown { leg, .. } | Event::LiftOff { leg } => Some(leg),
             Event::Halt(h) => h.leg(),
@@ -74,180 +84,97 @@ impl PyEvent {
         }
     }
 
-    /// Leg name ("LF", "RF", "LH", "RH") of a touch-down, a lift-off or a halt that names a
-    /// leg, else None.
-    #[getter]
-    fn leg_name(&self) -> Option<&'static str> {
-        self.leg().map(quadgait_core::leg_name)
-    }
-
-    /// Foot position along X of a touch-down, m, else None.
-    #[getter]
-    fn foot_x(&self) -> Option<f64> {
+    fn switch(&self) -> Option<GaitSwitch> {
         match self.event {
-            Event::TouchDown { foot_x, .. } => Some(foot_x),
+            Event::Switch(s) => Some(s),
             _ => None,
         }
     }
 
-    /// Ladder index of the gait a switch left, else None.
-    #[getter]
-    fn from_gait(&self) -> Option<u8> {
-        match self.event {
-            Event::Switch(s) => Some(s.from.index() as u8),
-            _ => None,
-        }
-    }
-
-    /// Ladder index of the gait a switch entered, else None.
-    #[getter]
-    fn to_gait(&self) -> Option<u8> {
-        match self.event {
-            Event::Switch(s) => Some(s.to.index() as u8),
-            _ => None,
-        }
-    }
-
-    /// Name of the gait a switch left, else None.
-    #[getter]
-    fn from_name(&self) -> Option<String> {
+    fn left_name(&self) -> Option<String> {
         self.names.as_ref().map(|n| n.0.clone())
     }
 
-    /// Name of the gait a switch entered, else None.
-    #[getter]
-    fn to_name(&self) -> Option<String> {
+    fn entered_name(&self) -> Option<String> {
         self.names.as_ref().map(|n| n.1.clone())
-    }
-
-    /// Speed the switching rule read at a switch, m/s, else None.
-    #[getter]
-    fn speed(&self) -> Option<f64> {
-        match self.event {
-            Event::Switch(s) => Some(s.speed),
-            _ => None,
-        }
-    }
-
-    /// Eq (1) at that speed in the gait left, J/m (switches only).
-    #[getter]
-    fn energy(&self) -> Option<f64> {
-        match self.event {
-            Event::Switch(s) => Some(s.energy),
-            _ => None,
-        }
-    }
-
-    /// Eq (15) amplitude at that speed in the gait left, rad (switches only).
-    #[getter]
-    fn amplitude(&self) -> Option<f64> {
-        match self.event {
-            Event::Switch(s) => Some(s.amplitude),
-            _ => None,
-        }
-    }
-
-    /// Why the run stopped (halts only), for example "fall: the trunk reached the ground".
-    #[getter]
-    fn reason(&self) -> Option<String> {
-        match self.event {
-            Event::Halt(h) => Some(h.to_string()),
-            _ => None,
-        }
     }
 
     /// The event as a dict (the fields that apply to its kind).
     pub fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("time", self.time)?;
-        d.set_item("kind", self.kind())?;
+        d.set_item("kind", self.kind_str())?;
+        let leg_name = self.leg_index().map(quadgait_core::leg_name);
         match self.event {
             Event::TouchDown { leg, foot_x } => {
                 d.set_item("leg", leg)?;
-                d.set_item("leg_name", self.leg_name())?;
+                d.set_item("leg_name", leg_name)?;
                 d.set_item("foot_x", foot_x)?;
             }
             Event::LiftOff { leg } => {
                 d.set_item("leg", leg)?;
-                d.set_item("leg_name", self.leg_name())?;
+                d.set_item("leg_name", leg_name)?;
             }
             Event::Switch(s) => {
                 d.set_item("from_gait", s.from.index())?;
                 d.set_item("to_gait", s.to.index())?;
-                d.set_item("from_name", self.from_name())?;
-                d.set_item("to_name", self.to_name())?;
+                d.set_item("from_name", self.left_name())?;
+                d.set_item("to_name", self.entered_name())?;
                 d.set_item("speed", s.speed)?;
                 d.set_item("energy", s.energy)?;
                 d.set_item("amplitude", s.amplitude)?;
             }
-            Event::Halt(_) => d.set_item("reason", self.reason())?,
+            Event::Halt(h) => d.set_item("reason", h.to_string())?,
             _ => {}
         }
         Ok(d)
     }
+}
 
-    fn __repr__(&self) -> String {
-        match self.event {
-            Event::TouchDown { foot_x, .. } => format!(
-                "Event(time={}, kind='touch_down', leg='{}', foot_x={})",
-                self.time,
-                self.leg_name().unwrap_or("?"),
-                foot_x
-            ),
-            Event::LiftOff { .. } => format!(
-                "Event(time={}, kind='lift_off', leg='{}')",
-                self.time,
-                self.leg_name().unwrap_or("?")
-            ),
-            Event::Switch(s) => format!(
-                "Event(time={}, kind='switch', from='{}', to='{}', speed={})",
-                self.time,
-                self.from_name().unwrap_or_default(),
-                self.to_name().unwrap_or_default(),
-                s.speed
-            ),
-            Event::Halt(h) => format!("Event(time={}, kind='halt', reason='{h}')", self.time),
-            _ => format!("Event(time={})", self.time),
+value_class! {
+    PyEvent as s, py;
+    getters {
+        /// Time at the end of the step that reported the event, s.
+        time => s.time;
+        /// "touch_down", "lift_off", "switch" or "halt".
+        kind => s.kind_str();
+        /// Leg index 0..3 (LF, RF, LH, RH) of a touch-down, a lift-off or a halt that names
+        /// a leg (a fall of its hip or leg, a slip), else None.
+        leg => s.leg_index();
+        /// Leg name ("LF", "RF", "LH", "RH") of a touch-down, a lift-off or a halt that
+        /// names a leg, else None.
+        leg_name => s.leg_index().map(quadgait_core::leg_name);
+        /// Foot position along X of a touch-down, m, else None.
+        foot_x => match s.event {
+            Event::TouchDown { foot_x, .. } => Some(foot_x),
+            _ => None,
+        };
+        /// Ladder index of the gait a switch left, else None.
+        from_gait => s.switch().map(|w| w.from.index());
+        /// Ladder index of the gait a switch entered, else None.
+        to_gait => s.switch().map(|w| w.to.index());
+        /// Name of the gait a switch left, else None.
+        from_name => s.left_name();
+        /// Name of the gait a switch entered, else None.
+        to_name => s.entered_name();
+        /// Speed the switching rule read at a switch, m/s, else None.
+        speed => s.switch().map(|w| w.speed);
+        /// Eq (1) at that speed in the gait left, J/m (switches only).
+        energy => s.switch().map(|w| w.energy);
+        /// Eq (15) amplitude at that speed in the gait left, rad (switches only).
+        amplitude => s.switch().map(|w| w.amplitude);
+        /// Why the run stopped (halts only), for example "fall: the trunk reached the
+        /// ground".
+        reason => match s.event {
+            Event::Halt(h) => Some(h.to_string()),
+            _ => None,
+        };
+    }
+    methods {
+        /// The event as a dict (the fields that apply to its kind).
+        #[pyo3(name = "to_dict")]
+        fn py_to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+            self.to_dict(py)
         }
-    }
-
-    /// Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0).
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyEvent>()
-            .map(|o| serde_bits_eq(o.get(), self))
-            .unwrap_or(false)
-    }
-
-    /// A hash of the values' bits, consistent with `==`.
-    fn __hash__(&self) -> Result<u64> {
-        serde_bits_hash(self)
-    }
-
-    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
-        slf
-    }
-
-    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
-        slf
-    }
-
-    /// Pickling: rebuilt by `Event._from_state` from its serde dict.
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
-        reduce_to(slf.as_any(), "_from_state", slf.get())
-    }
-
-    /// The event from the dict `__reduce__` makes (for pickle).
-    #[staticmethod]
-    fn _from_state(state: &Bound<'_, PyAny>) -> Result<Self> {
-        if !state.is_instance_of::<PyDict>() {
-            return Err(Error::type_error(
-                "event",
-                format!("event state must be a dict, got {}", type_name(state)),
-            ));
-        }
-        from_toml_value(py_to_toml(state, "event")?, "event")
     }
 }

@@ -25,7 +25,9 @@ pub mod params;
 pub mod profile;
 pub mod scenario;
 pub mod sim;
+pub mod state;
 pub mod sweep;
+pub mod value;
 
 use pyo3::prelude::*;
 
@@ -98,7 +100,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<params::PyModel>()?;
     m.add_class::<profile::PySpeedProfile>()?;
     m.add_class::<events::PyEvent>()?;
-    m.add_class::<sim::PyState>()?;
+    m.add_class::<state::PyState>()?;
+    m.add_class::<state::PyLegState>()?;
     m.add_class::<sim::PyStepResult>()?;
     m.add_class::<sim::PySimulator>()?;
     m.add_class::<controller::PyObservation>()?;

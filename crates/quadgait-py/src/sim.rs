@@ -1,20 +1,21 @@
 //! `quadgait.Simulator` (the Rust part: `quadgait.Simulator` in Python subclasses it and
-//! wraps `_run` into a `RunResult`), `quadgait.State` and `quadgait.StepResult`.
+//! wraps `_run` into a `RunResult`) and `quadgait.StepResult`; `quadgait.State` and the
+//! state vector are in [`crate::state`].
 
 use crate::controller::PyCommand;
-use crate::convert::{
-    float_arg, from_toml_value, py_to_toml, reduce_to, serde_bits_eq, serde_bits_hash,
-    to_toml_value, toml_to_py, type_name,
-};
+use crate::convert::{float_arg, type_name};
 use crate::errors::{Error, Result};
 use crate::events::PyEvent;
 use crate::params::{PyModel, PyParams};
 use crate::profile::PySpeedProfile;
+use crate::state::{check_state, check_vector_state, PyState};
+use crate::value::{value_class, Value};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use quadgait_core::{
     step_with_output, ControlOutput, Data, Diagnostics, Event, HaltReason, Model, RunError,
-    StepReport, NUM_LEGS,
+    StepReport,
 };
 use quadgait_scenario::{EventRecord, Recorder, RunSummary, SpeedProfile, TRACE_COLUMNS};
 use serde::{Deserialize, Serialize};
@@ -30,239 +31,13 @@ pub fn gait_names(model: &Model) -> Vec<String> {
     model.params().gaits.names().map(String::from).collect()
 }
 
-fn tuple4<T: Copy>(f: impl Fn(usize) -> T) -> (T, T, T, T) {
-    (f(0), f(1), f(2), f(3))
-}
-
-// ---------------------------------------------------------------------------------------
-// State
-
-/// A snapshot of everything that changes during a run (the core's `Data`), and the
-/// simulator's last commanded speed: immutable, so it can be kept, compared and restored
-/// (`sim.state = saved` restores the command too) for branching experiments. Two
-/// simulators restored to the same state and given the same commands stay bit-identical.
-#[pyclass(frozen, name = "State", module = "quadgait._core")]
-#[derive(Clone)]
-pub struct PyState {
-    pub(crate) data: Data,
-    /// The simulator's last commanded speed when the snapshot was taken, m/s (`None` for a
-    /// state that did not come from a simulator).
-    pub(crate) speed_command: Option<f64>,
-}
-
-#[pymethods]
-impl PyState {
-    /// Simulated time, s.
-    #[getter]
-    fn time(&self) -> f64 {
-        self.data.time
-    }
-
-    /// Steps taken.
-    #[getter]
-    fn steps(&self) -> u64 {
-        self.data.steps
-    }
-
-    /// Trunk pose (X, Y, psi): m, m, rad (psi from the downward vertical, pi/2 level).
-    #[getter]
-    fn position(&self) -> (f64, f64, f64) {
-        let p = self.data.plant.position;
-        (p[0], p[1], p[2])
-    }
-
-    /// Trunk velocity (Xdot, Ydot, psidot): m/s, m/s, rad/s.
-    #[getter]
-    fn velocity(&self) -> (f64, f64, f64) {
-        let v = self.data.plant.velocity;
-        (v[0], v[1], v[2])
-    }
-
-    /// Ladder index of the current gait.
-    #[getter]
-    fn gait(&self) -> usize {
-        self.data.gait().index()
-    }
-
-    /// Oscillator phases (LF, RF, LH, RH), rad in [0, 2 pi).
-    #[getter]
-    fn phase(&self) -> (f64, f64, f64, f64) {
-        tuple4(|i| self.data.controller.cpg().phase[i])
-    }
-
-    /// Phase-difference target D1 (right minus left), rad.
-    #[getter]
-    fn d1(&self) -> f64 {
-        self.data.controller.cpg().d1
-    }
-
-    /// Phase-difference target D2 (fore minus ipsilateral hind), rad.
-    #[getter]
-    fn d2(&self) -> f64 {
-        self.data.controller.cpg().d2
-    }
-
-    /// Steps still to come before the switching rule may switch again (the dwell after a
-    /// switch, counted in steps: there is one clock, `steps * dt`).
-    #[getter]
-    fn dwell_steps(&self) -> u64 {
-        self.data.controller.dwell_steps()
-    }
-
-    /// Leg angles theta (LF, RF, LH, RH), rad from the downward vertical, positive with the
-    /// foot behind the hip.
-    #[getter]
-    fn theta(&self) -> (f64, f64, f64, f64) {
-        tuple4(|i| self.data.plant.legs[i].theta)
-    }
-
-    /// Leg lengths r (hip to foot), m.
-    #[getter]
-    fn length(&self) -> (f64, f64, f64, f64) {
-        tuple4(|i| self.data.plant.legs[i].length)
-    }
-
-    /// Foot positions along X of the stance legs, m (stale for swing legs).
-    #[getter]
-    fn foot_x(&self) -> (f64, f64, f64, f64) {
-        tuple4(|i| self.data.plant.legs[i].foot_x)
-    }
-
-    /// Whether each foot is on the ground.
-    #[getter]
-    fn contact(&self) -> (bool, bool, bool, bool) {
-        tuple4(|i| self.data.plant.legs[i].contact)
-    }
-
-    /// The energy integrals since the start (J; distance m, time s) as a dict.
-    #[getter]
-    fn energy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(toml_to_py(py, &to_toml_value(&self.data.energy)?)?)
-    }
-
-    /// Why the run stopped, or None while it runs.
-    #[getter]
-    fn halted(&self) -> Option<String> {
-        self.data.halted.map(|h| h.to_string())
-    }
-
-    /// What a controller observes in this state (`Observation`).
-    fn observation(&self) -> crate::controller::PyObservation {
-        crate::controller::PyObservation {
-            inner: self.data.plant.observe(),
-        }
-    }
-
-    /// The simulator's last commanded speed when the snapshot was taken, m/s (None for a
-    /// state built otherwise); restoring the state restores it.
-    #[getter]
-    fn speed_command(&self) -> Option<f64> {
-        self.speed_command
-    }
-
-    /// The state as a nested dict (round-trips through `State.from_dict`), the commanded
-    /// speed under `speed_command` when there is one.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let d = toml_to_py(py, &to_toml_value(&self.data)?)?;
-        if let Some(v) = self.speed_command {
-            d.set_item("speed_command", v)?;
-        }
-        Ok(d)
-    }
-
-    /// A state from `to_dict()` output. What needs no model is checked here (the step
-    /// count, a halt naming a leg of the body); the rest when it is given to a simulator.
-    #[classmethod]
-    fn from_dict(_cls: &Bound<'_, pyo3::types::PyType>, d: &Bound<'_, PyAny>) -> Result<Self> {
-        let mut value = py_to_toml(d, "state")?;
-        let speed_command = match value.as_table_mut().and_then(|t| t.remove("speed_command")) {
-            Some(v) => Some(speed_value(
-                &toml_to_py(d.py(), &v)?,
-                "state.speed_command",
-            )?),
-            None => None,
-        };
-        let data: Data = from_toml_value(value, "state")?;
-        data.validate_fields().map_err(|e| {
-            let field = format!("state.{}", e.path());
-            Error::value(field.clone(), e.value, format!("state.{e}"))
-        })?;
-        Ok(Self {
-            data,
-            speed_command,
-        })
-    }
-
-    /// The same state (states are immutable).
-    fn copy(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
-        slf
-    }
-
-    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
-        slf
-    }
-
-    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
-        slf
-    }
-
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
-        let ctor = slf.get_type().getattr("from_dict")?;
-        Ok((ctor, (slf.get().to_dict(slf.py())?,)))
-    }
-
-    /// Bit-for-bit equality of every state value (NaN equals NaN, 0.0 differs from -0.0).
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyState>()
-            .map(|o| {
-                let o = o.get();
-                serde_bits_eq(&o.data, &self.data)
-                    && o.speed_command.map(f64::to_bits) == self.speed_command.map(f64::to_bits)
-            })
-            .unwrap_or(false)
-    }
-
-    /// A hash of the values' bits, consistent with `==`.
-    fn __hash__(&self) -> Result<u64> {
-        let speed = self.speed_command.map_or(u64::MAX, f64::to_bits);
-        Ok(
-            serde_bits_hash(&self.data)?
-                ^ speed.rotate_left(29).wrapping_mul(0x9E37_79B9_7F4A_7C15),
-        )
-    }
-
-    fn __repr__(&self) -> String {
-        let p = self.data.plant.position;
-        format!(
-            "State(time={}, gait={}, X={}, Y={}, psi={}, halted={:?})",
-            self.data.time,
-            self.data.gait().index(),
-            p[0],
-            p[1],
-            p[2],
-            self.data.halted.map(|h| h.to_string())
-        )
-    }
-}
-
-/// Checks that `data` can be stepped with `model`: the core's [`Data::validate`], its
-/// field named under `state.` as Python users address it.
-pub(crate) fn check_state(model: &Model, data: &Data) -> Result<()> {
-    data.validate(model).map_err(|e| {
-        let field = format!("state.{}", e.path());
-        Error::value(field.clone(), e.value, format!("state.{e}"))
-    })
-}
-
 // ---------------------------------------------------------------------------------------
 // StepResult
 
 /// What one `Simulator.step` reports: the step's diagnostics, its events and the
-/// controller's `command` that drove the plant. Immutable and hashable; `==` compares
-/// every value by its bits (NaN equals NaN); pickles and copies.
+/// controller's `command` that drove the plant. Per-leg values are read-only arrays in leg
+/// order LF, RF, LH, RH. Immutable and hashable; `==` compares every value by its bits
+/// (NaN equals NaN); pickles and copies.
 #[pyclass(frozen, name = "StepResult", module = "quadgait._core")]
 pub struct PyStepResult {
     d: Diagnostics,
@@ -273,7 +48,7 @@ pub struct PyStepResult {
 
 /// An event record as `StepResult` pickles it.
 #[derive(Serialize, Deserialize)]
-struct EventState {
+pub struct EventState {
     time: f64,
     step: u64,
     speed_command: f64,
@@ -282,14 +57,25 @@ struct EventState {
 
 /// Everything a `StepResult` holds, as it pickles and compares.
 #[derive(Serialize, Deserialize)]
-struct StepResultState {
+pub struct StepResultState {
     diagnostics: Diagnostics,
     events: Vec<EventState>,
     output: ControlOutput,
     names: Vec<String>,
 }
 
-impl PyStepResult {
+impl Value for PyStepResult {
+    type State = StepResultState;
+    const NAME: &'static str = "StepResult";
+    const REPR: &'static [&'static str] = &[
+        "time",
+        "gait_name",
+        "speed_command",
+        "speed_read",
+        "energy",
+        "halted",
+    ];
+
     fn state(&self) -> StepResultState {
         StepResultState {
             diagnostics: self.d,
@@ -307,182 +93,8 @@ impl PyStepResult {
             names: self.names.to_vec(),
         }
     }
-}
 
-#[pymethods]
-impl PyStepResult {
-    /// Time at the end of the step, s.
-    #[getter]
-    fn time(&self) -> f64 {
-        self.d.time
-    }
-
-    /// Commanded forward speed, m/s.
-    #[getter]
-    fn speed_command(&self) -> f64 {
-        self.d.speed_command
-    }
-
-    /// Speed the switching rule read, m/s.
-    #[getter]
-    fn speed_read(&self) -> f64 {
-        self.d.speed_read
-    }
-
-    /// Eq (1) at that speed in the gait in force during the step, J/m.
-    #[getter]
-    fn energy(&self) -> f64 {
-        self.d.energy
-    }
-
-    /// Eq (15) amplitude at that speed, rad.
-    #[getter]
-    fn amplitude(&self) -> f64 {
-        self.d.amplitude
-    }
-
-    /// Ladder index of the gait after the step.
-    #[getter]
-    fn gait(&self) -> usize {
-        self.d.gait.index()
-    }
-
-    /// Name of the gait after the step.
-    #[getter]
-    fn gait_name(&self) -> String {
-        self.names
-            .get(self.d.gait.index())
-            .cloned()
-            .unwrap_or_default()
-    }
-
-    /// Legs (LF, RF, LH, RH) in contact at the start of the step.
-    #[getter]
-    fn contact(&self) -> (bool, bool, bool, bool) {
-        tuple4(|i| self.d.legs[i].contact)
-    }
-
-    /// Legs in contact and producing force (kept by the unilateral active set).
-    #[getter]
-    fn active(&self) -> (bool, bool, bool, bool) {
-        tuple4(|i| self.d.legs[i].active)
-    }
-
-    /// Actuator efforts per leg, 4 tuples (T_h, T_k, T_a): N m, N, N m.
-    #[getter]
-    fn tau(&self) -> [(f64, f64, f64); NUM_LEGS] {
-        core_array(|i| {
-            let t = self.d.legs[i].tau;
-            (t[0], t[1], t[2])
-        })
-    }
-
-    /// Ground reaction per leg, 4 tuples (F_X, F_Y), N.
-    #[getter]
-    fn force(&self) -> [(f64, f64); NUM_LEGS] {
-        core_array(|i| {
-            let f = self.d.legs[i].force;
-            (f[0], f[1])
-        })
-    }
-
-    /// Friction ratio |F_X| / F_Y each leg needs not to slip (0 without vertical force).
-    #[getter]
-    fn friction_ratio(&self) -> (f64, f64, f64, f64) {
-        tuple4(|i| self.d.legs[i].friction_ratio)
-    }
-
-    /// Hip targets theta_d after the step, rad.
-    #[getter]
-    fn hip_target(&self) -> (f64, f64, f64, f64) {
-        tuple4(|i| self.d.legs[i].hip_target)
-    }
-
-    /// The events of the step (`Event` list).
-    #[getter]
-    fn events(&self) -> Vec<PyEvent> {
-        self.events
-            .iter()
-            .map(|e| PyEvent::new(e, &self.names))
-            .collect()
-    }
-
-    /// The gait switch of the step as an `Event`, or None.
-    #[getter]
-    fn switch(&self) -> Option<PyEvent> {
-        self.events
-            .iter()
-            .find(|e| matches!(e.event, Event::Switch(_)))
-            .map(|e| PyEvent::new(e, &self.names))
-    }
-
-    /// Why the run stopped in this step, or None.
-    #[getter]
-    fn halted(&self) -> Option<String> {
-        self.events.iter().find_map(|e| match e.event {
-            Event::Halt(h) => Some(h.to_string()),
-            _ => None,
-        })
-    }
-
-    /// True if the step ended in a fall.
-    #[getter]
-    fn fell(&self) -> bool {
-        self.events
-            .iter()
-            .any(|e| matches!(e.event, Event::Halt(h) if h.is_fall()))
-    }
-
-    /// The controller's output of the step: the actuator command that drove the plant
-    /// (hip targets, contact schedule, efforts) and its telemetry (`Command`). Giving
-    /// these commands to a `Plant` from the same start reproduces the run bit for bit.
-    #[getter]
-    fn command(&self) -> PyCommand {
-        PyCommand {
-            command: self.out.command,
-            telemetry: Some(self.out.telemetry),
-            names: self.names.clone(),
-        }
-    }
-
-    /// Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0).
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyStepResult>()
-            .map(|o| serde_bits_eq(&o.get().state(), &self.state()))
-            .unwrap_or(false)
-    }
-
-    /// A hash of the values' bits, consistent with `==`.
-    fn __hash__(&self) -> Result<u64> {
-        serde_bits_hash(&self.state())
-    }
-
-    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
-        slf
-    }
-
-    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
-        slf
-    }
-
-    /// Pickling: rebuilt by `StepResult._from_state` from its serde dict.
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
-        reduce_to(slf.as_any(), "_from_state", &slf.get().state())
-    }
-
-    /// The step result from the dict `__reduce__` makes (for pickle).
-    #[staticmethod]
-    fn _from_state(state: &Bound<'_, PyAny>) -> Result<Self> {
-        if !state.is_instance_of::<PyDict>() {
-            return Err(Error::type_error(
-                "step_result",
-                format!("step result state must be a dict, got {}", type_name(state)),
-            ));
-        }
-        let s: StepResultState = from_toml_value(py_to_toml(state, "step_result")?, "step_result")?;
+    fn from_state(s: StepResultState) -> Result<Self> {
         Ok(Self {
             d: s.diagnostics,
             events: s
@@ -499,50 +111,121 @@ impl PyStepResult {
             names: s.names.into(),
         })
     }
+}
 
-    /// Every value as a dict (per-leg values as lists of four).
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let d = PyDict::new(py);
-        d.set_item("time", self.time())?;
-        d.set_item("speed_command", self.speed_command())?;
-        d.set_item("speed_read", self.speed_read())?;
-        d.set_item("energy", self.energy())?;
-        d.set_item("amplitude", self.amplitude())?;
-        d.set_item("gait", self.gait())?;
-        d.set_item("gait_name", self.gait_name())?;
-        d.set_item("contact", self.contact())?;
-        d.set_item("active", self.active())?;
-        d.set_item("tau", self.tau())?;
-        d.set_item("force", self.force())?;
-        d.set_item("friction_ratio", self.friction_ratio())?;
-        d.set_item("hip_target", self.hip_target())?;
-        let ev = PyList::empty(py);
-        for e in self.events() {
-            ev.append(e.to_dict(py)?)?;
-        }
-        d.set_item("events", ev)?;
-        d.set_item("halted", self.halted())?;
-        Ok(d.into_any())
+impl PyStepResult {
+    fn event_objects(&self) -> Vec<PyEvent> {
+        self.events
+            .iter()
+            .map(|e| PyEvent::new(e, &self.names))
+            .collect()
     }
 
-    fn __repr__(&self) -> String {
-        format!(
-            "StepResult(time={:?}, gait='{}', speed_read={:?}, energy={:?}, events={})",
-            self.d.time,
-            self.gait_name(),
-            self.d.speed_read,
-            self.d.energy,
-            self.events.len()
-        )
+    fn gait_name_str(&self) -> String {
+        self.names
+            .get(self.d.gait.index())
+            .cloned()
+            .unwrap_or_default()
     }
 }
 
-fn core_array<T: Copy + Default>(f: impl Fn(usize) -> T) -> [T; NUM_LEGS] {
-    let mut a = [T::default(); NUM_LEGS];
-    for (i, x) in a.iter_mut().enumerate() {
-        *x = f(i);
+value_class! {
+    PyStepResult as s, py;
+    getters {
+        /// Time at the end of the step, s.
+        time => s.d.time;
+        /// Commanded forward speed, m/s.
+        speed_command => s.d.speed_command;
+        /// Speed the switching rule read, m/s.
+        speed_read => s.d.speed_read;
+        /// Eq (1) at that speed in the gait in force during the step, J/m.
+        energy => s.d.energy;
+        /// Eq (15) amplitude at that speed, rad.
+        amplitude => s.d.amplitude;
+        /// Ladder index of the gait after the step.
+        gait => s.d.gait.index();
+        /// Name of the gait after the step.
+        gait_name => s.gait_name_str();
+        /// Legs in contact at the start of the step, bool array of shape (4,): legs LF,
+        /// RF, LH, RH.
+        contact => s.d.legs.map(|l| l.contact);
+        /// Legs in contact and producing force (kept by the unilateral active set), bool
+        /// array of shape (4,).
+        active => s.d.legs.map(|l| l.active);
+        /// Actuator efforts, shape (4, 3): per leg (T_h, T_k, T_a) in N m, N, N m.
+        tau => s.d.legs.map(|l| l.tau);
+        /// Ground reaction, shape (4, 2): per leg (F_X, F_Y), N.
+        force => s.d.legs.map(|l| l.force);
+        /// Friction ratio |F_X| / F_Y each leg needs not to slip, shape (4,) (0 without
+        /// vertical force).
+        friction_ratio => s.d.legs.map(|l| l.friction_ratio);
+        /// Hip targets theta_d after the step, rad, shape (4,).
+        hip_target => s.d.legs.map(|l| l.hip_target);
+        /// The events of the step (`Event` list).
+        events => s.event_objects();
+        /// The gait switch of the step as an `Event`, or None.
+        switch => s
+            .events
+            .iter()
+            .find(|e| matches!(e.event, Event::Switch(_)))
+            .map(|e| PyEvent::new(e, &s.names));
+        /// Why the run stopped in this step, or None.
+        halted => s.events.iter().find_map(|e| match e.event {
+            Event::Halt(h) => Some(h.to_string()),
+            _ => None,
+        });
+        /// True if the step ended in a fall.
+        fell => s
+            .events
+            .iter()
+            .any(|e| matches!(e.event, Event::Halt(h) if h.is_fall()));
+        /// The controller's output of the step: the actuator command that drove the plant
+        /// (hip targets, contact schedule, efforts) and its telemetry (`Command`). Giving
+        /// these commands to a `Plant` from the same start reproduces the run bit for bit.
+        command => PyCommand {
+            command: s.out.command,
+            telemetry: Some(s.out.telemetry),
+            names: s.names.clone(),
+        };
     }
-    a
+    methods {
+        /// Every value as a dict of plain Python values (per-leg values as lists of four,
+        /// `tau` and `force` as lists of four lists, events as dicts).
+        fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+            let py = slf.py();
+            let d = PyDict::new(py);
+            for name in [
+                "time",
+                "speed_command",
+                "speed_read",
+                "energy",
+                "amplitude",
+                "gait",
+                "gait_name",
+                "contact",
+                "active",
+                "tau",
+                "force",
+                "friction_ratio",
+                "hip_target",
+            ] {
+                let v = slf.getattr(name)?;
+                let v = if v.hasattr("tolist")? && v.hasattr("ndim")? {
+                    v.call_method0("tolist")?
+                } else {
+                    v
+                };
+                d.set_item(name, v)?;
+            }
+            let ev = PyList::empty(py);
+            for e in slf.get().event_objects() {
+                ev.append(e.to_dict(py)?)?;
+            }
+            d.set_item("events", ev)?;
+            d.set_item("halted", slf.getattr("halted")?)?;
+            Ok(d.into_any())
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -960,20 +643,24 @@ impl PySimulator {
 
     /// The current state (a `State` snapshot, with the last commanded speed); assign a
     /// saved one to restore both.
-    #[getter]
-    fn get_state(&self) -> PyState {
+    #[getter(state)]
+    fn state_object(&self) -> PyState {
         PyState {
             data: self.data,
             speed_command: Some(self.speed),
         }
     }
 
-    #[setter]
-    fn set_state(&mut self, state: &Bound<'_, PyAny>) -> Result<()> {
+    #[setter(state)]
+    fn set_state_object(&mut self, state: &Bound<'_, PyAny>) -> Result<()> {
         let s = state.cast::<PyState>().map_err(|_| {
             Error::type_error(
                 "state",
-                format!("state must be a quadgait.State, got {}", type_name(state)),
+                format!(
+                    "state must be a quadgait.State, got {} (a state vector goes to \
+                     set_state())",
+                    type_name(state)
+                ),
             )
         })?;
         let data = s.get().data;
@@ -983,6 +670,43 @@ impl PySimulator {
             self.speed = v;
         }
         Ok(())
+    }
+
+    /// The current state as a new 1-D float64 vector (`State.layout()` names its slots,
+    /// with units): everything a run continues from, with the last commanded speed, so
+    /// that `set_state` of it continues bit for bit. Counts, the gait index, contacts and
+    /// the halt are whole numbers, exact in float64. The same as `sim.state.to_vector()`.
+    fn get_state<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyArray1<f64>>> {
+        Ok(PyArray1::from_vec(
+            py,
+            crate::state::to_vector(&self.data, Some(self.speed))?,
+        ))
+    }
+
+    /// Restores a state vector of `get_state()` (or an edited one) bit for bit, and the
+    /// commanded speed it holds (a NaN `speed_command` leaves the command as it is). A bad
+    /// vector raises `ParamError` naming the slot and its value (wrong length, non-finite
+    /// clock, phases or energies, a gait off this ladder, counts that are not whole,
+    /// contacts not 0/1, a bad halt code, a plant the model cannot step from); the
+    /// simulator is then left as it was. A `State` is taken too (as `sim.state = saved`).
+    fn set_state(&mut self, state: &Bound<'_, PyAny>) -> Result<()> {
+        if state.is_instance_of::<PyState>() {
+            return self.set_state_object(state);
+        }
+        let (data, speed) = crate::state::from_vector(&crate::state::vector_arg(state)?)?;
+        check_vector_state(&self.model, &data)?;
+        self.data = data;
+        if let Some(v) = speed {
+            self.speed = v;
+        }
+        Ok(())
+    }
+
+    /// The slots of `get_state()`'s vector (`State.layout()`): `(name, unit,
+    /// description)` tuples, in order.
+    #[staticmethod]
+    fn state_layout(py: Python<'_>) -> PyResult<Bound<'_, PyTuple>> {
+        crate::state::layout_tuple(py)
     }
 
     /// Back to the steady state of `gait` at `speed` (m/s), time 0; by default the gait and
@@ -1081,7 +805,7 @@ impl PySimulator {
             Some(initial_speed),
             strict,
         )?;
-        built.set_state(state)?;
+        built.set_state_object(state)?;
         built.speed = speed_value(speed, "speed")?;
         // `__new__` without `__init__`: a subclass's own constructor is not called.
         let obj = cls.call_method1("__new__", (cls,))?;
