@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, overload
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -20,7 +20,6 @@ INVALID_COLOR: str
 LEG_COLORS: Tuple[str, ...]
 
 Leg4 = Tuple[float, float, float, float]
-Bool4 = Tuple[bool, bool, bool, bool]
 ArrayLike = Union[float, Sequence[float], npt.NDArray[np.float64]]
 
 class ParamError(ValueError):
@@ -329,69 +328,100 @@ class SpeedProfile:
         """Bit-for-bit equality of every value (0.0 differs from -0.0)."""
     def __hash__(self) -> int: ...
 
+@final
 class Event:
-    """A touch-down, lift-off, switch or halt with its time (s)."""
+    """A touch-down, lift-off, switch or halt with its time (s); fields that do not apply
+    to its kind are None."""
 
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """Time at the end of the step that reported the event, s."""
     @property
-    def kind(self) -> str: ...
+    def kind(self) -> str:
+        """"touch_down", "lift_off", "switch" or "halt"."""
     @property
-    def leg(self) -> Optional[int]: ...
+    def leg(self) -> Optional[int]:
+        """Leg index 0..3 (LF, RF, LH, RH) of a touch-down, a lift-off or a halt that names
+        a leg (a fall of its hip or leg, a slip), else None."""
     @property
-    def leg_name(self) -> Optional[str]: ...
+    def leg_name(self) -> Optional[str]:
+        """Leg name ("LF", "RF", "LH", "RH") of a touch-down, a lift-off or a halt that
+        names a leg, else None."""
     @property
-    def foot_x(self) -> Optional[float]: ...
+    def foot_x(self) -> Optional[float]:
+        """Foot position along X of a touch-down, m, else None."""
     @property
-    def from_gait(self) -> Optional[int]: ...
+    def from_gait(self) -> Optional[int]:
+        """Ladder index of the gait a switch left, else None."""
     @property
-    def to_gait(self) -> Optional[int]: ...
+    def to_gait(self) -> Optional[int]:
+        """Ladder index of the gait a switch entered, else None."""
     @property
-    def from_name(self) -> Optional[str]: ...
+    def from_name(self) -> Optional[str]:
+        """Name of the gait a switch left, else None."""
     @property
-    def to_name(self) -> Optional[str]: ...
+    def to_name(self) -> Optional[str]:
+        """Name of the gait a switch entered, else None."""
     @property
-    def speed(self) -> Optional[float]: ...
+    def speed(self) -> Optional[float]:
+        """Speed the switching rule read at a switch, m/s, else None."""
     @property
-    def energy(self) -> Optional[float]: ...
+    def energy(self) -> Optional[float]:
+        """Eq (1) at that speed in the gait left, J/m (switches only)."""
     @property
-    def amplitude(self) -> Optional[float]: ...
+    def amplitude(self) -> Optional[float]:
+        """Eq (15) amplitude at that speed in the gait left, rad (switches only)."""
     @property
-    def reason(self) -> Optional[str]: ...
+    def reason(self) -> Optional[str]:
+        """Why the run stopped (halts only), for example "fall: the trunk reached the
+        ground"."""
     def to_dict(self) -> Dict[str, Any]: ...
-    def __eq__(self, other: object) -> bool:
+    def __eq__(self, other: object, /) -> bool:
         """Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0)."""
     def __hash__(self) -> int: ...
+    def __copy__(self) -> Event: ...
+    def __deepcopy__(self, memo: Any) -> Event: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Dict[str, Any]]]: ...
     @staticmethod
     def _from_state(state: Dict[str, Any]) -> Event: ...
 
+@final
 class Observation:
-    """What the controller observes: trunk pose and rates, legs."""
+    """What the controller observes: trunk pose and rates, legs (read-only arrays)."""
 
-    def __init__(
-        self,
-        position: Sequence[float],
-        velocity: Sequence[float],
-        theta: Sequence[float],
-        length: Sequence[float],
-        contact: Sequence[bool],
-    ) -> None: ...
+    def __new__(
+        cls,
+        position: Union[Sequence[float], npt.NDArray[np.float64]],
+        velocity: Union[Sequence[float], npt.NDArray[np.float64]],
+        theta: Union[Sequence[float], npt.NDArray[np.float64]],
+        length: Union[Sequence[float], npt.NDArray[np.float64]],
+        contact: Union[Sequence[bool], npt.NDArray[np.bool_]],
+    ) -> Observation: ...
     @property
-    def position(self) -> Tuple[float, float, float]: ...
+    def position(self) -> npt.NDArray[np.float64]:
+        """Trunk pose (X, Y, psi), shape (3,): m, m, rad."""
     @property
-    def velocity(self) -> Tuple[float, float, float]: ...
+    def velocity(self) -> npt.NDArray[np.float64]:
+        """Trunk velocity (Xdot, Ydot, psidot), shape (3,): m/s, m/s, rad/s."""
     @property
-    def theta(self) -> Leg4: ...
+    def theta(self) -> npt.NDArray[np.float64]:
+        """Leg angles theta, rad, shape (4,): legs LF, RF, LH, RH."""
     @property
-    def length(self) -> Leg4: ...
+    def length(self) -> npt.NDArray[np.float64]:
+        """Leg lengths r, m, shape (4,)."""
     @property
-    def contact(self) -> Bool4: ...
-    def __eq__(self, other: object) -> bool:
+    def contact(self) -> npt.NDArray[np.bool_]:
+        """Feet on the ground, bool array of shape (4,)."""
+    def __eq__(self, other: object, /) -> bool:
         """Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0)."""
     def __hash__(self) -> int: ...
+    def __copy__(self) -> Observation: ...
+    def __deepcopy__(self, memo: Any) -> Observation: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Dict[str, Any]]]: ...
     @staticmethod
     def _from_state(state: Dict[str, Any]) -> Observation: ...
 
+@final
 class Command:
     """What goes to the plant for one step, and what the controller reported about it.
 
@@ -401,41 +431,66 @@ class Command:
     non-finite value raises ``ParamError`` naming the field. A built command has no
     telemetry: its ``force`` ... ``amplitude`` are None."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         hip_target: Union[Sequence[float], npt.NDArray[np.float64]],
         stance: Union[Sequence[bool], npt.NDArray[np.bool_]],
         tau: Union[Sequence[Sequence[float]], npt.NDArray[np.float64]],
-    ) -> None: ...
+    ) -> Command: ...
     @property
-    def hip_target(self) -> Leg4: ...
+    def hip_target(self) -> npt.NDArray[np.float64]:
+        """Hip-angle targets theta_d, rad, shape (4,): legs LF, RF, LH, RH; eq (21) for
+        swing legs (to follow), eq (20) for stance legs (a reference)."""
     @property
-    def stance(self) -> Bool4: ...
+    def stance(self) -> npt.NDArray[np.bool_]:
+        """Contact schedule, bool array of shape (4,): True = the leg should be in stance."""
     @property
-    def tau(self) -> List[Tuple[float, float, float]]: ...
+    def tau(self) -> npt.NDArray[np.float64]:
+        """Actuator efforts, shape (4, 3): per leg (T_h, T_k, T_a) in N m, N, N m (zero in
+        swing)."""
     @property
-    def force(self) -> Optional[List[Tuple[float, float]]]: ...
+    def force(self) -> Optional[npt.NDArray[np.float64]]:
+        """Force on the trunk (= ground reaction), shape (4, 2): per leg (F_X, F_Y), N;
+        None for a command built in Python."""
     @property
-    def active(self) -> Optional[Bool4]: ...
+    def active(self) -> Optional[npt.NDArray[np.bool_]]:
+        """Legs in contact kept by the unilateral active set, bool array of shape (4,)
+        (None for a built command)."""
     @property
-    def joint_rate(self) -> Optional[List[Tuple[float, float, float]]]: ...
+    def joint_rate(self) -> Optional[npt.NDArray[np.float64]]:
+        """Joint rates of legs in contact, shape (4, 3): per leg (hip, knee, ankle) in
+        rad/s, m/s, rad/s (None for a built command)."""
     @property
-    def wrench(self) -> Optional[Tuple[float, float, float]]: ...
+    def wrench(self) -> Optional[npt.NDArray[np.float64]]:
+        """Wrench the legs produce on the trunk (F_X, F_Y, M_psi), shape (3,): N, N, N m
+        (gravity excluded; None for a built command)."""
     @property
-    def gait(self) -> Optional[int]: ...
+    def gait(self) -> Optional[int]:
+        """Ladder index of the gait in force after this step (None for a built command)."""
     @property
-    def gait_name(self) -> Optional[str]: ...
+    def gait_name(self) -> Optional[str]:
+        """Name of the gait in force after this step (None for a built command)."""
     @property
-    def switch(self) -> Optional[Dict[str, Any]]: ...
+    def switch(self) -> Optional[Dict[str, Any]]:
+        """The switch decided in this step as a dict (from_gait, to_gait, from_name,
+        to_name, speed m/s, energy J/m, amplitude rad), or None."""
     @property
-    def speed_read(self) -> Optional[float]: ...
+    def speed_read(self) -> Optional[float]:
+        """Speed the switching rule read, m/s (None for a built command)."""
     @property
-    def energy(self) -> Optional[float]: ...
+    def energy(self) -> Optional[float]:
+        """Eq (1) at that speed in the gait that was in force, J/m (None for a built
+        command)."""
     @property
-    def amplitude(self) -> Optional[float]: ...
-    def __eq__(self, other: object) -> bool:
+    def amplitude(self) -> Optional[float]:
+        """Eq (15) amplitude at that speed in the gait that was in force, rad (None for a
+        built command)."""
+    def __eq__(self, other: object, /) -> bool:
         """Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0)."""
     def __hash__(self) -> int: ...
+    def __copy__(self) -> Command: ...
+    def __deepcopy__(self, memo: Any) -> Command: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Dict[str, Any]]]: ...
     @staticmethod
     def _from_state(state: Dict[str, Any]) -> Command: ...
 
@@ -459,104 +514,227 @@ class Controller:
     @property
     def dwell_steps(self) -> int: ...
     @property
-    def phase(self) -> Leg4: ...
+    def phase(self) -> npt.NDArray[np.float64]:
+        """Oscillator phases, rad, shape (4,)."""
     @property
-    def targets(self) -> Tuple[float, float]: ...
+    def targets(self) -> npt.NDArray[np.float64]:
+        """Phase-difference targets (D1, D2), rad, shape (2,)."""
     @property
     def params(self) -> Params: ...
 
+_StateLayout = Tuple[Tuple[str, str, str], ...]
+"""``(name, unit, description)`` per slot of the state vector, in order."""
+
+@final
 class State:
     """Immutable snapshot of everything that changes during a run, with the simulator's
-    last commanded speed (``sim.state = saved`` restores both)."""
+    last commanded speed (``sim.state = saved`` restores both). Per-leg values are
+    read-only arrays of shape (4,), legs LF, RF, LH, RH; ``to_vector()`` is the flat
+    vector of ``Simulator.get_state()`` (slots: ``State.layout()``)."""
 
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """Simulated time, s: `steps * dt`."""
+    @property
+    def steps(self) -> int:
+        """Steps taken."""
+    @property
+    def position(self) -> npt.NDArray[np.float64]:
+        """Trunk pose (X, Y, psi), shape (3,): m, m, rad (psi from the downward vertical,
+        pi/2 level)."""
+    @property
+    def velocity(self) -> npt.NDArray[np.float64]:
+        """Trunk velocity (Xdot, Ydot, psidot), shape (3,): m/s, m/s, rad/s."""
+    @property
+    def gait(self) -> int:
+        """Ladder index of the current gait."""
+    @property
+    def phase(self) -> npt.NDArray[np.float64]:
+        """Oscillator phases, rad in [0, 2 pi), shape (4,): legs LF, RF, LH, RH."""
+    @property
+    def d1(self) -> float:
+        """Phase-difference target D1 (right minus left), rad."""
+    @property
+    def d2(self) -> float:
+        """Phase-difference target D2 (fore minus ipsilateral hind), rad."""
+    @property
+    def dwell_steps(self) -> int:
+        """Steps still to come before the switching rule may switch again (the dwell after
+        a switch, counted in steps: there is one clock, `steps * dt`)."""
+    @property
+    def theta(self) -> npt.NDArray[np.float64]:
+        """Leg angles theta, rad from the downward vertical, positive with the foot behind
+        the hip, shape (4,): legs LF, RF, LH, RH."""
+    @property
+    def length(self) -> npt.NDArray[np.float64]:
+        """Leg lengths r (hip to foot), m, shape (4,)."""
+    @property
+    def foot_x(self) -> npt.NDArray[np.float64]:
+        """Foot positions along X of the stance legs, m, shape (4,) (stale for swing legs)."""
+    @property
+    def contact(self) -> npt.NDArray[np.bool_]:
+        """Whether each foot is on the ground, bool array of shape (4,)."""
+    @property
+    def energy(self) -> Dict[str, float]:
+        """The energy integrals since the start as a dict: distance m, steps, time s,
+        muscle_hip, muscle_theta, basal, mechanical and model J."""
+    @property
+    def halted(self) -> Optional[str]:
+        """Why the run stopped, or None while it runs."""
     @property
     def speed_command(self) -> Optional[float]:
         """The simulator's last commanded speed when the snapshot was taken, m/s (None for
-        a state built otherwise)."""
-    @property
-    def steps(self) -> int: ...
-    @property
-    def position(self) -> Tuple[float, float, float]: ...
-    @property
-    def velocity(self) -> Tuple[float, float, float]: ...
-    @property
-    def gait(self) -> int: ...
-    @property
-    def phase(self) -> Leg4: ...
-    @property
-    def d1(self) -> float: ...
-    @property
-    def d2(self) -> float: ...
-    @property
-    def dwell_steps(self) -> int: ...
-    @property
-    def theta(self) -> Leg4: ...
-    @property
-    def length(self) -> Leg4: ...
-    @property
-    def foot_x(self) -> Leg4: ...
-    @property
-    def contact(self) -> Bool4: ...
-    @property
-    def energy(self) -> Dict[str, float]: ...
-    @property
-    def halted(self) -> Optional[str]: ...
+        a state built otherwise); restoring the state restores it."""
+    def leg(self, leg: Union[str, int]) -> LegState:
+        """One leg's values: ``leg`` is a name ("LF", "RF", "LH", "RH") or an index 0-3."""
+    def replace(
+        self,
+        *,
+        time: float = ...,
+        steps: int = ...,
+        speed_command: Optional[float] = ...,
+        position: Union[Sequence[float], npt.NDArray[np.float64]] = ...,
+        velocity: Union[Sequence[float], npt.NDArray[np.float64]] = ...,
+        gait: int = ...,
+        dwell_steps: int = ...,
+        d1: float = ...,
+        d2: float = ...,
+        phase: Union[Sequence[float], npt.NDArray[np.float64]] = ...,
+        theta: Union[Sequence[float], npt.NDArray[np.float64]] = ...,
+        length: Union[Sequence[float], npt.NDArray[np.float64]] = ...,
+        foot_x: Union[Sequence[float], npt.NDArray[np.float64]] = ...,
+        contact: Union[Sequence[bool], npt.NDArray[np.bool_]] = ...,
+        energy: Dict[str, float] = ...,
+        halted: Any = ...,
+    ) -> State:
+        """A new state with the named fields changed (unknown names raise TypeError)."""
     def observation(self) -> Observation: ...
+    def to_vector(self) -> npt.NDArray[np.float64]:
+        """The flat float64 vector of ``Simulator.get_state()``."""
+    @classmethod
+    def from_vector(cls, vector: Union[Sequence[float], npt.NDArray[np.float64]]) -> State:
+        """A state from a vector of ``to_vector()`` / ``get_state()``, checked slot by slot."""
+    @staticmethod
+    def layout() -> _StateLayout:
+        """The slots of the state vector: ``(name, unit, description)``, in order."""
     def to_dict(self) -> Dict[str, Any]: ...
     @classmethod
     def from_dict(cls, d: Dict[str, Any]) -> State: ...
     def copy(self) -> State: ...
-    def __eq__(self, other: object) -> bool:
+    def __eq__(self, other: object, /) -> bool:
         """Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0)."""
     def __hash__(self) -> int: ...
+    def __copy__(self) -> State: ...
+    def __deepcopy__(self, memo: Any) -> State: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Dict[str, Any]]]: ...
+    @staticmethod
+    def _from_state(state: Dict[str, Any]) -> State: ...
 
+@final
+class LegState:
+    """One leg of a ``State`` (``state.leg("LF")``)."""
+
+    @property
+    def name(self) -> str:
+        """The leg's name: "LF", "RF", "LH" or "RH"."""
+    @property
+    def index(self) -> int:
+        """The leg's index 0-3 (LF, RF, LH, RH): its column in per-leg arrays."""
+    @property
+    def theta(self) -> float:
+        """Leg angle theta, rad from the downward vertical, positive with the foot behind
+        the hip."""
+    @property
+    def length(self) -> float:
+        """Leg length r (hip to foot), m."""
+    @property
+    def foot_x(self) -> float:
+        """Foot position along X while in stance, m (stale in swing)."""
+    @property
+    def contact(self) -> bool:
+        """Whether the foot is on the ground."""
+    @property
+    def phase(self) -> float:
+        """Oscillator phase, rad in [0, 2 pi)."""
+    def __eq__(self, other: object, /) -> bool:
+        """Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0)."""
+    def __hash__(self) -> int: ...
+    def __copy__(self) -> LegState: ...
+    def __deepcopy__(self, memo: Any) -> LegState: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Dict[str, Any]]]: ...
+    @staticmethod
+    def _from_state(state: Dict[str, Any]) -> LegState: ...
+
+@final
 class StepResult:
-    """Diagnostics and events of one step."""
+    """Diagnostics and events of one step; per-leg values are read-only arrays."""
 
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """Time at the end of the step, s."""
     @property
-    def speed_command(self) -> float: ...
+    def speed_command(self) -> float:
+        """Commanded forward speed, m/s."""
     @property
-    def speed_read(self) -> float: ...
+    def speed_read(self) -> float:
+        """Speed the switching rule read, m/s."""
     @property
-    def energy(self) -> float: ...
+    def energy(self) -> float:
+        """Eq (1) at that speed in the gait in force during the step, J/m."""
     @property
-    def amplitude(self) -> float: ...
+    def amplitude(self) -> float:
+        """Eq (15) amplitude at that speed, rad."""
     @property
-    def gait(self) -> int: ...
+    def gait(self) -> int:
+        """Ladder index of the gait after the step."""
     @property
-    def gait_name(self) -> str: ...
+    def gait_name(self) -> str:
+        """Name of the gait after the step."""
     @property
-    def contact(self) -> Bool4: ...
+    def contact(self) -> npt.NDArray[np.bool_]:
+        """Legs in contact at the start of the step, bool array of shape (4,): legs LF,
+        RF, LH, RH."""
     @property
-    def active(self) -> Bool4: ...
+    def active(self) -> npt.NDArray[np.bool_]:
+        """Legs in contact and producing force (kept by the unilateral active set), bool
+        array of shape (4,)."""
     @property
-    def tau(self) -> List[Tuple[float, float, float]]: ...
+    def tau(self) -> npt.NDArray[np.float64]:
+        """Actuator efforts, shape (4, 3): per leg (T_h, T_k, T_a) in N m, N, N m."""
     @property
-    def force(self) -> List[Tuple[float, float]]: ...
+    def force(self) -> npt.NDArray[np.float64]:
+        """Ground reaction, shape (4, 2): per leg (F_X, F_Y), N."""
     @property
-    def friction_ratio(self) -> Leg4: ...
+    def friction_ratio(self) -> npt.NDArray[np.float64]:
+        """Friction ratio |F_X| / F_Y each leg needs not to slip, shape (4,) (0 without
+        vertical force)."""
     @property
-    def hip_target(self) -> Leg4: ...
+    def hip_target(self) -> npt.NDArray[np.float64]:
+        """Hip targets theta_d after the step, rad, shape (4,)."""
     @property
-    def events(self) -> List[Event]: ...
+    def events(self) -> List[Event]:
+        """The events of the step (`Event` list)."""
     @property
-    def switch(self) -> Optional[Event]: ...
+    def switch(self) -> Optional[Event]:
+        """The gait switch of the step as an `Event`, or None."""
     @property
-    def halted(self) -> Optional[str]: ...
+    def halted(self) -> Optional[str]:
+        """Why the run stopped in this step, or None."""
     @property
-    def fell(self) -> bool: ...
+    def fell(self) -> bool:
+        """True if the step ended in a fall."""
     @property
     def command(self) -> Command:
-        """The controller's output of the step: the command that drove the plant, with
-        its telemetry."""
+        """The controller's output of the step: the actuator command that drove the plant
+        (hip targets, contact schedule, efforts) and its telemetry (`Command`). Giving
+        these commands to a `Plant` from the same start reproduces the run bit for bit."""
     def to_dict(self) -> Dict[str, Any]: ...
-    def __eq__(self, other: object) -> bool:
+    def __eq__(self, other: object, /) -> bool:
         """Bit-for-bit equality of every value (NaN equals NaN, 0.0 differs from -0.0)."""
     def __hash__(self) -> int: ...
+    def __copy__(self) -> StepResult: ...
+    def __deepcopy__(self, memo: Any) -> StepResult: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Dict[str, Any]]]: ...
     @staticmethod
     def _from_state(state: Dict[str, Any]) -> StepResult: ...
 
@@ -593,6 +771,13 @@ class Simulator:
     def state(self) -> State: ...
     @state.setter
     def state(self, value: State) -> None: ...
+    def get_state(self) -> npt.NDArray[np.float64]:
+        """The current state as a new flat float64 vector (slots: ``State.layout()``)."""
+    def set_state(self, state: Union[npt.NDArray[np.float64], Sequence[float], State]) -> None:
+        """Restores a vector of ``get_state()`` bit for bit (or a ``State``)."""
+    @staticmethod
+    def state_layout() -> _StateLayout:
+        """The slots of ``get_state()``'s vector (``State.layout()``)."""
     def reset(self, gait: Union[str, int, None] = None, speed: Optional[float] = None) -> None: ...
     def copy(self) -> Simulator: ...
     @property
@@ -649,17 +834,17 @@ class Plant:
     @property
     def steps(self) -> int: ...
     @property
-    def position(self) -> Tuple[float, float, float]: ...
+    def position(self) -> npt.NDArray[np.float64]: ...
     @property
-    def velocity(self) -> Tuple[float, float, float]: ...
+    def velocity(self) -> npt.NDArray[np.float64]: ...
     @property
-    def theta(self) -> Leg4: ...
+    def theta(self) -> npt.NDArray[np.float64]: ...
     @property
-    def length(self) -> Leg4: ...
+    def length(self) -> npt.NDArray[np.float64]: ...
     @property
-    def foot_x(self) -> Leg4: ...
+    def foot_x(self) -> npt.NDArray[np.float64]: ...
     @property
-    def contact(self) -> Bool4: ...
+    def contact(self) -> npt.NDArray[np.bool_]: ...
     @property
     def halted(self) -> Optional[str]: ...
     @property
