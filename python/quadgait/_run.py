@@ -355,7 +355,9 @@ class Simulator(_core.Simulator):
     - ``step(speed=None)`` advances one ``params.dt`` and returns a ``StepResult``.
     - ``run(duration, speed=None, *, every=1, strict=None)`` runs in Rust and returns a
       ``RunResult`` of numpy arrays.
-    - ``state`` is a ``State`` snapshot; ``sim.state = saved`` restores it (branching).
+    - ``get_state()`` is the whole state as a flat float64 vector (slots and units:
+      ``State.layout()``); ``set_state(v)`` restores it bit for bit (branching).
+    - ``state`` is the same as a ``State`` snapshot; ``sim.state = saved`` restores it.
     - ``reset(gait=None, speed=None)`` goes back to a steady start at time 0.
 
     With ``strict=True`` a fall raises ``SimulationError``; otherwise results say so
