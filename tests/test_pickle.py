@@ -40,7 +40,7 @@ def _values() -> List[Any]:
     cmd = qg.Command([0.1, -0.1, 0.2, -0.2], [True, False, True, False],
                      np.arange(12.0).reshape(4, 3))
     p = qg.Params.preset("dog", friction=0.8)
-    return [step, step.command, cmd, switch, res.events[0], sim.state,
+    return [step, step.command, cmd, switch, res.events[0], sim.state, sim.state.leg("RH"),
             sim.state.observation(), p, p.body, p.control, p.cpg, p.energy, p.switching,
             p.gaits[1], qg.Model(p), qg.Params(),
             qg.SpeedProfile.steps(1.0, [(2.0, 3.0)])]
