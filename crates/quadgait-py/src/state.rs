@@ -3,7 +3,7 @@
 //! `Simulator.get_state()` / `set_state()` with its documented layout
 //! ([`layout`], `State.layout()`).
 //!
-//! The vector and `State.replace` both go through [`Parts`], the state taken apart into
+//! The vector and `State.replace` both go through `Parts`, the state taken apart into
 //! plain values: the controller's fields are private in the core (no edit can put its
 //! gait off a ladder), so it is put back together through its serde form and checked
 //! where the core checks deserialized states (`Data::validate_fields` here,

@@ -1,5 +1,5 @@
 //! Frozen value classes (`State`, `LegState`, `StepResult`, `Observation`, `Command`,
-//! `Event`) from one declaration each: [`value_class!`] writes a class's getters, each
+//! `Event`) from one declaration each: `value_class!` writes a class's getters, each
 //! with its docstring, from ONE list of `/// doc` + `name => expression` entries, and its
 //! value protocol (bitwise `==`, `hash`, `copy`, `deepcopy`, pickling through a serde
 //! state, a `repr` from its fields) from its [`Value`] impl.
