@@ -40,7 +40,7 @@ def _values() -> List[Any]:
     cmd = qg.Command([0.1, -0.1, 0.2, -0.2], [True, False, True, False],
                      np.arange(12.0).reshape(4, 3))
     p = qg.Params.preset("dog", friction=0.8)
-    return [step, step.command, cmd, switch, res.events[0], sim.state,
+    return [step, step.command, cmd, switch, res.events[0], sim.state, sim.state.leg("RH"),
             sim.state.observation(), p, p.body, p.control, p.cpg, p.energy, p.switching,
             p.gaits[1], qg.Model(p), qg.Params(),
             qg.SpeedProfile.steps(1.0, [(2.0, 3.0)])]
@@ -137,13 +137,15 @@ def test_a_restored_controller_continues_bit_for_bit() -> None:
         ctrl.update(sim.state.observation(), 2.5)
         sim.step(2.5)
     for back in _roundtrips(ctrl):
-        assert (back.steps, back.phase, back.targets, back.gait, back.dwell_steps) == (
-            ctrl.steps, ctrl.phase, ctrl.targets, ctrl.gait, ctrl.dwell_steps)
+        assert (back.steps, back.gait, back.dwell_steps) == (
+            ctrl.steps, ctrl.gait, ctrl.dwell_steps)
+        assert back.phase.tobytes() == ctrl.phase.tobytes()
+        assert back.targets.tobytes() == ctrl.targets.tobytes()
         twin, obs = ctrl.copy(), sim.state.observation()
         for k in range(200):
             assert twin.update(obs, 2.5) == back.update(obs, 2.5), k
         back.reset()
-        assert back.steps == 0 and back.phase == qg.Controller().phase
+        assert back.steps == 0 and back.phase.tobytes() == qg.Controller().phase.tobytes()
 
 
 def test_a_restored_plant_continues_bit_for_bit() -> None:
@@ -153,7 +155,7 @@ def test_a_restored_plant_continues_bit_for_bit() -> None:
         plant.step(sim.step(1.5).command)
     for back in _roundtrips(plant):
         assert back.observation() == plant.observation() and back.steps == plant.steps
-        assert back.foot_x == plant.foot_x
+        assert back.foot_x.tobytes() == plant.foot_x.tobytes()
         twin, s = plant.copy(), sim.copy()
         for k in range(200):
             c = s.step(1.5).command

@@ -26,7 +26,9 @@ pub mod profile;
 pub mod scenario;
 pub mod schema;
 pub mod sim;
+pub mod state;
 pub mod sweep;
+pub mod value;
 
 use pyo3::prelude::*;
 
@@ -99,7 +101,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<params::PyModel>()?;
     m.add_class::<profile::PySpeedProfile>()?;
     m.add_class::<events::PyEvent>()?;
-    m.add_class::<sim::PyState>()?;
+    m.add_class::<state::PyState>()?;
+    m.add_class::<state::PyLegState>()?;
     m.add_class::<sim::PyStepResult>()?;
     m.add_class::<sim::PySimulator>()?;
     m.add_class::<controller::PyObservation>()?;
