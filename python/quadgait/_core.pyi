@@ -21,11 +21,55 @@ from typing import (
     overload,
 )
 
-from typing_extensions import Unpack, final
+from typing_extensions import Self, Unpack, disjoint_base, final
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "Body",
+    "Command",
+    "Control",
+    "Controller",
+    "Cpg",
+    "Energy",
+    "Event",
+    "GAIT_COLORS",
+    "Gait",
+    "INVALID_COLOR",
+    "LEG_COLORS",
+    "LEG_NAMES",
+    "LegState",
+    "MAX_SPEED",
+    "Model",
+    "Observation",
+    "POINT_COLORS",
+    "ParamError",
+    "Params",
+    "Plant",
+    "ScenarioError",
+    "SimulationError",
+    "Simulator",
+    "SpeedProfile",
+    "State",
+    "StepResult",
+    "Sweep",
+    "SweepError",
+    "SweepResult",
+    "Switching",
+    "TRACE_COLUMNS",
+    "__version__",
+    "_cli_main",
+    "_native_run_seconds",
+    "_native_scenario_seconds",
+    "_run_scenario",
+    "_schema",
+    "default_scenario",
+    "load_scenario",
+    "paper_experiments",
+    "scenarios",
+    "sweeps",
+]
 __version__: str
 TRACE_COLUMNS: List[str]
 LEG_NAMES: List[str]
@@ -36,8 +80,8 @@ POINT_COLORS: Tuple[str, ...]
 INVALID_COLOR: str
 LEG_COLORS: Tuple[str, ...]
 
-Leg4 = Tuple[float, float, float, float]
-ArrayLike = Union[float, Sequence[float], npt.NDArray[np.float64]]
+_Leg4 = Tuple[float, float, float, float]
+_ArrayLike = Union[float, Sequence[float], npt.NDArray[np.float64]]
 
 class ParamError(ValueError):
     """An invalid parameter or input value."""
@@ -417,10 +461,11 @@ class Params:
 
 # --- END GENERATED ---
 
+@final
 class Model:
     """Derived constants and the closed forms of section 3 (eqs 1, 2, 15, 16)."""
 
-    def __init__(self, params: Optional[Params] = None) -> None: ...
+    def __new__(cls, params: Optional[Params] = None) -> Self: ...
     @property
     def k1(self) -> float:
         """K1 = 4 b / Y_d^2, J s/m^2."""
@@ -454,20 +499,28 @@ class Model:
         """Per gait (up, down) switch speeds, m/s."""
     @property
     def params(self) -> Params: ...
-    def __eq__(self, other: object) -> bool:
+    def __eq__(self, other: object, /) -> bool:
         """Models compare by their parameters (bit for bit)."""
     def __hash__(self) -> int: ...
     @overload
     def energy(self, v: float, beta: float) -> float: ...
     @overload
-    def energy(self, v: Union[Sequence[float], npt.NDArray[np.float64]], beta: float) -> npt.NDArray[np.float64]: ...
+    def energy(self, v: Union[Sequence[float], npt.NDArray[np.float64]], beta: Union[float, Union[Sequence[float], npt.NDArray[np.float64]]]) -> npt.NDArray[np.float64]: ...
+    @overload
+    def energy(self, v: float, beta: Union[Sequence[float], npt.NDArray[np.float64]]) -> npt.NDArray[np.float64]: ...
     @overload
     def amplitude(self, v: float, beta: float) -> float: ...
     @overload
-    def amplitude(self, v: Union[Sequence[float], npt.NDArray[np.float64]], beta: float) -> npt.NDArray[np.float64]: ...
-    def speed_from_amplitude(self, theta: ArrayLike, beta: float) -> Any: ...
-    def energy_from_amplitude(self, theta: ArrayLike) -> Any: ...
+    def amplitude(self, v: Union[Sequence[float], npt.NDArray[np.float64]], beta: Union[float, Union[Sequence[float], npt.NDArray[np.float64]]]) -> npt.NDArray[np.float64]: ...
+    @overload
+    def amplitude(self, v: float, beta: Union[Sequence[float], npt.NDArray[np.float64]]) -> npt.NDArray[np.float64]: ...
+    def speed_from_amplitude(self, theta: _ArrayLike, beta: _ArrayLike) -> Any: ...
+    def energy_from_amplitude(self, theta: _ArrayLike) -> Any: ...
 
+    def __copy__(self) -> Model: ...
+    def __deepcopy__(self, memo: Any) -> Model: ...
+
+@final
 class SpeedProfile:
     """Forward speed command over time (a scenario's ``[speed]`` table). Times are the
     simulator's clock (``sim.time``), also in a run that continues an earlier one."""
@@ -492,7 +545,7 @@ class SpeedProfile:
     @overload
     def at(self, t: Union[Sequence[float], npt.NDArray[np.float64]]) -> npt.NDArray[np.float64]: ...
     def __call__(self, t: Any) -> Any: ...
-    def __eq__(self, other: object) -> bool:
+    def __eq__(self, other: object, /) -> bool:
         """Bit-for-bit equality of every value (0.0 differs from -0.0)."""
     def __hash__(self) -> int: ...
 
@@ -662,10 +715,11 @@ class Command:
     @staticmethod
     def _from_state(state: Dict[str, Any]) -> Command: ...
 
+@final
 class Controller:
     """The controller alone: observation in, command out."""
 
-    def __init__(self, params: Optional[Params] = None, gait: Union[str, int, None] = None) -> None: ...
+    def __new__(cls, params: Optional[Params] = None, gait: Union[str, int, None] = None) -> Self: ...
     def update(self, observation: Observation, speed: float) -> Command: ...
     def reset(self) -> None: ...
     def copy(self) -> Controller: ...
@@ -690,8 +744,12 @@ class Controller:
     @property
     def params(self) -> Params: ...
 
+    def __copy__(self) -> Controller: ...
+    def __deepcopy__(self, memo: Any) -> Controller: ...
+
 _StateLayout = Tuple[Tuple[str, str, str], ...]
 """``(name, unit, description)`` per slot of the state vector, in order."""
+
 
 @final
 class State:
@@ -906,17 +964,18 @@ class StepResult:
     @staticmethod
     def _from_state(state: Dict[str, Any]) -> StepResult: ...
 
+@disjoint_base
 class Simulator:
     """The model stepping in Rust (see quadgait.Simulator)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         params: Optional[Params] = None,
         gait: Union[str, int, None] = None,
         speed: Optional[float] = None,
         *,
         strict: bool = False,
-    ) -> None: ...
+    ) -> Self: ...
     def step(self, speed: Optional[float] = None) -> StepResult: ...
     def _run(
         self,
@@ -969,6 +1028,7 @@ class Simulator:
     @property
     def halted(self) -> Optional[str]: ...
 
+@final
 class Plant:
     """The built-in body alone (trunk and four massless legs), for your own controller.
 
@@ -979,15 +1039,15 @@ class Plant:
     energy integrals. Replaying ``StepResult.command`` from the same start reproduces a
     simulator run bit for bit."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         params: Optional[Params] = None,
         gait: Union[str, int, None] = None,
         speed: Optional[float] = None,
         *,
         state: Optional[State] = None,
         strict: bool = False,
-    ) -> None: ...
+    ) -> Self: ...
     def step(self, command: Command) -> Observation: ...
     def observation(self) -> Observation: ...
     @property
@@ -1022,17 +1082,22 @@ class Plant:
     @property
     def gait_names(self) -> Tuple[str, ...]: ...
 
-Task = Dict[str, Any]
+    def __copy__(self) -> Plant: ...
+    def __deepcopy__(self, memo: Any) -> Plant: ...
+
+_Task = Dict[str, Any]
 """One unit of a sweep's work: ``{"kind": "transition", "point": p}`` or
 ``{"kind": "cost", "point": p, "gait": g, "speed": s}`` (ladder and speed indices)."""
 
+
+@final
 class Sweep:
     """A validated sweep definition (the CLI's sweep file schema, see ``sweeps/``).
 
     ``Sweep(source)``: a path (TOML, or JSON ending in ``.json``), TOML text (a str with a
     newline or ``=``), a dict of the schema, or a Sweep. Raises ``SweepError``."""
 
-    def __init__(self, source: Union[str, os.PathLike[str], Dict[str, Any], Sweep]) -> None: ...
+    def __new__(cls, source: Union[str, os.PathLike[str], Dict[str, Any], Sweep]) -> Self: ...
     @classmethod
     def from_toml(cls, text: str) -> Sweep: ...
     @classmethod
@@ -1056,11 +1121,11 @@ class Sweep:
     @property
     def friction_threshold(self) -> float:
         """Friction ratio above which a table row is marked invalid. Default 1.0."""
-    def tasks(self) -> List[Task]:
+    def tasks(self) -> List[_Task]:
         """Every task, in the sweep's fixed order."""
-    def run_task(self, task: Task) -> str:
+    def run_task(self, task: _Task) -> str:
         """Runs one task (GIL released); its result as exact JSON text."""
-    def run_tasks(self, tasks: Sequence[Task]) -> List[str]:
+    def run_tasks(self, tasks: Sequence[_Task]) -> List[str]:
         """Runs tasks one after the other (GIL released); results as JSON texts, in order."""
     def point(self, index: int) -> Dict[str, Any]:
         """Grid values ``{key: value}`` of point ``index``."""
@@ -1070,8 +1135,9 @@ class Sweep:
         """The definition as pretty JSON (``Sweep.from_json`` reads it back equal)."""
     def to_dict(self) -> Dict[str, Any]:
         """The definition as a dict, every default filled in."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
+@final
 class SweepResult:
     """A finished sweep's tables, assembled in Rust (see quadgait.SweepResult, which wraps
     this class)."""
