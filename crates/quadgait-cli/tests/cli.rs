@@ -590,7 +590,7 @@ fn bad_inputs_give_one_clear_line_and_a_non_zero_exit() {
             what: "wrong type",
             toml: with("[body]\nmass = \"heavy\"\n"),
             output: None,
-            expect: &["body.mass", "heavy", "invalid type"],
+            expect: &["body.mass must be a number, got the string \"heavy\""],
         },
         Bad {
             what: "dt = 0",

@@ -266,7 +266,7 @@ impl fmt::Display for StepError {
         match self {
             Self::InvalidSpeed(v) => write!(
                 f,
-                "speed command must be in [0, {}] m/s, got {}",
+                "speed must be in [0, {}] m/s, got {}",
                 crate::MAX_SPEED,
                 Shown(*v)
             ),

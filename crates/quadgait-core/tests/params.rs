@@ -133,7 +133,11 @@ fn bad_speed_commands_are_refused_and_leave_the_state_alone() {
     let before = sim.data;
     for v in [f64::NAN, f64::INFINITY, -0.5] {
         let err = sim.step(v).unwrap_err();
-        assert!(err.to_string().contains("speed command"), "{err}");
+        assert!(
+            err.to_string()
+                .starts_with("speed must be in [0, 1000] m/s, got "),
+            "{err}"
+        );
     }
     assert_eq!(sim.data, before);
 }
@@ -317,10 +321,7 @@ fn data_validate_names_what_breaks_a_deserialized_state() {
 fn a_run_error_shows_its_cause() {
     use quadgait_core::{RunError, StepError};
     let step: RunError<&str> = RunError::Step(StepError::InvalidSpeed(-1.0));
-    assert_eq!(
-        step.to_string(),
-        "speed command must be in [0, 1000] m/s, got -1"
-    );
+    assert_eq!(step.to_string(), "speed must be in [0, 1000] m/s, got -1");
     let speed: RunError<&str> = RunError::Speed("the profile raised");
     assert_eq!(speed.to_string(), "the profile raised");
 }

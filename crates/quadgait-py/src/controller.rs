@@ -455,25 +455,14 @@ pub struct PyController {
 #[pymethods]
 impl PyController {
     #[new]
-    #[pyo3(signature = (params = None, gait = None))]
-    fn py_new(params: Option<&Bound<'_, PyAny>>, gait: Option<&Bound<'_, PyAny>>) -> Result<Self> {
-        let p = match params {
-            Some(obj) if !obj.is_none() => obj
-                .cast::<PyParams>()
-                .map_err(|_| {
-                    Error::type_error(
-                        "params",
-                        format!(
-                            "params must be a quadgait.Params or None, got {}",
-                            type_name(obj)
-                        ),
-                    )
-                })?
-                .get()
-                .inner
-                .clone(),
-            _ => quadgait_core::Params::default(),
-        };
+    #[pyo3(signature = (params = None, gait = None, **extra))]
+    fn py_new(
+        params: Option<&Bound<'_, PyAny>>,
+        gait: Option<&Bound<'_, PyAny>>,
+        extra: Option<&Bound<'_, PyDict>>,
+    ) -> Result<Self> {
+        crate::params::no_unknown_keywords("Controller", extra, &["params", "gait"])?;
+        let p = crate::params::params_arg(params, "Controller")?;
         let model = Model::new(p)?;
         let names: std::sync::Arc<[String]> = gait_names(&model).into();
         let g = match gait {
@@ -513,7 +502,7 @@ impl PyController {
                 "speed",
                 v,
                 format!(
-                    "speed must be a speed in [0, {}] m/s, got {v}",
+                    "speed must be in [0, {}] m/s, got {v}",
                     quadgait_core::MAX_SPEED
                 ),
             ));
@@ -730,38 +719,24 @@ impl PyPlant {
     }
 }
 
-fn params_arg(params: Option<&Bound<'_, PyAny>>) -> Result<quadgait_core::Params> {
-    Ok(match params {
-        Some(obj) if !obj.is_none() => obj
-            .cast::<PyParams>()
-            .map_err(|_| {
-                Error::type_error(
-                    "params",
-                    format!(
-                        "params must be a quadgait.Params or None, got {}",
-                        type_name(obj)
-                    ),
-                )
-            })?
-            .get()
-            .inner
-            .clone(),
-        _ => quadgait_core::Params::default(),
-    })
-}
-
 #[pymethods]
 impl PyPlant {
     #[new]
-    #[pyo3(signature = (params = None, gait = None, speed = None, *, state = None, strict = false))]
+    #[pyo3(signature = (params = None, gait = None, speed = None, *, state = None, strict = false, **extra))]
     fn py_new(
         params: Option<&Bound<'_, PyAny>>,
         gait: Option<&Bound<'_, PyAny>>,
         speed: Option<&Bound<'_, PyAny>>,
         state: Option<&Bound<'_, PyAny>>,
         strict: bool,
+        extra: Option<&Bound<'_, PyDict>>,
     ) -> Result<Self> {
-        let model = Model::new(params_arg(params)?)?;
+        crate::params::no_unknown_keywords(
+            "Plant",
+            extra,
+            &["params", "gait", "speed", "state", "strict"],
+        )?;
+        let model = Model::new(crate::params::params_arg(params, "Plant")?)?;
         let names: std::sync::Arc<[String]> = gait_names(&model).into();
         let g = match gait {
             Some(obj) if !obj.is_none() => gait_index(&model, obj, &names)?,

@@ -246,7 +246,7 @@ fn loader_error(l: quadgait_scenario::Located, source: Option<&str>) -> Error {
     }
     line.push_str(&l.message);
     let field = l.key.as_str().to_string();
-    if l.message.contains("invalid type") {
+    if l.wrong_type || l.message.contains("invalid type") {
         Error::type_error(field, line)
     } else {
         Error::invalid(field, line)

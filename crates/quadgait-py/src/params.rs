@@ -738,6 +738,61 @@ fn params_from_toml(text: &str, source: &str) -> Result<PyParams> {
     Ok(PyParams { inner: p })
 }
 
+/// The `params` argument of `Simulator`, `Plant` and `Controller` (`cls`): a `Params` or
+/// None for the defaults. A str (`Simulator("walk", 1.0)`: the gait in the place of the
+/// parameters) or a dict says what to write instead.
+pub fn params_arg(params: Option<&Bound<'_, PyAny>>, cls: &str) -> Result<core::Params> {
+    let Some(obj) = params.filter(|o| !o.is_none()) else {
+        return Ok(core::Params::default());
+    };
+    if let Ok(p) = obj.cast::<PyParams>() {
+        return Ok(p.get().inner.clone());
+    }
+    let hint = if let Ok(s) = obj.extract::<String>() {
+        format!(
+            ": the first argument is the parameters; name the gait and the speed, \
+             {cls}(gait={s:?}, speed=...)"
+        )
+    } else if obj.is_instance_of::<PyDict>() {
+        "; build one with quadgait.Params(**d) (field names) or quadgait.Params.from_dict(d) \
+         (the TOML layout)"
+            .to_string()
+    } else {
+        String::new()
+    };
+    Err(Error::type_error(
+        "params",
+        format!(
+            "params must be a quadgait.Params or None, got {} {}{hint}",
+            type_name(obj),
+            shown(obj)
+        ),
+    ))
+}
+
+/// Refuses keyword arguments `cls` does not take, as Python would but with the public
+/// name (`Simulator()`, not pyo3's `Simulator.__new__()`), a suggestion and the list.
+pub fn no_unknown_keywords(
+    cls: &str,
+    extra: Option<&Bound<'_, PyDict>>,
+    names: &[&str],
+) -> Result<()> {
+    let Some((k, _)) = extra.and_then(|d| d.iter().next()) else {
+        return Ok(());
+    };
+    let key = k.extract::<String>().unwrap_or_else(|_| k.to_string());
+    let hint = suggestion(&key, names.iter().copied())
+        .map(|s| format!(" (did you mean {s}?)"))
+        .unwrap_or_default();
+    Err(Error::type_error(
+        key.clone(),
+        format!(
+            "{cls}() got an unexpected keyword argument {key:?}{hint}; its arguments are {}",
+            names.join(", ")
+        ),
+    ))
+}
+
 /// A float as Python's `repr` writes it (`1.0`, not `1`; the shortest text that reads back).
 pub fn py_float(f: f64) -> String {
     if f.is_nan() {

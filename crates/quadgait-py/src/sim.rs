@@ -383,7 +383,7 @@ pub(crate) fn speed_value(obj: &Bound<'_, PyAny>, field: &str) -> Result<f64> {
             field,
             v,
             format!(
-                "{field} must be a speed in [0, {}] m/s, got {v}",
+                "{field} must be in [0, {}] m/s, got {v}",
                 quadgait_core::MAX_SPEED
             ),
         ))
@@ -401,30 +401,21 @@ impl PySimulator {
 #[pymethods]
 impl PySimulator {
     #[new]
-    #[pyo3(signature = (params = None, gait = None, speed = None, *, strict = false))]
+    #[pyo3(signature = (params = None, gait = None, speed = None, *, strict = false, **extra))]
     fn py_new(
         py: Python<'_>,
         params: Option<&Bound<'_, PyAny>>,
         gait: Option<&Bound<'_, PyAny>>,
         speed: Option<&Bound<'_, PyAny>>,
         strict: bool,
+        extra: Option<&Bound<'_, PyDict>>,
     ) -> Result<Self> {
-        let p = match params {
-            None => PyParams::new_checked(quadgait_core::Params::default())?,
-            Some(obj) if obj.is_none() => PyParams::new_checked(quadgait_core::Params::default())?,
-            Some(obj) => match obj.cast::<PyParams>() {
-                Ok(p) => p.get().clone(),
-                Err(_) => {
-                    return Err(Error::type_error(
-                        "params",
-                        format!(
-                            "params must be a quadgait.Params or None, got {}",
-                            type_name(obj)
-                        ),
-                    ))
-                }
-            },
-        };
+        crate::params::no_unknown_keywords(
+            "Simulator",
+            extra,
+            &["params", "gait", "speed", "strict"],
+        )?;
+        let p = PyParams::new_checked(crate::params::params_arg(params, "Simulator")?)?;
         let model = Model::new(p.inner.clone())?;
         let names: std::sync::Arc<[String]> = gait_names(&model).into();
         let g = match gait {
@@ -804,6 +795,7 @@ impl PySimulator {
             Some(initial_gait),
             Some(initial_speed),
             strict,
+            None,
         )?;
         built.set_state_object(state)?;
         built.speed = speed_value(speed, "speed")?;

@@ -704,7 +704,7 @@ impl Value for PyState {
                 return Err(Error::value(
                     "state.speed_command",
                     v,
-                    format!("state.speed_command must be a speed in [0, {MAX_SPEED}] m/s, got {v}"),
+                    format!("state.speed_command must be in [0, {MAX_SPEED}] m/s, got {v}"),
                 ));
             }
         }

@@ -20,6 +20,9 @@ pub struct Located {
     /// One-line description that names the key and the value, for example
     /// `body.mass must be > 0, got -3`.
     pub message: String,
+    /// The value has the wrong type (a string for a number...), not a bad value of the
+    /// right type: the Python package raises `TypeError` for it.
+    pub wrong_type: bool,
 }
 
 impl fmt::Display for Located {
@@ -120,8 +123,54 @@ impl ScenarioError {
             column: None,
             key: KeyPath::new(key),
             message: message.into(),
+            wrong_type: false,
         })
     }
+}
+
+/// Serde's wording of a value of the wrong type, `invalid type: string "heavy", expected
+/// f64`, in the project's: `must be a number, got the string "heavy"`; `None` when
+/// `message` is not one. Floats are echoed short (`1.7e308`, not 309 digits).
+pub fn plain_type_words(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("invalid type: ")?;
+    let (got, expected) = rest.rsplit_once(", expected ")?;
+    let expected = match expected.trim() {
+        "f64" | "f32" | "a number" => "a number".to_string(),
+        "u8" | "u16" | "u32" | "u64" | "usize" => "a whole number >= 0".to_string(),
+        "i8" | "i16" | "i32" | "i64" | "isize" => "a whole number".to_string(),
+        "a boolean" => "true or false".to_string(),
+        "a string" | "a borrowed string" => "a string".to_string(),
+        "a sequence" => "a list".to_string(),
+        e if e == "a map" || e.starts_with("struct ") => "a table".to_string(),
+        other => other.to_string(),
+    };
+    let inner = |s: &str| {
+        s.split_once('`')
+            .and_then(|(_, r)| r.rsplit_once('`'))
+            .map(|(v, _)| v.to_string())
+    };
+    let got = if let Some(v) = got.strip_prefix("string ") {
+        format!("the string {v}")
+    } else if got.starts_with("floating point") {
+        let v = inner(got).unwrap_or_default();
+        match v.parse::<f64>() {
+            Ok(f) => format!("{}", quadgait_core::Shown(f)),
+            Err(_) => v,
+        }
+    } else if got.starts_with("integer") || got.starts_with("boolean") {
+        inner(got).unwrap_or_else(|| got.to_string())
+    } else if got == "null" {
+        // TOML has no null: through the JSON a preset is merged in, one is a non-finite
+        // number (inf, nan).
+        "null (or a non-finite number: inf and nan do not pass through a preset)".to_string()
+    } else if got == "sequence" {
+        "a list".to_string()
+    } else if got == "map" {
+        "a table".to_string()
+    } else {
+        got.to_string()
+    };
+    Some(format!("must be {expected}, got {got}"))
 }
 
 /// Flattens a message onto one line (parsers sometimes add context lines).

@@ -208,10 +208,13 @@ fn name_the_key(message: &str, text: &str, span: Option<std::ops::Range<usize>>)
 
 fn located(key: KeyPath, message: &str, at: Option<(usize, usize)>) -> Located {
     let message = one_line(message);
-    let message = if key.is_root() {
-        message
-    } else {
-        format!("{key}: {message}")
+    let plain = crate::error::plain_type_words(&message);
+    let wrong_type = plain.is_some();
+    let message = match (plain, key.is_root()) {
+        (Some(p), true) => format!("the document {p}"),
+        (Some(p), false) => format!("{key} {p}"),
+        (None, true) => message,
+        (None, false) => format!("{key}: {message}"),
     };
     Located {
         file: None,
@@ -219,6 +222,7 @@ fn located(key: KeyPath, message: &str, at: Option<(usize, usize)>) -> Located {
         column: at.map(|a| a.1),
         key,
         message,
+        wrong_type,
     }
 }
 
@@ -393,7 +397,8 @@ mod tests {
         let v: toml::Value = toml::from_str("a = 1.0\nlist = [{ x = true }]\n").unwrap();
         let e = from_toml_value::<Doc>(v, "base").unwrap_err();
         assert_eq!((e.key.as_str(), e.line), ("base.list[0].x", None));
-        assert!(e.message.contains("invalid type"), "{e}");
+        assert_eq!(e.message, "base.list[0].x must be a number, got true");
+        assert!(e.wrong_type);
         assert_eq!(Format::of(Path::new("a.JSON")), Format::Json);
         assert_eq!(Format::of(Path::new("a.toml")), Format::Toml);
     }

@@ -76,7 +76,7 @@ impl Plan {
                 return Err(ScenarioError::invalid(
                     "initial.speed",
                     format!(
-                        "initial.speed must be a speed in [0, {}] m/s, got {}",
+                        "initial.speed must be in [0, {}] m/s, got {}",
                         quadgait_core::MAX_SPEED,
                         Shown(v)
                     ),

@@ -228,31 +228,20 @@ impl core::fmt::Display for ProfileError {
     }
 }
 
+/// The one wording of an invalid speed, as every front end says it:
+/// `speed.value must be in [0, 1000] m/s, got -1`.
 fn speed_ok(key: String, v: f64) -> Result<(), ProfileError> {
-    if !v.is_finite() {
-        Err(ProfileError::new(
-            key,
-            format!("must be a finite speed in m/s, got {}", Shown(v)),
-        ))
-    } else if v < 0.0 {
+    if (0.0..=quadgait_core::MAX_SPEED).contains(&v) {
+        Ok(())
+    } else {
         Err(ProfileError::new(
             key,
             format!(
-                "must be >= 0 m/s (the model walks forward only), got {}",
-                Shown(v)
-            ),
-        ))
-    } else if v > quadgait_core::MAX_SPEED {
-        Err(ProfileError::new(
-            key,
-            format!(
-                "must be <= {} m/s, got {}",
+                "must be in [0, {}] m/s, got {}",
                 quadgait_core::MAX_SPEED,
                 Shown(v)
             ),
         ))
-    } else {
-        Ok(())
     }
 }
 
@@ -594,13 +583,16 @@ mod tests {
             .unwrap_err();
         assert_eq!(
             e.to_string(),
-            "speed.value must be >= 0 m/s (the model walks forward only), got -1"
+            "speed.value must be in [0, 1000] m/s, got -1"
         );
 
         let e = SpeedProfile::Constant { value: f64::NAN }
             .validate()
             .unwrap_err();
-        assert!(e.message.contains("finite"), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "speed.value must be in [0, 1000] m/s, got NaN"
+        );
 
         let e = SpeedProfile::Ramps {
             initial: 1.0,

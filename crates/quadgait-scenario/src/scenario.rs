@@ -306,12 +306,18 @@ impl Scenario {
         }
         let merged = crate::preset::with_preset_json(&name, value)?;
         serde_path_to_error::deserialize(merged).map_err(|e| {
+            let inner = e.inner().to_string();
+            let plain = crate::error::plain_type_words(&inner);
             ScenarioError::Syntax(crate::error::Located {
                 file: None,
                 line: None,
                 column: None,
                 key: load::KeyPath::of(e.path()),
-                message: format!("{}: {}", e.path(), e.inner()),
+                message: match &plain {
+                    Some(p) => format!("{} {p}", e.path()),
+                    None => format!("{}: {inner}", e.path()),
+                },
+                wrong_type: plain.is_some(),
             })
         })
     }
@@ -716,7 +722,7 @@ mod tests {
         // The bad value `"x"` ends at column 20 of line 4.
         assert_eq!(
             e.to_string(),
-            "line 4, column 20: body.mass: invalid type: string \"x\", expected f64"
+            "line 4, column 20: body.mass must be a number, got the string \"x\""
         );
         // An empty text ends before its first column: line 1, no column.
         let empty = Scenario::from_json_str("").unwrap_err().in_file("f.json");

@@ -352,8 +352,15 @@ impl Sweep {
             doc["base"] = base;
         }
         doc["base_as_written"] = written;
-        serde_path_to_error::deserialize(doc)
-            .map_err(|e| SweepError::invalid(&e.path().to_string(), e.inner().to_string()))
+        serde_path_to_error::deserialize(doc).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.inner().to_string();
+            let message = match quadgait_scenario::error::plain_type_words(&inner) {
+                Some(p) => format!("{path} {p}"),
+                None => format!("{path}: {inner}"),
+            };
+            SweepError::invalid(&path, message)
+        })
     }
 
     /// Reads a sweep file: JSON if it ends in `.json`, else TOML. Errors start with the file.
@@ -473,7 +480,13 @@ impl Sweep {
         let params: Params = serde_path_to_error::deserialize(tree).map_err(|e| {
             SweepError::invalid(
                 &format!("grid.{}", e.path()),
-                format!("grid point {index} ({}): {}", shown(), e.inner()),
+                format!(
+                    "grid point {index} ({}): {}",
+                    shown(),
+                    quadgait_scenario::error::plain_type_words(&e.inner().to_string())
+                        .map(|p| format!("{} {p}", e.path()))
+                        .unwrap_or_else(|| e.inner().to_string())
+                ),
             )
         })?;
         Model::new(params.clone()).map_err(|e| {

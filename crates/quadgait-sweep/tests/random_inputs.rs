@@ -157,13 +157,11 @@ fn longest_digit_run(s: &str) -> usize {
 }
 
 /// An error message is short and echoes numbers short (no digit run longer than the
-/// input's own, or 30). Serde's own "invalid type: floating point `...`" writes the
-/// float in full (309 digits for 1.7e308); it is left to serde, and bounded by length.
+/// input's own, or 30): serde's "invalid type: floating point `...`", which wrote 1.7e308
+/// in 309 digits, is put in the project's words with the float shown short.
 fn check_message(msg: &str, input: &str) {
     assert!(msg.len() < MAX_MESSAGE, "message of {} bytes", msg.len());
-    if msg.contains("invalid type: floating point") {
-        return;
-    }
+    assert!(!msg.contains("invalid type"), "serde's wording: {msg}");
     let allowed = longest_digit_run(input).max(30);
     assert!(
         longest_digit_run(msg) <= allowed,

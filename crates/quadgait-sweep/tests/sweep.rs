@@ -213,7 +213,7 @@ fn bad_sweeps_are_rejected_with_the_key_named() {
     // The bad value is on line 3 of the text.
     assert!(
         err.to_string()
-            .starts_with("3: transition_map.hold: invalid type: string \"long\""),
+            .starts_with("3: transition_map.hold must be a number, got the string \"long\""),
         "{err}"
     );
 }
