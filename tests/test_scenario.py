@@ -29,6 +29,11 @@ def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and a.view(np.uint64).tobytes() == b.view(np.uint64).tobytes()
 
 
+def raw(res: qg.RunResult, col: str) -> np.ndarray:
+    """Trace column ``col`` as the recorder stored it (float64; ``res[col]`` is typed)."""
+    return np.ascontiguousarray(res.trace[:, res.columns.index(col)])
+
+
 @pytest.mark.parametrize("name", ["walk-to-trot", "trot-to-walk", "steady-gallop"])
 def test_same_arrays_bit_for_bit_as_the_cli_trace(name: str, cli: Path, scenarios: Path, tmp_path: Path) -> None:
     f = scenarios / f"{name}.toml"
@@ -39,7 +44,7 @@ def test_same_arrays_bit_for_bit_as_the_cli_trace(name: str, cli: Path, scenario
     res = qg.run_scenario(f)
     assert res.columns == list(cli_trace)
     for col in res.columns:
-        assert same_bits(np.asarray(res[col]), cli_trace[col]), col
+        assert same_bits(raw(res, col), cli_trace[col]), col
     summary = json.loads((out / "summary.json").read_text())
     assert [s["time"] for s in summary["switches"]] == [e.time for e in res.switches]
     assert [s["speed"] for s in summary["switches"]] == [e.speed for e in res.switches]
@@ -54,7 +59,7 @@ def test_output_dir_writes_the_cli_files(scenarios: Path, tmp_path: Path) -> Non
         assert (tmp_path / "o" / name).is_file(), name
     back = read_trace_csv(tmp_path / "o" / "trace.csv")
     for col in res.columns:
-        assert same_bits(np.asarray(res[col]), back[col]), col
+        assert same_bits(raw(res, col), back[col]), col
     # The written scenario.toml repeats the run.
     again = qg.run_scenario(tmp_path / "o" / "scenario.toml")
     assert again.trace.tobytes() == res.trace.tobytes()
@@ -92,7 +97,8 @@ def test_simulator_run_equals_run_scenario_bit_for_bit() -> None:
     b = qg.Simulator(gait="trot", speed=3.0).run(6.0, speed=prof)
     assert a.columns == b.columns
     for col in a.columns:
-        assert same_bits(np.asarray(a[col]), np.asarray(b[col])), col
+        assert same_bits(raw(a, col), raw(b, col)), col
+        assert a[col].dtype == b[col].dtype and np.array_equal(a[col], b[col], equal_nan=True)
     assert [(e.time, e.kind) for e in a.events] == [(e.time, e.kind) for e in b.events]
     # The per-leg groups, views of one row-major matrix in both.
     for name in ("phase", "theta", "length", "contact", "active", "tau_hip", "tau_knee",

@@ -507,7 +507,9 @@ def test_to_pandas_has_the_cli_columns_and_the_same_values() -> None:
 
     res = qg.Simulator(gait="trot", speed=3.0).run(1.0, every=10)
     df = res.to_pandas()
-    assert isinstance(df, pd.DataFrame) and list(df.columns) == qg.TRACE_COLUMNS
+    # Indexed by time; the other trace.csv columns, in order.
+    assert isinstance(df, pd.DataFrame) and list(df.columns) == qg.TRACE_COLUMNS[1:]
+    assert df.index.name == "time" and df.index.to_numpy().tobytes() == res.time.tobytes()
     assert len(df) == len(res) == 100
     np.testing.assert_array_equal(df["theta_RF"].to_numpy(), res.theta[:, 1])
     ev = res.events_to_pandas()
@@ -518,11 +520,15 @@ def test_run_result_lookups_repr_and_dict() -> None:
     res = qg.Simulator(gait="walk", speed=1.0).run(0.5, speed=qg.speed_step(1.0, 3.0, 0.1))
     assert list(res) == res.columns == qg.TRACE_COLUMNS
     d = res.to_dict()
-    assert list(d) == qg.TRACE_COLUMNS and d["X"] is res["X"]
+    assert list(d) == qg.TRACE_COLUMNS and d["x"] is res["x"] is res.x
+    assert res["theta_LH"] is res["theta_LH"] and np.shares_memory(res["theta_LH"], res.trace)
     with pytest.raises(KeyError) as e:
         res["theta_XX"]
     assert e.value.args[0] == ("no trace column 'theta_XX'; columns are "
                                + ", ".join(qg.TRACE_COLUMNS))
+    for old in ("X", "Xdot", "FX_LF", "r_LF", "tau_h_RH", "E_model", "D1", "theta"):
+        with pytest.raises(KeyError):
+            res[old]
     assert repr(res) == ("RunResult(rows=500, duration=0.5 s, switches=0, final_gait='walk', "
                          "halted=None)")
     assert res.gait_names == ["walk", "trot", "gallop"] and res.params == qg.Params()
@@ -564,9 +570,9 @@ def test_the_scalar_columns_are_what_their_names_say() -> None:
     # (measured: to 1.1e-16 m; 3x, rounded up).
     for pos, rate in ((res.x, res.xdot), (res.y, res.ydot), (res.psi, res.psidot)):
         np.testing.assert_allclose(np.diff(pos), dt * rate[1:], rtol=0, atol=4e-16)
-    np.testing.assert_array_equal(res.position, np.column_stack([res["X"], res["Y"], res["psi"]]))
+    np.testing.assert_array_equal(res.position, np.column_stack([res["x"], res["y"], res["psi"]]))
     np.testing.assert_array_equal(res.velocity,
-                                  np.column_stack([res["Xdot"], res["Ydot"], res["psidot"]]))
+                                  np.column_stack([res["xdot"], res["ydot"], res["psidot"]]))
     # The walk's CPG targets sit on their stable fixed points (docs/MODEL.md section 4): D1 = pi
     # (beta > beta0), D2 = 2 pi beta.
     np.testing.assert_array_equal(res.d1, np.full(len(res), math.pi))

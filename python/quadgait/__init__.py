@@ -14,6 +14,7 @@ Quick start::
     result = sim.run(5.0, speed=qg.SpeedProfile.steps(1.0, [(2.0, 3.0)]))
     result.switches          # [Event(time=..., kind='switch', from='walk', to='trot', ...)]
     result.theta.shape       # (5000, 4): leg angles, rad, legs LF, RF, LH, RH
+    result.to_pandas()       # indexed by time; units in df.attrs["units"]
     qg.plot.transition(result).savefig("walk-to-trot.png")
 
     # Gait maps at scale: every core by default, any concurrent.futures.Executor, or Dask.
@@ -61,7 +62,7 @@ from ._core import (
     sweeps,
 )
 from ._helpers import paper_speed_steps, speed_step, switch_speed_ratios
-from ._run import RunResult, Simulator, run_scenario
+from ._run import COLUMNS, Column, RunResult, Simulator, run_scenario
 from ._sweep import SweepFrames, SweepResult, run_sweep_task, run_sweep_tasks, sweep
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -71,10 +72,12 @@ __version__: str = _core.__version__
 
 __all__ = [
     "__version__",
+    "COLUMNS",
     "LEG_NAMES",
     "MAX_SPEED",
     "TRACE_COLUMNS",
     "Body",
+    "Column",
     "Command",
     "Control",
     "Controller",

@@ -5,9 +5,21 @@ from __future__ import annotations
 import copy
 import os
 from functools import cached_property
-from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Union
+from typing import (
+    Any,
+    Callable,
+    Dict,
+    Iterator,
+    List,
+    Mapping,
+    NamedTuple,
+    Optional,
+    Tuple,
+    Union,
+)
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 from ._core import Event, Params, SimulationError, SpeedProfile
@@ -16,28 +28,65 @@ SpeedArg = Union[float, int, SpeedProfile, Callable[[float], float], None]
 
 _LEGS = tuple(_core.LEG_NAMES)
 
-# Python attribute -> trace column prefix of the per-leg groups.
-_LEG_GROUPS = {
-    "phase": "phase",
-    "theta": "theta",
-    "length": "r",
-    "tau_hip": "tau_h",
-    "tau_knee": "tau_k",
-    "tau_ankle": "tau_a",
-    "force_x": "FX",
-    "force_y": "FY",
-    "friction": "friction",
-    "hip_target": "hip_target",
+
+class Column(NamedTuple):
+    """One entry of the trace's column table: a trace column, or a per-leg group of four
+    (``NAME_LF NAME_RF NAME_LH NAME_RH``). The table is ``quadgait_scenario::COLUMNS`` in
+    Rust, the one source of the trace.csv header, ``RunResult``'s attributes and
+    ``RunResult.to_pandas()``; ``quadgait.COLUMNS`` lists it in trace order."""
+
+    name: str
+    """The column (or the group's prefix), also the ``RunResult`` attribute."""
+    unit: str
+    """SI symbol (``s``, ``m``, ``rad``, ``m/s``, ``rad/s``, ``N``, ``N m``, ``J/m``),
+    ``1`` if dimensionless, empty for a flag or an index."""
+    kind: str
+    """``"float"``, ``"bool"`` (0 or 1 in the trace) or ``"int"``."""
+    per_leg: bool
+    """A group of four columns, legs LF, RF, LH, RH."""
+    of_step: bool
+    """True: a value of the step that ends at ``time``; False: the state at ``time``."""
+    description: str
+    """What it is."""
+
+    def trace_names(self) -> List[str]:
+        """The trace columns of this entry: its name, or the group's four ``NAME_LEG``."""
+        if self.per_leg:
+            return [f"{self.name}_{leg}" for leg in _LEGS]
+        return [self.name]
+
+
+COLUMNS: Tuple[Column, ...] = tuple(Column(**c) for c in _core._trace_column_table())
+"""The trace's column table, in trace order (see ``Column``)."""
+
+_BY_NAME: Dict[str, Column] = {c.name: c for c in COLUMNS}
+# Trace column -> (its entry, leg index or None).
+_TRACE: Dict[str, Tuple[Column, Optional[int]]] = {
+    n: (c, (i if c.per_leg else None)) for c in COLUMNS for i, n in enumerate(c.trace_names())
 }
+_DTYPES = {"float": np.float64, "bool": np.bool_, "int": np.int64}
+
+
+def _typed(raw: np.ndarray, kind: str) -> np.ndarray:
+    """A trace slice as its kind's dtype: the float64 view itself, or a read-only copy."""
+    if kind == "float":
+        return raw
+    out = raw != 0.0 if kind == "bool" else raw.astype(np.int64)
+    out.flags.writeable = False
+    return out
 
 
 class RunResult:
     """A simulated run: the trace as numpy arrays, the events and a summary.
 
     Rows are the recorded steps (every ``every`` steps, plus the last one); ``time`` is
-    the end of each recorded step. 1-D arrays have shape ``(n,)``; per-leg arrays have
-    shape ``(n, 4)`` with columns LF, RF, LH, RH. ``result["theta_LF"]`` gives any trace
-    column by its CLI name (see ``columns``). Arrays are read-only views of the data.
+    the end of each recorded step.
+
+    One attribute per entry of ``quadgait.COLUMNS`` (the column table; each docstring
+    gives the unit): 1-D arrays of shape ``(n,)``, per-leg groups ``(n, 4)`` with columns
+    LF, RF, LH, RH; flags (``contact``, ``active``) as bool, ``gait`` as int64, the rest
+    float64. ``result["force_x_LF"]`` gives any trace column by its trace.csv name (see
+    ``columns``), in its dtype. Arrays are read-only (float ones views of ``trace``).
     """
 
     def __init__(
@@ -51,8 +100,7 @@ class RunResult:
         trace.flags.writeable = False
         self._matrix = trace
         self._index = {name: j for j, name in enumerate(_core.TRACE_COLUMNS)}
-        columns = {name: trace[:, j] for name, j in self._index.items()}
-        self._columns = columns
+        self._cache: Dict[str, np.ndarray] = {}
         self.events: List[Event] = list(events)
         """Every touch-down, lift-off, switch and halt, in order (``Event``)."""
         self.summary: Dict[str, Any] = summary
@@ -68,24 +116,41 @@ class RunResult:
 
     # -- columns ------------------------------------------------------------------------
 
+    def _column(self, name: str) -> np.ndarray:
+        """The attribute of table entry ``name``: (n,) or (n, 4), in its kind's dtype."""
+        out = self._cache.get(name)
+        if out is None:
+            c = _BY_NAME[name]
+            j = self._index[c.trace_names()[0]]
+            raw = self._matrix[:, j : j + len(_LEGS)] if c.per_leg else self._matrix[:, j]
+            out = self._cache[name] = _typed(raw, c.kind)
+        return out
+
     @property
     def columns(self) -> List[str]:
         """Trace column names, in the CLI's trace.csv order."""
-        return list(self._columns)
+        return list(_core.TRACE_COLUMNS)
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
-            return self._columns[name]
+            c, leg = _TRACE[name]
         except KeyError:
             raise KeyError(
-                f"no trace column {name!r}; columns are {', '.join(self._columns)}"
+                f"no trace column {name!r}; columns are {', '.join(_core.TRACE_COLUMNS)}"
             ) from None
+        key = f"{c.name}_{_LEGS[leg]}" if leg is not None else c.name
+        out = self._cache.get(key)
+        if out is None:
+            out = self._column(c.name)
+            if leg is not None:
+                out = self._cache[key] = out[:, leg]
+        return out
 
     def __len__(self) -> int:
-        return len(self._columns["time"])
+        return int(self._matrix.shape[0])
 
     def __iter__(self) -> Iterator[str]:
-        return iter(self._columns)
+        return iter(_core.TRACE_COLUMNS)
 
     def __repr__(self) -> str:
         s = self.summary
@@ -95,189 +160,246 @@ class RunResult:
             f"halted={self.halted!r})"
         )
 
-    def _legs(self, prefix: str) -> np.ndarray:
-        j = self._index[f"{prefix}_{_LEGS[0]}"]
-        return self._matrix[:, j : j + len(_LEGS)]
-
     @property
     def trace(self) -> np.ndarray:
         """The whole trace as one (n, len(columns)) float64 array, columns in the order of
-        ``columns``."""
+        ``columns`` (flags 0/1, the gait index as a float)."""
         return self._matrix
 
-    @property
-    def time(self) -> np.ndarray:
-        """Time at the end of each recorded step, s."""
-        return self._columns["time"]
+    # BEGIN GENERATED COLUMNS by scripts/gen_columns.py: edit the table, not this block
 
     @property
-    def x(self) -> np.ndarray:
-        """Trunk position X (forward), m."""
-        return self._columns["X"]
+    def time(self) -> npt.NDArray[np.float64]:
+        """Simulated time, steps * dt: the end of the step the row follows. Unit: s. Shape
+        (n,), float64. The state at ``time``.
+        """
+        return self._column("time")
 
     @property
-    def y(self) -> np.ndarray:
-        """Trunk height Y, m."""
-        return self._columns["Y"]
+    def x(self) -> npt.NDArray[np.float64]:
+        """Trunk position X, forward. Unit: m. Shape (n,), float64. The state at ``time``.
+        """
+        return self._column("x")
 
     @property
-    def psi(self) -> np.ndarray:
-        """Trunk attitude psi from the downward vertical, rad (pi/2 = level)."""
-        return self._columns["psi"]
+    def y(self) -> npt.NDArray[np.float64]:
+        """Trunk height Y. Unit: m. Shape (n,), float64. The state at ``time``."""
+        return self._column("y")
 
     @property
-    def xdot(self) -> np.ndarray:
-        """Forward speed Xdot (measured), m/s."""
-        return self._columns["Xdot"]
-
-    speed = xdot
-
-    @property
-    def ydot(self) -> np.ndarray:
-        """Vertical speed Ydot, m/s."""
-        return self._columns["Ydot"]
+    def psi(self) -> npt.NDArray[np.float64]:
+        """Trunk attitude psi, from the downward vertical (pi/2 = level). Unit: rad. Shape
+        (n,), float64. The state at ``time``.
+        """
+        return self._column("psi")
 
     @property
-    def psidot(self) -> np.ndarray:
-        """Pitch rate, rad/s."""
-        return self._columns["psidot"]
+    def xdot(self) -> npt.NDArray[np.float64]:
+        """Forward speed Xdot of the trunk (measured). Unit: m/s. Shape (n,), float64. The
+        state at ``time``.
+        """
+        return self._column("xdot")
+
+    @property
+    def ydot(self) -> npt.NDArray[np.float64]:
+        """Vertical speed Ydot. Unit: m/s. Shape (n,), float64. The state at ``time``."""
+        return self._column("ydot")
+
+    @property
+    def psidot(self) -> npt.NDArray[np.float64]:
+        """Pitch rate psidot. Unit: rad/s. Shape (n,), float64. The state at ``time``."""
+        return self._column("psidot")
+
+    @property
+    def speed_command(self) -> npt.NDArray[np.float64]:
+        """Commanded forward speed Xdot_d of the step. Unit: m/s. Shape (n,), float64. Of
+        the step that ends at ``time``.
+        """
+        return self._column("speed_command")
+
+    @property
+    def gait(self) -> npt.NDArray[np.int64]:
+        """Ladder index of the gait in force (0 = the slowest; RunResult.gait_names names
+        them). Unit: none. Shape (n,), int64. The state at ``time``.
+        """
+        return self._column("gait")
+
+    @property
+    def beta(self) -> npt.NDArray[np.float64]:
+        """Duty factor of the gait in force. Unit: 1 (dimensionless). Shape (n,), float64.
+        The state at ``time``.
+        """
+        return self._column("beta")
+
+    @property
+    def d1(self) -> npt.NDArray[np.float64]:
+        """Phase-difference target D1 of the CPG (right minus left). Unit: rad. Shape (n,),
+        float64. The state at ``time``.
+        """
+        return self._column("d1")
+
+    @property
+    def d2(self) -> npt.NDArray[np.float64]:
+        """Phase-difference target D2 of the CPG (fore minus ipsilateral hind). Unit: rad.
+        Shape (n,), float64. The state at ``time``.
+        """
+        return self._column("d2")
+
+    @property
+    def phase(self) -> npt.NDArray[np.float64]:
+        """Oscillator phase phi, in [0, 2 pi). Unit: rad. Shape (n, 4), legs LF, RF, LH, RH
+        (trace columns ``phase_LF`` ... ``phase_RH``), float64. The state at ``time``.
+        """
+        return self._column("phase")
+
+    @property
+    def theta(self) -> npt.NDArray[np.float64]:
+        """Leg angle theta from the downward vertical, positive with the foot behind the
+        hip. Unit: rad. Shape (n, 4), legs LF, RF, LH, RH (trace columns ``theta_LF`` ...
+        ``theta_RH``), float64. The state at ``time``.
+        """
+        return self._column("theta")
+
+    @property
+    def length(self) -> npt.NDArray[np.float64]:
+        """Leg length r. Unit: m. Shape (n, 4), legs LF, RF, LH, RH (trace columns
+        ``length_LF`` ... ``length_RH``), float64. The state at ``time``.
+        """
+        return self._column("length")
+
+    @property
+    def contact(self) -> npt.NDArray[np.bool_]:
+        """Foot on the ground. Unit: none. Shape (n, 4), legs LF, RF, LH, RH (trace columns
+        ``contact_LF`` ... ``contact_RH``), bool. The state at ``time``.
+        """
+        return self._column("contact")
+
+    @property
+    def active(self) -> npt.NDArray[np.bool_]:
+        """Leg in stance and producing force during the step (the unilateral active set).
+        Unit: none. Shape (n, 4), legs LF, RF, LH, RH (trace columns ``active_LF`` ...
+        ``active_RH``), bool. Of the step that ends at ``time``.
+        """
+        return self._column("active")
+
+    @property
+    def tau_hip(self) -> npt.NDArray[np.float64]:
+        """Hip torque T_h. Unit: N m. Shape (n, 4), legs LF, RF, LH, RH (trace columns
+        ``tau_hip_LF`` ... ``tau_hip_RH``), float64. Of the step that ends at ``time``.
+        """
+        return self._column("tau_hip")
+
+    @property
+    def tau_knee(self) -> npt.NDArray[np.float64]:
+        """Knee (axial) force T_k. Unit: N. Shape (n, 4), legs LF, RF, LH, RH (trace columns
+        ``tau_knee_LF`` ... ``tau_knee_RH``), float64. Of the step that ends at ``time``.
+        """
+        return self._column("tau_knee")
+
+    @property
+    def tau_ankle(self) -> npt.NDArray[np.float64]:
+        """Ankle torque T_a. Unit: N m. Shape (n, 4), legs LF, RF, LH, RH (trace columns
+        ``tau_ankle_LF`` ... ``tau_ankle_RH``), float64. Of the step that ends at ``time``.
+        """
+        return self._column("tau_ankle")
+
+    @property
+    def force_x(self) -> npt.NDArray[np.float64]:
+        """Horizontal ground reaction F_X on the foot. Unit: N. Shape (n, 4), legs LF, RF,
+        LH, RH (trace columns ``force_x_LF`` ... ``force_x_RH``), float64. Of the step that
+        ends at ``time``.
+        """
+        return self._column("force_x")
+
+    @property
+    def force_y(self) -> npt.NDArray[np.float64]:
+        """Vertical ground reaction F_Y on the foot. Unit: N. Shape (n, 4), legs LF, RF, LH,
+        RH (trace columns ``force_y_LF`` ... ``force_y_RH``), float64. Of the step that ends
+        at ``time``.
+        """
+        return self._column("force_y")
+
+    @property
+    def friction(self) -> npt.NDArray[np.float64]:
+        """Friction ratio |F_X| / F_Y the leg needs not to slip (0 for a leg producing no
+        vertical force). Unit: 1 (dimensionless). Shape (n, 4), legs LF, RF, LH, RH (trace
+        columns ``friction_LF`` ... ``friction_RH``), float64. Of the step that ends at
+        ``time``.
+        """
+        return self._column("friction")
+
+    @property
+    def hip_target(self) -> npt.NDArray[np.float64]:
+        """Hip-angle target theta_d of eqs (20), (21) the step drove the leg toward. Unit:
+        rad. Shape (n, 4), legs LF, RF, LH, RH (trace columns ``hip_target_LF`` ...
+        ``hip_target_RH``), float64. Of the step that ends at ``time``.
+        """
+        return self._column("hip_target")
+
+    @property
+    def energy_model(self) -> npt.NDArray[np.float64]:
+        """Eq (1) at the speed the switching rule read, in the gait in force. Unit: J/m.
+        Shape (n,), float64. Of the step that ends at ``time``.
+        """
+        return self._column("energy_model")
+
+    @property
+    def amplitude(self) -> npt.NDArray[np.float64]:
+        """Eq (15) amplitude Theta at the speed the switching rule read. Unit: rad. Shape
+        (n,), float64. Of the step that ends at ``time``.
+        """
+        return self._column("amplitude")
+
+    @property
+    def muscle_hip_per_m(self) -> npt.NDArray[np.float64]:
+        """Measured muscle energy at the hip joint rate theta + psi per distance, since time
+        0 (NaN before the trunk has moved). Unit: J/m. Shape (n,), float64. The state at
+        ``time``.
+        """
+        return self._column("muscle_hip_per_m")
+
+    @property
+    def muscle_theta_per_m(self) -> npt.NDArray[np.float64]:
+        """Measured muscle energy at the leg angle rate theta per distance, since time 0
+        (NaN before the trunk has moved). Unit: J/m. Shape (n,), float64. The state at
+        ``time``.
+        """
+        return self._column("muscle_theta_per_m")
+
+    @property
+    def basal_per_m(self) -> npt.NDArray[np.float64]:
+        """Measured basal energy (eq 14) per distance, since time 0 (NaN before the trunk
+        has moved). Unit: J/m. Shape (n,), float64. The state at ``time``.
+        """
+        return self._column("basal_per_m")
+
+    @property
+    def cot(self) -> npt.NDArray[np.float64]:
+        """Mechanical cost of transport, work / (m g distance), since time 0 (NaN before the
+        trunk has moved). Unit: 1 (dimensionless). Shape (n,), float64. The state at
+        ``time``.
+        """
+        return self._column("cot")
+    # END GENERATED COLUMNS
+
+    @property
+    def speed(self) -> npt.NDArray[np.float64]:
+        """Forward speed of the trunk, m/s: ``xdot`` under another name."""
+        return self.xdot
 
     @cached_property
-    def position(self) -> np.ndarray:
-        """Trunk pose (X, Y, psi), shape (n, 3): m, m, rad."""
+    def position(self) -> npt.NDArray[np.float64]:
+        """Trunk pose (x, y, psi), shape (n, 3): m, m, rad."""
         out = np.column_stack([self.x, self.y, self.psi])
         out.flags.writeable = False
         return out
 
     @cached_property
-    def velocity(self) -> np.ndarray:
-        """Trunk velocity (Xdot, Ydot, psidot), shape (n, 3): m/s, m/s, rad/s."""
+    def velocity(self) -> npt.NDArray[np.float64]:
+        """Trunk velocity (xdot, ydot, psidot), shape (n, 3): m/s, m/s, rad/s."""
         out = np.column_stack([self.xdot, self.ydot, self.psidot])
         out.flags.writeable = False
         return out
-
-    @property
-    def speed_command(self) -> np.ndarray:
-        """Commanded forward speed, m/s."""
-        return self._columns["speed_command"]
-
-    @cached_property
-    def gait(self) -> np.ndarray:
-        """Ladder index of the gait (int array)."""
-        out = self._columns["gait"].astype(np.int64)
-        out.flags.writeable = False
-        return out
-
-    @property
-    def beta(self) -> np.ndarray:
-        """Duty factor of the gait in force."""
-        return self._columns["beta"]
-
-    @property
-    def d1(self) -> np.ndarray:
-        """Phase-difference target D1 (right minus left), rad."""
-        return self._columns["D1"]
-
-    @property
-    def d2(self) -> np.ndarray:
-        """Phase-difference target D2 (fore minus ipsilateral hind), rad."""
-        return self._columns["D2"]
-
-    @cached_property
-    def phase(self) -> np.ndarray:
-        """Oscillator phases, (n, 4), rad in [0, 2 pi)."""
-        return self._legs("phase")
-
-    @cached_property
-    def theta(self) -> np.ndarray:
-        """Leg (hip) angles theta from the downward vertical, (n, 4), rad; positive with
-        the foot behind the hip."""
-        return self._legs("theta")
-
-    @cached_property
-    def length(self) -> np.ndarray:
-        """Leg lengths r, (n, 4), m."""
-        return self._legs("r")
-
-    @cached_property
-    def contact(self) -> np.ndarray:
-        """Foot on the ground after the step, (n, 4), bool."""
-        out = self._legs("contact") != 0.0
-        out.flags.writeable = False
-        return out
-
-    @cached_property
-    def active(self) -> np.ndarray:
-        """Stance legs producing force during the step (unilateral active set), (n, 4),
-        bool."""
-        out = self._legs("active") != 0.0
-        out.flags.writeable = False
-        return out
-
-    @cached_property
-    def tau_hip(self) -> np.ndarray:
-        """Hip torques T_h, (n, 4), N m."""
-        return self._legs("tau_h")
-
-    @cached_property
-    def tau_knee(self) -> np.ndarray:
-        """Knee (axial) forces T_k, (n, 4), N."""
-        return self._legs("tau_k")
-
-    @cached_property
-    def tau_ankle(self) -> np.ndarray:
-        """Ankle torques T_a, (n, 4), N m."""
-        return self._legs("tau_a")
-
-    @cached_property
-    def force_x(self) -> np.ndarray:
-        """Horizontal ground reactions F_X, (n, 4), N."""
-        return self._legs("FX")
-
-    @cached_property
-    def force_y(self) -> np.ndarray:
-        """Vertical ground reactions F_Y, (n, 4), N."""
-        return self._legs("FY")
-
-    @cached_property
-    def friction(self) -> np.ndarray:
-        """Friction ratio |F_X| / F_Y each leg needs not to slip, (n, 4)."""
-        return self._legs("friction")
-
-    @cached_property
-    def hip_target(self) -> np.ndarray:
-        """Hip-angle targets theta_d of eqs (20), (21), (n, 4), rad."""
-        return self._legs("hip_target")
-
-    @property
-    def energy_model(self) -> np.ndarray:
-        """Eq (1) at the speed the switching rule read, in the gait in force, J/m."""
-        return self._columns["E_model"]
-
-    @property
-    def amplitude(self) -> np.ndarray:
-        """Eq (15) amplitude Theta at the speed the rule read, rad."""
-        return self._columns["amplitude"]
-
-    @property
-    def muscle_hip_per_m(self) -> np.ndarray:
-        """Measured muscle energy at the hip joint rate per distance since the start, J/m."""
-        return self._columns["muscle_hip_per_m"]
-
-    @property
-    def muscle_theta_per_m(self) -> np.ndarray:
-        """Measured muscle energy at the leg angle rate per distance since the start, J/m."""
-        return self._columns["muscle_theta_per_m"]
-
-    @property
-    def basal_per_m(self) -> np.ndarray:
-        """Measured basal energy per distance since the start, J/m."""
-        return self._columns["basal_per_m"]
-
-    @property
-    def cot(self) -> np.ndarray:
-        """Mechanical cost of transport since the start (dimensionless)."""
-        return self._columns["cot"]
 
     # -- events and summary -------------------------------------------------------------
 
@@ -314,19 +436,32 @@ class RunResult:
         return Params.from_dict({k: scenario[k] for k in sections})
 
     def to_dict(self) -> Dict[str, np.ndarray]:
-        """The trace columns as a dict of arrays (CLI names)."""
-        return dict(self._columns)
+        """The trace columns as a dict of arrays: trace.csv names, each in its dtype (as
+        ``result[name]``)."""
+        return {name: self[name] for name in _core.TRACE_COLUMNS}
+
+    def units(self) -> Dict[str, str]:
+        """The unit of each trace column (trace.csv names; ``""`` for a flag or an
+        index, ``"1"`` if dimensionless), from the column table."""
+        return {n: _TRACE[n][0].unit for n in _core.TRACE_COLUMNS}
 
     def to_pandas(self) -> Any:
-        """The trace as a ``pandas.DataFrame`` with the CLI's column names (needs pandas:
-        ``pip install quadgait[pandas]``)."""
+        """The trace as a ``pandas.DataFrame`` indexed by ``time`` (s), one column per
+        other trace.csv column: ``contact_*`` and ``active_*`` bool, ``gait`` int64, the
+        rest float64; ``df.attrs["units"]`` maps every column (and ``time``) to its unit.
+        Needs pandas: ``pip install quadgait[pandas]``."""
         try:
             import pandas as pd  # type: ignore[import-untyped]
         except ImportError as e:  # pragma: no cover - exercised without pandas only
             raise ImportError(
                 "RunResult.to_pandas needs pandas: pip install 'quadgait[pandas]'"
             ) from e
-        return pd.DataFrame({k: np.asarray(v) for k, v in self._columns.items()})
+        index = pd.Index(np.array(self.time), name="time")
+        df = pd.DataFrame(
+            {n: self[n] for n in _core.TRACE_COLUMNS if n != "time"}, index=index
+        )
+        df.attrs["units"] = self.units()
+        return df
 
     def events_to_pandas(self) -> Any:
         """The events as a ``pandas.DataFrame`` (one row per event)."""

@@ -68,8 +68,23 @@ fn listing(dir: &Path) -> Vec<String> {
     v
 }
 
-/// A trace file is complete: a header of 66 names, exactly `rows` rows of 66 numbers, a
-/// final newline, and the last row at `end` s (the last step is always recorded).
+/// The trace header the column table describes: each entry's name, a per-leg group as
+/// `NAME_LF NAME_RF NAME_LH NAME_RH`.
+fn table_header() -> Vec<String> {
+    let mut names = Vec::new();
+    for c in quadgait_scenario::COLUMNS {
+        if c.per_leg {
+            names.extend(["LF", "RF", "LH", "RH"].map(|leg| format!("{}_{leg}", c.name)));
+        } else {
+            names.push(c.name.to_string());
+        }
+    }
+    names
+}
+
+/// A trace file is complete: the column table's header of 66 names, exactly `rows` rows
+/// of 66 numbers, a final newline, and the last row at `end` s (the last step is always
+/// recorded).
 fn assert_complete_trace(path: &Path, end: f64, rows: usize) {
     let t = fs::read_to_string(path).unwrap();
     assert!(
@@ -80,7 +95,8 @@ fn assert_complete_trace(path: &Path, end: f64, rows: usize) {
     let mut lines = t.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header.len(), TRACE_COLUMNS);
-    assert_eq!(header[0], "time");
+    assert_eq!(header, table_header());
+    assert_eq!(header[..5], ["time", "x", "y", "psi", "xdot"]);
     let mut last = f64::NAN;
     let mut count = 0;
     for l in lines {
@@ -220,7 +236,7 @@ fn default_run_works_from_an_empty_folder_and_switches_at_the_predicted_speeds()
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let (it, iv) = (
         header.iter().position(|c| *c == "time").unwrap(),
-        header.iter().position(|c| *c == "Xdot").unwrap(),
+        header.iter().position(|c| *c == "xdot").unwrap(),
     );
     let rows: Vec<(f64, f64)> = lines
         .map(|l| {

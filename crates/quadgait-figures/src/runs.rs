@@ -285,7 +285,7 @@ fn record(
     let theta = leg_columns("theta");
     let contact = leg_columns("contact");
     let mut tr = Trace {
-        speed: column("Xdot"),
+        speed: column("xdot"),
         command: column("speed_command"),
         gait: column("gait").iter().map(|&g| g as usize).collect(),
         theta_deg: (0..time.len())

@@ -113,6 +113,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::paper_experiments, m)?)?;
     m.add_function(wrap_pyfunction!(cli::_cli_main, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::_trace_column_table, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweeps, m)?)?;
     m.add_function(wrap_pyfunction!(_native_run_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(_native_scenario_seconds, m)?)?;

@@ -126,6 +126,26 @@ pub fn _run_scenario<'py>(
     Ok((matrix, events, summary))
 }
 
+/// The trace's column table, `quadgait_scenario::COLUMNS` (the one table of the trace.csv
+/// header, `RunResult`'s attributes and `to_pandas()`): a list of dicts `{"name", "unit",
+/// "kind", "per_leg", "of_step", "description"}` in trace order, `kind` one of `"float"`,
+/// `"bool"`, `"int"`. `quadgait.COLUMNS` holds them as named tuples.
+#[pyfunction]
+pub fn _trace_column_table(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let list = PyList::empty(py);
+    for c in quadgait_scenario::COLUMNS {
+        let d = PyDict::new(py);
+        d.set_item("name", c.name)?;
+        d.set_item("unit", c.unit)?;
+        d.set_item("kind", c.kind.as_str())?;
+        d.set_item("per_leg", c.per_leg)?;
+        d.set_item("of_step", c.of_step)?;
+        d.set_item("description", c.description)?;
+        list.append(d)?;
+    }
+    Ok(list)
+}
+
 /// A scenario validated and returned as a dict of its full schema (defaults filled in).
 #[pyfunction]
 pub fn load_scenario<'py>(

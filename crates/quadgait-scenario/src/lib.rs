@@ -8,8 +8,9 @@
 //! parameter list), an initial gait and speed, a [`SpeedProfile`] and what to record.
 //! [`run()`] steps the model and returns a [`RunOutput`]: the sampled [`Trace`], every event
 //! and a [`Summary`] (through the one run loop, [`quadgait_core::run`], and the one
-//! [`Recorder`]); [`RunOutput::write_to`] writes `trace.csv`, `events.csv`,
-//! `summary.json` and `scenario.toml` atomically; [`run_to_folder`] streams a run of any
+//! [`Recorder`]; the trace's columns, with their units, are the one table [`COLUMNS`]);
+//! [`RunOutput::write_to`] writes `trace.csv`, `events.csv`, `summary.json` and
+//! `scenario.toml` atomically; [`run_to_folder`] streams a run of any
 //! length to its folder in bounded memory, stoppable between blocks (the CLI's way).
 //! [`PAPER_EXPERIMENTS`] embeds the
 //! paper's scenario files (`scenarios/`: the steady runs of Fig. 9, the speed steps of
@@ -36,6 +37,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod columns;
 pub mod error;
 pub mod folder;
 pub mod load;
@@ -49,6 +51,9 @@ pub mod scenario;
 pub mod stream;
 pub mod write;
 
+pub use columns::{
+    column_of, trace_columns, trace_units, Column, ColumnKind, COLUMNS, TRACE_COLUMNS,
+};
 pub use error::{Located, ScenarioError};
 pub use load::{Format, KeyPath};
 pub use paper::{shipped, shipped_names, PaperExperiment, PAPER_EXPERIMENTS};
@@ -56,9 +61,8 @@ pub use plan::Plan;
 pub use preset::{preset_names, preset_params, preset_table, DEFAULT_PRESET, PRESETS};
 pub use profile::{ProfileError, Ramp, SpeedPoint, SpeedProfile};
 pub use record::{
-    ladder_summary, record_run, trace_columns, trace_row, EnergySummary, EventRecord, GaitSummary,
-    HaltRecord, PredictedSwitch, Recorder, Recording, RunSummary, Software, SwitchRecord, Trace,
-    TRACE_COLUMNS,
+    ladder_summary, record_run, trace_row, EnergySummary, EventRecord, GaitSummary, HaltRecord,
+    PredictedSwitch, Recorder, Recording, RunSummary, Software, SwitchRecord, Trace,
 };
 pub use run::{run, run_plan, RunOutput, Summary};
 pub use scenario::{Initial, Output, Scenario, MAX_STEPS, MAX_TRACE_ROWS};

@@ -1,84 +1,21 @@
 //! Recording a run: the one recorder of every front end. It reads the state after each
-//! step of [`quadgait_core::run`] and keeps the sampled [`Trace`], every event with its
-//! time, and what the [`RunSummary`] needs; the CLI, `run_scenario`, Python's
-//! `Simulator.run`, the sweeps and the figures all record through it.
+//! step of [`quadgait_core::run`] and keeps the sampled [`Trace`] (columns:
+//! [`crate::columns`]), every event with its time, and what the [`RunSummary`] needs; the
+//! CLI, `run_scenario`, Python's `Simulator.run`, the sweeps and the figures all record
+//! through it.
 
+use crate::columns::{trace_columns, LEADING, LEG_GROUPS, TRACE_COLUMNS, TRAILING};
 use quadgait_core::{
     Data, EnergyTotals, Event, HaltReason, Model, RunError, StepReport, LEG_NAMES,
 };
 use serde::Serialize;
 
-/// Columns of the trace before the per-leg groups.
-const BASE: [&str; 12] = [
-    "time",
-    "X",
-    "Y",
-    "psi",
-    "Xdot",
-    "Ydot",
-    "psidot",
-    "speed_command",
-    "gait",
-    "beta",
-    "D1",
-    "D2",
-];
-/// Per-leg column groups, each suffixed `_LF _RF _LH _RH`.
-const PER_LEG: [&str; 12] = [
-    "phase",
-    "theta",
-    "r",
-    "contact",
-    "active",
-    "tau_h",
-    "tau_k",
-    "tau_a",
-    "FX",
-    "FY",
-    "friction",
-    "hip_target",
-];
-/// Columns after the per-leg groups.
-const TAIL: [&str; 6] = [
-    "E_model",
-    "amplitude",
-    "muscle_hip_per_m",
-    "muscle_theta_per_m",
-    "basal_per_m",
-    "cot",
-];
-
-/// Number of trace columns.
-pub const TRACE_COLUMNS: usize = BASE.len() + 4 * PER_LEG.len() + TAIL.len();
-
-/// Names of the trace columns, in order. Units: `time` s; `X`, `Y` m; `psi` rad (from the
-/// downward vertical, pi/2 level); `Xdot`, `Ydot` m/s; `psidot` rad/s; `speed_command` m/s;
-/// `gait` ladder index; `beta` duty factor; `D1`, `D2` rad (phase-difference targets);
-/// per leg `phase` rad, `theta` rad (positive with the foot behind the hip), `r` m,
-/// `contact` and `active` 0/1, `tau_h` N m, `tau_k` N, `tau_a` N m, `FX`, `FY` N (ground
-/// reaction), `friction` |FX|/FY, `hip_target` rad; `E_model` J/m (eq 1 at the speed the
-/// rule read), `amplitude` rad (eq 15), `muscle_hip_per_m`, `muscle_theta_per_m`,
-/// `basal_per_m` J/m (measured since the start, per distance), `cot` (mechanical cost of
-/// transport since the start).
-///
-/// State columns (pose, rates, phases, theta, r, contact) are the values at `time`;
-/// `active`, torques, forces and the energy terms belong to the step that ends at `time`.
-pub fn trace_columns() -> Vec<String> {
-    let mut c: Vec<String> = BASE.iter().map(|s| s.to_string()).collect();
-    for g in PER_LEG {
-        for leg in LEG_NAMES {
-            c.push(format!("{g}_{leg}"));
-        }
-    }
-    c.extend(TAIL.iter().map(|s| s.to_string()));
-    c
-}
-
 /// Sampled time series in one row-major buffer: row `r` is
 /// `values()[r * TRACE_COLUMNS..(r + 1) * TRACE_COLUMNS]`, in the order of
-/// [`trace_columns`]. The one trace layout of the project: the CLI writes it as trace.csv,
-/// Python hands the buffer to numpy as an `(n, TRACE_COLUMNS)` array without a copy, and the
-/// figures read their series from it.
+/// [`trace_columns`] (names, units and meanings: [`crate::COLUMNS`]). The one trace
+/// layout of the project: the CLI writes it as trace.csv, Python hands the buffer to numpy
+/// as an `(n, TRACE_COLUMNS)` array without a copy, and the figures read their series from
+/// it.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Trace {
     values: Vec<f64>,
@@ -457,13 +394,14 @@ impl Recorder {
         let every = every.map(|e| e.max(1));
         let rows = every.map_or(0, |e| (steps / e).saturating_add(1));
         let k_quarter = steps - steps / 4;
+        let trace = Trace::with_capacity(usize::try_from(rows).unwrap_or(usize::MAX).min(1 << 16));
         Self {
             every,
             planned: steps,
             start: *data,
             k_quarter,
             x_quarter: (k_quarter == 0).then_some(data.plant.position[0]),
-            trace: Trace::with_capacity(usize::try_from(rows).unwrap_or(usize::MAX).min(1 << 16)),
+            trace,
             events: Vec::new(),
             milestones: Vec::new(),
             halted: false,
@@ -647,63 +585,75 @@ pub fn ladder_summary(model: &Model, names: &[String]) -> (Vec<GaitSummary>, Vec
     (gaits, predicted)
 }
 
-/// One trace row, in the order of [`trace_columns`], after a step: `data` as it is after
+/// One trace row, in the order of [`crate::COLUMNS`], after a step: `data` as it is after
 /// the step (the row's time is `data.time`), `report` what the step returned. The row
 /// builder of the one [`Recorder`].
 #[inline]
 pub fn trace_row(model: &Model, data: &Data, report: &StepReport) -> [f64; TRACE_COLUMNS] {
+    row(model, data, report)
+}
+
+/// The row builder: the state columns from `data`, the step's from `report`. Positional
+/// for speed (it runs after every step): the array lengths tie it to the table's shape at
+/// compile time, and
+/// `tests/front_ends.rs::every_trace_column_holds_the_quantity_it_is_named_for` each
+/// named column to its quantity.
+#[inline]
+fn row(model: &Model, data: &Data, report: &StepReport) -> [f64; TRACE_COLUMNS] {
     let mut r = [0.0; TRACE_COLUMNS];
-    let d = &report.diagnostics;
     let p = &data.plant;
     let cpg = data.controller.cpg();
+    let d = &report.diagnostics;
     let gait = d.gait;
-    let base = [
-        data.time,
-        p.position[0],
-        p.position[1],
-        p.position[2],
-        p.velocity[0],
-        p.velocity[1],
-        p.velocity[2],
-        d.speed_command,
-        gait.index() as f64,
-        model.gait(gait).beta,
-        cpg.d1,
-        cpg.d2,
+    let leading: [f64; LEADING] = [
+        data.time,             // time
+        p.position[0],         // x
+        p.position[1],         // y
+        p.position[2],         // psi
+        p.velocity[0],         // xdot
+        p.velocity[1],         // ydot
+        p.velocity[2],         // psidot
+        d.speed_command,       // speed_command
+        gait.index() as f64,   // gait
+        model.gait(gait).beta, // beta
+        cpg.d1,                // d1
+        cpg.d2,                // d2
     ];
-    r[..BASE.len()].copy_from_slice(&base);
-    let mut j = BASE.len();
+    r[..LEADING].copy_from_slice(&leading);
+    let mut j = LEADING;
     let b = |x: bool| if x { 1.0 } else { 0.0 };
-    for group in 0..PER_LEG.len() {
+    // The match below has one arm per group.
+    const _: () = assert!(LEG_GROUPS == 12);
+    for group in 0..LEG_GROUPS {
         for i in 0..LEG_NAMES.len() {
             let leg = &d.legs[i];
             r[j] = match group {
-                0 => cpg.phase[i],
-                1 => p.legs[i].theta,
-                2 => p.legs[i].length,
-                3 => b(p.legs[i].contact),
-                4 => b(leg.active),
-                5 => leg.tau[0],
-                6 => leg.tau[1],
-                7 => leg.tau[2],
-                8 => leg.force[0],
-                9 => leg.force[1],
-                10 => leg.friction_ratio,
-                _ => leg.hip_target,
+                0 => cpg.phase[i],         // phase
+                1 => p.legs[i].theta,      // theta
+                2 => p.legs[i].length,     // length
+                3 => b(p.legs[i].contact), // contact
+                4 => b(leg.active),        // active
+                5 => leg.tau[0],           // tau_hip
+                6 => leg.tau[1],           // tau_knee
+                7 => leg.tau[2],           // tau_ankle
+                8 => leg.force[0],         // force_x
+                9 => leg.force[1],         // force_y
+                10 => leg.friction_ratio,  // friction
+                _ => leg.hip_target,       // hip_target
             };
             j += 1;
         }
     }
     let e = &data.energy;
     let body = &model.params().body;
-    let tail = [
-        d.energy,
-        d.amplitude,
-        e.muscle_hip_per_distance(),
-        e.muscle_theta_per_distance(),
-        e.basal_per_distance(),
-        e.cost_of_transport(body.mass, body.gravity),
+    let trailing: [f64; TRAILING] = [
+        d.energy,                                     // energy_model
+        d.amplitude,                                  // amplitude
+        e.muscle_hip_per_distance(),                  // muscle_hip_per_m
+        e.muscle_theta_per_distance(),                // muscle_theta_per_m
+        e.basal_per_distance(),                       // basal_per_m
+        e.cost_of_transport(body.mass, body.gravity), // cot
     ];
-    r[j..].copy_from_slice(&tail);
+    r[j..].copy_from_slice(&trailing);
     r
 }

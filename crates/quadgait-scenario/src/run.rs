@@ -80,8 +80,8 @@ pub fn run_plan(plan: &Plan) -> Result<RunOutput, ScenarioError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::columns::{trace_columns, TRACE_COLUMNS};
     use crate::profile::{SpeedPoint, SpeedProfile};
-    use crate::record::{trace_columns, TRACE_COLUMNS};
     use quadgait_core::{Event, HaltReason};
 
     /// `x` wrapped to [-pi, pi).
@@ -94,23 +94,6 @@ mod tests {
         let mut s = Scenario::new("t", duration, profile);
         s.initial.gait = Some(gait.into());
         s
-    }
-
-    #[test]
-    fn columns_follow_the_contract() {
-        let c = trace_columns();
-        assert_eq!(c.len(), TRACE_COLUMNS);
-        assert_eq!(TRACE_COLUMNS, 66);
-        assert_eq!(&c[..3], &["time", "X", "Y"]);
-        assert_eq!(
-            &c[12..16],
-            &["phase_LF", "phase_RF", "phase_LH", "phase_RH"]
-        );
-        assert_eq!(c[TRACE_COLUMNS - 1], "cot");
-        let mut u = c.clone();
-        u.sort();
-        u.dedup();
-        assert_eq!(u.len(), c.len(), "duplicate column names");
     }
 
     #[test]

@@ -39,8 +39,8 @@ every = 1
 
     let last = |name: &str| *out.trace.column(name).unwrap().last().unwrap();
     let p = &sim.data.plant;
-    assert_eq!(last("X").to_bits(), p.position[0].to_bits());
-    assert_eq!(last("Xdot").to_bits(), p.velocity[0].to_bits());
+    assert_eq!(last("x").to_bits(), p.position[0].to_bits());
+    assert_eq!(last("xdot").to_bits(), p.velocity[0].to_bits());
     assert_eq!(last("theta_RH").to_bits(), p.legs[3].theta.to_bits());
     assert_eq!(last("time").to_bits(), sim.data.time.to_bits());
     let runner: Vec<f64> = out.summary.run.switches.iter().map(|w| w.time).collect();
@@ -83,18 +83,18 @@ every = 1
         let g = r.diagnostics.gait.index();
         let mut want: Vec<(String, f64)> = vec![
             ("time".into(), d.time),
-            ("X".into(), p.position[0]),
-            ("Y".into(), p.position[1]),
+            ("x".into(), p.position[0]),
+            ("y".into(), p.position[1]),
             ("psi".into(), p.position[2]),
-            ("Xdot".into(), p.velocity[0]),
-            ("Ydot".into(), p.velocity[1]),
+            ("xdot".into(), p.velocity[0]),
+            ("ydot".into(), p.velocity[1]),
             ("psidot".into(), p.velocity[2]),
             ("speed_command".into(), v),
             ("gait".into(), g as f64),
             ("beta".into(), [0.75, 0.5, 0.25][g]),
-            ("D1".into(), cpg.d1),
-            ("D2".into(), cpg.d2),
-            ("E_model".into(), r.diagnostics.energy),
+            ("d1".into(), cpg.d1),
+            ("d2".into(), cpg.d2),
+            ("energy_model".into(), r.diagnostics.energy),
             ("amplitude".into(), r.diagnostics.amplitude),
             (
                 "muscle_hip_per_m".into(),
@@ -115,14 +115,14 @@ every = 1
             for (name, value) in [
                 ("phase", cpg.phase[i]),
                 ("theta", p.legs[i].theta),
-                ("r", p.legs[i].length),
+                ("length", p.legs[i].length),
                 ("contact", flag(p.legs[i].contact)),
                 ("active", flag(l.active)),
-                ("tau_h", l.tau[0]),
-                ("tau_k", l.tau[1]),
-                ("tau_a", l.tau[2]),
-                ("FX", l.force[0]),
-                ("FY", l.force[1]),
+                ("tau_hip", l.tau[0]),
+                ("tau_knee", l.tau[1]),
+                ("tau_ankle", l.tau[2]),
+                ("force_x", l.force[0]),
+                ("force_y", l.force[1]),
                 ("friction", l.friction_ratio),
                 ("hip_target", l.hip_target),
             ] {
@@ -130,6 +130,14 @@ every = 1
             }
         }
         assert_eq!(want.len(), 66);
+        if k == 0 {
+            // The names checked by hand are the header the table makes.
+            let mut names: Vec<&str> = want.iter().map(|(n, _)| n.as_str()).collect();
+            let mut header = quadgait_scenario::trace_columns();
+            names.sort();
+            header.sort();
+            assert_eq!(names, header);
+        }
         for (name, value) in &want {
             let got = col(name)[k];
             // Energies per metre are ratios the runner forms the same way; the rest are
