@@ -51,7 +51,8 @@ def _unit(c: Dict[str, Any]) -> str:
 def _first_row(c: Dict[str, Any]) -> str:
     if not c["of_step"]:
         return "The state at ``time``."
-    return "Of the step that ends at ``time``."
+    none = "False" if c["kind"] == "bool" else "NaN"
+    return f"Of the step that ends at ``time``: {none} in the first row."
 
 
 def _wrap(text: str, indent: str, width: int = 92) -> List[str]:

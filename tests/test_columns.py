@@ -1,6 +1,6 @@
 """The trace's one column table (quadgait_scenario::COLUMNS): the trace.csv header, the
-RunResult attributes and to_pandas() all follow it, and its units are the quantities'
-own."""
+RunResult attributes and to_pandas() all follow it, its units are the quantities' own,
+and every front end's first row is the state its run starts from."""
 
 from __future__ import annotations
 
@@ -79,7 +79,7 @@ def trot() -> qg.RunResult:
 
 def test_attributes_have_the_tables_shapes_and_dtypes(trot: qg.RunResult) -> None:
     n = len(trot)
-    assert n == 2000
+    assert n == 2001
     for c in qg.COLUMNS:
         a = getattr(trot, c.name)
         assert a.shape == ((n, 4) if c.per_leg else (n,)), c.name
@@ -131,7 +131,6 @@ def test_the_units_are_the_quantities_own(trot: qg.RunResult) -> None:
     dt = p.dt
     assert unit["time"] == "s"
     np.testing.assert_allclose(np.diff(trot.time), dt, rtol=1e-9)
-    assert trot.time[0] == pytest.approx(dt)
     # Every position and its rate: unit U and U/s, and the rate is the position's change
     # per second (a mean over the run; semi-implicit Euler makes it exact step by step).
     for pos in ("x", "y", "psi"):
@@ -176,3 +175,56 @@ def test_the_units_are_the_quantities_own(trot: qg.RunResult) -> None:
     e = trot.summary["energy"]
     assert trot.basal_per_m[-1] == pytest.approx(e["basal_per_m"], rel=1e-12)
     assert trot.cot[-1] == pytest.approx(e["cost_of_transport"], rel=1e-12)
+
+
+def test_the_first_row_is_the_state_before_the_run() -> None:
+    sim = qg.Simulator(gait="trot", speed=3.0)
+    fresh = sim.state
+    first = sim.run(0.5, speed=4.0)
+    before = sim.state
+    res = sim.run(0.25, every=7)
+    for r, s in ((first, fresh), (res, before)):
+        assert r.time[0] == s.time
+        assert (r.x[0], r.y[0], r.psi[0]) == tuple(s.position)
+        assert (r.xdot[0], r.ydot[0], r.psidot[0]) == tuple(s.velocity)
+        assert r.gait[0] == s.gait and (r.d1[0], r.d2[0]) == (s.d1, s.d2)
+        assert tuple(r.phase[0]) == tuple(s.phase) and tuple(r.theta[0]) == tuple(s.theta)
+        assert tuple(r.length[0]) == tuple(s.length)
+        assert tuple(r.contact[0]) == tuple(s.contact)
+        # The columns of a step have no value there: NaN, and no leg active.
+        for c in qg.COLUMNS:
+            if c.of_step and c.kind == "float":
+                assert np.all(np.isnan(getattr(r, c.name)[0])), c.name
+            if c.of_step and c.kind == "bool":
+                assert not getattr(r, c.name)[0].any(), c.name
+            if not c.of_step and c.kind == "float" and c.name not in (
+                    "muscle_hip_per_m", "muscle_theta_per_m", "basal_per_m", "cot"):
+                assert not np.any(np.isnan(getattr(r, c.name))), c.name
+    assert fresh.time == 0.0 and before.time == 0.5
+    # Energies per metre since time 0: none before the trunk has moved; a continued run
+    # carries them on.
+    assert np.isnan(first.cot[0]) and res.cot[0] == first.cot[-1]
+    # Then a row every 7 steps and the last: 1 + ceil(250 / 7) rows.
+    assert len(res) == 1 + math.ceil(250 / 7)
+    assert res.time.tolist()[-1] == pytest.approx(0.75)
+
+
+def test_run_scenario_and_the_cli_begin_at_the_start_too(tmp_path: Path, cli: Path) -> None:
+    scen = {"name": "s", "duration": 0.05, "initial": {"gait": "gallop", "speed": 9.0},
+            "speed": {"profile": "constant", "value": 9.0}, "output": {"every": 1}}
+    res = qg.run_scenario(scen, output_dir=tmp_path / "o")
+    start = qg.Simulator(gait="gallop", speed=9.0).state
+    assert len(res) == 51 and res.time[0] == 0.0 and res.x[0] == start.position[0]
+    assert tuple(res.theta[0]) == tuple(start.theta)
+    header = (tmp_path / "o" / "trace.csv").read_text().splitlines()[0]
+    assert header.split(",") == qg.TRACE_COLUMNS
+    toml = tmp_path / "s.toml"
+    toml.write_text('name = "s"\nduration = 0.05\n[initial]\ngait = "gallop"\nspeed = 9.0\n'
+                    '[speed]\nprofile = "constant"\nvalue = 9.0\n[output]\nevery = 1\n')
+    subprocess.run([str(cli), "run", str(toml), "-o", str(tmp_path / "c")], check=True,
+                   capture_output=True)
+    lines = (tmp_path / "c" / "trace.csv").read_text().splitlines()
+    assert lines[0].split(",") == qg.TRACE_COLUMNS and len(lines) == 1 + 51
+    row = dict(zip(qg.TRACE_COLUMNS, lines[1].split(",")))
+    assert float(row["time"]) == 0.0 and float(row["x"]) == start.position[0]
+    assert row["speed_command"] == "NaN" and row["force_y_LF"] == "NaN" and row["active_LF"] == "0"

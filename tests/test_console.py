@@ -74,7 +74,7 @@ def test_shipped_scenarios_and_sweeps_can_be_named(scenarios: Path) -> None:
         assert qg.load_scenario(name) == qg.load_scenario(scenarios / f"{name}.toml"), name
     by_name = qg.run_scenario("walk-to-trot")
     by_path = qg.run_scenario(scenarios / "walk-to-trot.toml")
-    assert np.array_equal(by_name.trace, by_path.trace)
+    assert by_name.trace.tobytes() == by_path.trace.tobytes()
     assert qg.sweeps() == ["animals", "default-map", "ratio-and-mass"]
     sweeps_dir = scenarios.parent / "sweeps"
     for name in qg.sweeps():

@@ -242,9 +242,10 @@ def test_any_parameters_give_a_result_or_a_clean_error(ch, gait, speed, later) -
         # Only a time step so small that 0.3 s cannot be held in memory is refused.
         assert e.field == "duration" and p.dt < 1e-7, (e, p.dt)
         return
-    assert len(res) <= max(1, round(0.3 / p.dt))
+    # The start, then every step.
+    assert len(res) <= 1 + round(0.3 / p.dt)
     if res.halted is None:
-        assert not res.fell and len(res) == max(1, round(0.3 / p.dt))
+        assert not res.fell and len(res) == 1 + round(0.3 / p.dt)
         # A valid command is taken (the step may halt the run, it does not raise); any
         # other is refused.
         if 0 <= later <= qg.MAX_SPEED:

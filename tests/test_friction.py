@@ -58,8 +58,10 @@ def test_a_bad_friction_coefficient_names_the_field(bad: float) -> None:
 def test_a_run_above_its_friction_stops_with_a_slip_naming_the_leg() -> None:
     free = qg.Simulator(qg.Params(enabled=False), gait="walk", speed=1.0).run(3.0)
     peak = free.summary["peak_friction"]
-    # Independent of the summary: the largest friction cell of the trace.
-    assert peak == float(np.max(free.friction)) and peak > 0.05
+    # Independent of the summary: the largest friction cell of the trace (after the first
+    # row, the start, which has no step and so NaN).
+    assert np.isnan(free.friction[0]).all()
+    assert peak == float(np.max(free.friction[1:])) and peak > 0.05
     assert not free.fell and free.halted is None
 
     sim = qg.Simulator(qg.Params(enabled=False, friction=0.5 * peak), gait="walk", speed=1.0)

@@ -45,6 +45,8 @@ def test_same_arrays_bit_for_bit_as_the_cli_trace(name: str, cli: Path, scenario
     assert res.columns == list(cli_trace)
     for col in res.columns:
         assert same_bits(raw(res, col), cli_trace[col]), col
+    # The first row is the start, at t = 0, with no step's values (NaN).
+    assert cli_trace["time"][0] == 0.0 and np.isnan(cli_trace["speed_command"][0])
     summary = json.loads((out / "summary.json").read_text())
     assert [s["time"] for s in summary["switches"]] == [e.time for e in res.switches]
     assert [s["speed"] for s in summary["switches"]] == [e.speed for e in res.switches]
@@ -178,15 +180,17 @@ def test_a_scenario_that_falls_is_reported_and_strict_raises() -> None:
     expected = yd - g * dt * dt * k * (k + 1) / 2
     assert expected[-1] <= 0.0 < expected[-2]
     assert res.fell and res.halted == "fall: the trunk reached the ground"
-    assert len(res) == res.summary["steps"] == flight + 50, (flight, len(res))
+    # Rows: the start, then every step (so row k is after step k).
+    assert len(res) == res.summary["steps"] + 1 == flight + 50, (flight, len(res))
     # Measured: equal to 6.7e-16 m (rounding); the tolerance is 3x that, rounded up.
     np.testing.assert_allclose(res.y[flight + 1:], expected, rtol=0, atol=2e-15)
     assert not res.contact[flight:].any(), "no foot touched down on the way"
     assert res.summary["falls"] == 1 and res.events[-1].kind == "halt"
-    assert res.events[-1].time == pytest.approx(len(res) * dt, rel=1e-12)
+    assert res.events[-1].time == pytest.approx(res.time[-1], rel=1e-12)
+    assert res.time[-1] == pytest.approx(res.summary["steps"] * dt, rel=1e-12)
     with pytest.raises(qg.SimulationError) as e:
         qg.run_scenario(free_fall_scenario(), strict=True)
-    assert e.value.reason == res.halted and e.value.time == pytest.approx(len(res) * dt)
+    assert e.value.reason == res.halted and e.value.time == pytest.approx(res.time[-1])
     assert e.value.result.trace.tobytes() == res.trace.tobytes()
     # The same scenario at normal gravity does not fall.
     normal = free_fall_scenario()

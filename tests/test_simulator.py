@@ -60,9 +60,9 @@ def test_step_returns_the_step_s_diagnostics() -> None:
 def test_run_returns_numpy_arrays_of_the_right_shapes() -> None:
     sim = qg.Simulator(gait="walk", speed=1.0)
     res = sim.run(2.0)
-    n = 2000
+    n = 2001  # the start, then 2000 steps
     assert len(res) == n
-    assert res.time.shape == (n,) and res.time[-1] == pytest.approx(2.0)
+    assert res.time.shape == (n,) and res.time[0] == 0.0 and res.time[-1] == pytest.approx(2.0)
     np.testing.assert_allclose(np.diff(res.time), 0.001, rtol=1e-9)
     for name in ("phase", "theta", "length", "contact", "active", "tau_hip", "tau_knee",
                  "tau_ankle", "force_x", "force_y", "friction", "hip_target"):
@@ -78,7 +78,7 @@ def test_run_returns_numpy_arrays_of_the_right_shapes() -> None:
     assert res.trace is res.trace and not res.trace.flags.writeable
     assert res.trace.shape == (n, len(qg.TRACE_COLUMNS))
     assert np.shares_memory(res.theta, res.trace) and np.shares_memory(res.x, res.trace)
-    assert res.summary["steps"] == n and res.summary["duration"] == pytest.approx(2.0)
+    assert res.summary["steps"] == n - 1 and res.summary["duration"] == pytest.approx(2.0)
     assert res.summary["final_gait"] == "walk" and res.fell is False and res.halted is None
     # A walk (beta = 3/4, the legs a quarter cycle apart) has one foot in the air at a
     # time: 3 feet down at every step, except where a touch-down and the next lift-off fall
@@ -95,7 +95,11 @@ def test_run_returns_numpy_arrays_of_the_right_shapes() -> None:
 
 def test_run_every_subsamples_and_keeps_the_last_step() -> None:
     res = qg.Simulator().run(1.0, every=300)
-    np.testing.assert_allclose(res.time, [0.3, 0.6, 0.9, 1.0])
+    np.testing.assert_allclose(res.time, [0.0, 0.3, 0.6, 0.9, 1.0])
+    # A run of no steps is its start alone.
+    sim = qg.Simulator(gait="trot", speed=3.0)
+    none = sim.run(0.0)
+    assert len(none) == 1 and none.time[0] == 0.0 and none.x[0] == sim.state.position[0]
 
 
 @pytest.mark.parametrize("case", qg.paper_speed_steps(), ids=lambda c: c.name)
@@ -149,7 +153,7 @@ def test_run_equals_stepping_by_hand() -> None:
     a = qg.Simulator(gait="walk", speed=1.0)
     res = a.run(1.0, speed=prof)
     b = qg.Simulator(gait="walk", speed=1.0)
-    xs = []
+    xs = [b.state.position[0]]
     for k in range(1000):
         b.step(prof.at(k * 0.001))
         xs.append(b.state.position[0])
@@ -166,11 +170,14 @@ def test_a_continued_run_equals_one_run_bit_for_bit() -> None:
     sim = qg.Simulator(gait="walk", speed=1.0)
     first = sim.run(0.7, speed=prof)
     rest = sim.run(2.0, speed=prof)
-    assert first.trace.shape == (700, len(qg.TRACE_COLUMNS))
-    assert rest.trace.shape == (2000, len(qg.TRACE_COLUMNS))
-    assert np.vstack([first.trace, rest.trace]).tobytes() == whole.trace.tobytes()
+    assert first.trace.shape == (701, len(qg.TRACE_COLUMNS))
+    assert rest.trace.shape == (2001, len(qg.TRACE_COLUMNS))
+    # The continued run starts with the state the first ended in (its step's values NaN).
+    assert np.vstack([first.trace, rest.trace[1:]]).tobytes() == whole.trace.tobytes()
+    state = [not c.of_step for c in qg.COLUMNS for _ in c.trace_names()]
+    assert rest.trace[0, state].tobytes() == first.trace[-1, state].tobytes()
     # time is steps * dt on every row, not t0 + k dt.
-    steps = np.arange(701, 2701, dtype=np.float64)
+    steps = np.arange(700, 2701, dtype=np.float64)
     assert rest.time.tobytes() == (steps * dt).tobytes()
     assert rest.summary["start_time"] == 700 * dt and rest.summary["steps"] == 2000
     scenario = qg.run_scenario({
@@ -191,7 +198,8 @@ def test_a_profile_step_lands_on_the_same_step_from_every_front_end() -> None:
     prof = qg.speed_step(1.0, 1.2, big_t)
 
     def first_fast(commands: np.ndarray) -> int:
-        return int(np.flatnonzero(commands == 1.2)[0])
+        # Step index of the first fast command (a run's row 0 is its start, no step).
+        return int(np.flatnonzero(commands[1:] == 1.2)[0])
 
     fresh = qg.Simulator(gait="walk", speed=1.0).run(2.0, speed=prof)
     sim = qg.Simulator(gait="walk", speed=1.0)
@@ -201,7 +209,7 @@ def test_a_profile_step_lands_on_the_same_step_from_every_front_end() -> None:
     called.run(0.7, speed=prof)
     by_callable = called.run(1.3, speed=prof.at)
     stepped = qg.Simulator(gait="walk", speed=1.0)
-    by_hand = []
+    by_hand = [math.nan]
     for _ in range(2000):
         by_hand.append(stepped.step(prof.at(stepped.state.time)).speed_command)
     scenario = qg.run_scenario({
@@ -364,15 +372,16 @@ def kicked_walk(p: qg.Params, v_down: float, **kwargs) -> qg.Simulator:
 
 
 def euler_heights(p: qg.Params, v_down: float, n: int) -> np.ndarray:
-    """The oscillator from (Y_d, -v_down) by semi-implicit Euler: heights after each of n
-    steps."""
+    """The oscillator from (Y_d, -v_down) by semi-implicit Euler: the height at the start
+    and after each of n steps (n + 1 values, as a run's rows)."""
     m, k, b, yd, dt = p.body.mass, p.control.k_y, p.control.b_y, p.control.height, p.dt
     y, v = yd, -v_down
-    out = np.empty(n)
+    out = np.empty(n + 1)
+    out[0] = y
     for i in range(n):
         v += dt * (-(k / m) * (y - yd) - (b / m) * v)
         y += dt * v
-        out[i] = y
+        out[i + 1] = y
     return out
 
 
@@ -397,9 +406,9 @@ def test_a_kick_below_v_crit_sags_as_the_closed_form_and_walks_on() -> None:
         v = 0.8 * v_crit(p)
         res = kicked_walk(p, v).run(2.0)
         assert not res.fell and res.halted is None and res.summary["falls"] == 0
-        assert len(res) == round(2.0 / dt) and res.switches == []
+        assert len(res) == 1 + round(2.0 / dt) and res.switches == []
         low = int(np.argmin(res.y))
-        expected = euler_heights(p, v, low + 1)
+        expected = euler_heights(p, v, low)
         assert int(np.argmin(expected)) == low, "the lowest point on the same step"
         np.testing.assert_allclose(res.y[: low + 1], expected, rtol=0, atol=EULER_ABS)
         lows[dt] = res.y[low]
@@ -421,7 +430,7 @@ def test_a_kick_above_v_crit_is_a_fall_reported_and_strict_raises() -> None:
     v = 1.1 * v_crit(p)
     heights = euler_heights(p, v, 1000)
     assert heights[0] > 0.0 and heights.min() <= 0.0
-    n = int(np.argmax(heights <= 0.0)) + 1  # steps from the kick to the ground, halt included
+    n = int(np.argmax(heights <= 0.0))  # steps from the kick to the ground, halt included
     sim = kicked_walk(p, v)
     res = sim.run(5.0)
     assert res.fell and res.halted == "fall: the trunk reached the ground"
@@ -431,14 +440,14 @@ def test_a_kick_above_v_crit_is_a_fall_reported_and_strict_raises() -> None:
     assert res.events[-1].kind == "halt" and res.events[-1].reason == res.halted
     assert res.events[-1].time == pytest.approx(1.0 + n * p.dt, rel=1e-12)
     assert sum(e.kind == "halt" for e in res.events) == 1
-    assert len(res) == n, "the halting step is the last row"
-    np.testing.assert_allclose(res.y, heights[:n], rtol=0, atol=EULER_ABS)
+    assert len(res) == 1 + n, "the start, every step, the halting step the last row"
+    np.testing.assert_allclose(res.y, heights[: n + 1], rtol=0, atol=EULER_ABS)
     assert res.y[-1] <= 0.0 < res.y[-2]
     # run(strict=True) raises, with the partial result.
     with pytest.raises(qg.SimulationError) as e:
         kicked_walk(p, v).run(5.0, strict=True)
     assert e.value.reason == res.halted and e.value.time == pytest.approx(1.0 + n * p.dt)
-    assert e.value.result.fell and len(e.value.result) == n
+    assert e.value.result.fell and len(e.value.result) == 1 + n
     assert str(e.value).startswith(res.halted)
     # So does a strict simulator's run, and a non-strict run below v_crit does not.
     with pytest.raises(qg.SimulationError):
@@ -510,7 +519,7 @@ def test_to_pandas_has_the_cli_columns_and_the_same_values() -> None:
     # Indexed by time; the other trace.csv columns, in order.
     assert isinstance(df, pd.DataFrame) and list(df.columns) == qg.TRACE_COLUMNS[1:]
     assert df.index.name == "time" and df.index.to_numpy().tobytes() == res.time.tobytes()
-    assert len(df) == len(res) == 100
+    assert len(df) == len(res) == 101
     np.testing.assert_array_equal(df["theta_RF"].to_numpy(), res.theta[:, 1])
     ev = res.events_to_pandas()
     assert set(ev["kind"]) == {"touch_down", "lift_off"} and len(ev) == len(res.events)
@@ -529,7 +538,7 @@ def test_run_result_lookups_repr_and_dict() -> None:
     for old in ("X", "Xdot", "FX_LF", "r_LF", "tau_h_RH", "E_model", "D1", "theta"):
         with pytest.raises(KeyError):
             res[old]
-    assert repr(res) == ("RunResult(rows=500, duration=0.5 s, switches=0, final_gait='walk', "
+    assert repr(res) == ("RunResult(rows=501, duration=0.5 s, switches=0, final_gait='walk', "
                          "halted=None)")
     assert res.gait_names == ["walk", "trot", "gallop"] and res.params == qg.Params()
 
@@ -578,16 +587,21 @@ def test_the_scalar_columns_are_what_their_names_say() -> None:
     np.testing.assert_array_equal(res.d1, np.full(len(res), math.pi))
     np.testing.assert_array_equal(res.d2, np.full(len(res), 2 * math.pi * beta))
     assert set(res.beta.tolist()) == {beta} and set(res.gait.tolist()) == {0}
-    assert set(res.speed_command.tolist()) == {1.0}
-    # Eq (1) and eq (15) at the speed the rule read, the speed at the start of each step
-    # (measured: exact; 1e-15 leaves room for rounding).
-    read = np.concatenate([[1.0], res.xdot[:-1]])
-    np.testing.assert_allclose(res.energy_model, m.energy(read, beta), rtol=1e-15)
-    np.testing.assert_allclose(res.amplitude, m.amplitude(read, beta), rtol=1e-15)
+    # The first row is the start: no step, so no command (NaN); then 1 m/s on every step.
+    assert math.isnan(res.speed_command[0]) and set(res.speed_command[1:].tolist()) == {1.0}
+    # Eq (1) and eq (15) at the speed the rule read, the speed at the start of each step:
+    # the row before's (measured: exact; 1e-15 leaves room for rounding).
+    read = res.xdot[:-1]
+    assert read[0] == 1.0, "the start's speed"
+    np.testing.assert_allclose(res.energy_model[1:], m.energy(read, beta), rtol=1e-15)
+    np.testing.assert_allclose(res.amplitude[1:], m.amplitude(read, beta), rtol=1e-15)
+    assert np.isnan(res.energy_model[0]) and np.isnan(res.amplitude[0])
     # Basal energy per metre since the start: eq (1)'s basal power K2 / rho over the
-    # distance from the start at x = 0 (measured to 2.2e-16; 1e-15 is a few ulps).
+    # distance from the start at x = 0 (measured to 2.2e-16; 1e-15 is a few ulps); none at
+    # the start itself, before any distance.
     rho = beta / (1 - beta)
-    np.testing.assert_allclose(res.basal_per_m, m.k2 / rho * res.time / res.x,
+    assert res.x[0] == 0.0 and np.isnan(res.basal_per_m[0])
+    np.testing.assert_allclose(res.basal_per_m[1:], m.k2 / rho * res.time[1:] / res.x[1:],
                                rtol=1e-15)
     # The trunk stays level (psidot 6e-17 rad/s), so the hip joint rate theta + psi is the
     # leg rate: the two muscle energies agree.
@@ -607,7 +621,10 @@ def test_profile_times_are_the_simulators_clock_in_a_continued_run() -> None:
     sim.run(1.0)
     r = sim.run(1.0, speed=qg.SpeedProfile.steps(1.0, [(1.5, 2.0)]), every=1)
     t, v = r.time, r.speed_command
-    # Row k ends the step that began at t[k] - dt, commanded with the profile there.
+    # Row 0 is the start (t = 1 s, no step, NaN); row k ends the step that began at
+    # t[k] - dt, commanded with the profile there.
+    assert t[0] == 1.0 and math.isnan(v[0])
+    t, v = t[1:], v[1:]
     began = t - sim.params.dt
     assert np.all(v[began < 1.5 - 1e-9] == 1.0) and np.all(v[began > 1.5 + 1e-9] == 2.0)
     assert 0.49 < t[np.argmax(v == 2.0)] - 1.0 < 0.51
@@ -626,7 +643,7 @@ def test_restoring_a_state_restores_the_commanded_speed_too() -> None:
     sim.state = saved
     assert sim.speed == 3.0
     a, b = sim.run(0.5), reference.run(0.5)
-    assert np.array_equal(a.trace, b.trace)
+    assert a.trace.tobytes() == b.trace.tobytes()
     # Through a dict and a pickle the command comes along; a dict without it (a state
     # written before) leaves the simulator's command as it is.
     d = saved.to_dict()

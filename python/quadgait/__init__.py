@@ -13,7 +13,7 @@ Quick start::
     sim = qg.Simulator(gait="walk", speed=1.0)
     result = sim.run(5.0, speed=qg.SpeedProfile.steps(1.0, [(2.0, 3.0)]))
     result.switches          # [Event(time=..., kind='switch', from='walk', to='trot', ...)]
-    result.theta.shape       # (5000, 4): leg angles, rad, legs LF, RF, LH, RH
+    result.theta.shape       # (5001, 4): leg angles, rad, legs LF, RF, LH, RH (t = 0 first)
     result.to_pandas()       # indexed by time; units in df.attrs["units"]
     qg.plot.transition(result).savefig("walk-to-trot.png")
 

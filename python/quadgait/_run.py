@@ -45,7 +45,8 @@ class Column(NamedTuple):
     per_leg: bool
     """A group of four columns, legs LF, RF, LH, RH."""
     of_step: bool
-    """True: a value of the step that ends at ``time``; False: the state at ``time``."""
+    """True: a value of the step that ends at ``time`` (NaN in a run's first row, False
+    for a flag); False: the state at ``time``."""
     description: str
     """What it is."""
 
@@ -79,8 +80,13 @@ def _typed(raw: np.ndarray, kind: str) -> np.ndarray:
 class RunResult:
     """A simulated run: the trace as numpy arrays, the events and a summary.
 
-    Rows are the recorded steps (every ``every`` steps, plus the last one); ``time`` is
-    the end of each recorded step.
+    The first row is the state the run started from (``time`` 0 for a fresh simulator,
+    else the time it continued from); then one row every ``every`` steps, the last step
+    and a halting step, each after its step. Every front end records by this one rule
+    (``Simulator.run``, ``run_scenario``, the CLI's trace.csv). Columns of a step
+    (``Column.of_step``: the command, torques, forces, friction, hip targets, eq (1),
+    eq (15)) have no value in the first row: NaN there, and False for ``active``; reduce
+    them over ``[1:]`` or with ``np.nanmax`` and friends.
 
     One attribute per entry of ``quadgait.COLUMNS`` (the column table; each docstring
     gives the unit): 1-D arrays of shape ``(n,)``, per-leg groups ``(n, 4)`` with columns
@@ -170,8 +176,8 @@ class RunResult:
 
     @property
     def time(self) -> npt.NDArray[np.float64]:
-        """Simulated time, steps * dt: the end of the step the row follows. Unit: s. Shape
-        (n,), float64. The state at ``time``.
+        """Simulated time, steps * dt: the end of the step the row follows, or the start of
+        the run in its first row. Unit: s. Shape (n,), float64. The state at ``time``.
         """
         return self._column("time")
 
@@ -213,7 +219,7 @@ class RunResult:
     @property
     def speed_command(self) -> npt.NDArray[np.float64]:
         """Commanded forward speed Xdot_d of the step. Unit: m/s. Shape (n,), float64. Of
-        the step that ends at ``time``.
+        the step that ends at ``time``: NaN in the first row.
         """
         return self._column("speed_command")
 
@@ -278,28 +284,31 @@ class RunResult:
     def active(self) -> npt.NDArray[np.bool_]:
         """Leg in stance and producing force during the step (the unilateral active set).
         Unit: none. Shape (n, 4), legs LF, RF, LH, RH (trace columns ``active_LF`` ...
-        ``active_RH``), bool. Of the step that ends at ``time``.
+        ``active_RH``), bool. Of the step that ends at ``time``: False in the first row.
         """
         return self._column("active")
 
     @property
     def tau_hip(self) -> npt.NDArray[np.float64]:
         """Hip torque T_h. Unit: N m. Shape (n, 4), legs LF, RF, LH, RH (trace columns
-        ``tau_hip_LF`` ... ``tau_hip_RH``), float64. Of the step that ends at ``time``.
+        ``tau_hip_LF`` ... ``tau_hip_RH``), float64. Of the step that ends at ``time``: NaN
+        in the first row.
         """
         return self._column("tau_hip")
 
     @property
     def tau_knee(self) -> npt.NDArray[np.float64]:
         """Knee (axial) force T_k. Unit: N. Shape (n, 4), legs LF, RF, LH, RH (trace columns
-        ``tau_knee_LF`` ... ``tau_knee_RH``), float64. Of the step that ends at ``time``.
+        ``tau_knee_LF`` ... ``tau_knee_RH``), float64. Of the step that ends at ``time``:
+        NaN in the first row.
         """
         return self._column("tau_knee")
 
     @property
     def tau_ankle(self) -> npt.NDArray[np.float64]:
         """Ankle torque T_a. Unit: N m. Shape (n, 4), legs LF, RF, LH, RH (trace columns
-        ``tau_ankle_LF`` ... ``tau_ankle_RH``), float64. Of the step that ends at ``time``.
+        ``tau_ankle_LF`` ... ``tau_ankle_RH``), float64. Of the step that ends at ``time``:
+        NaN in the first row.
         """
         return self._column("tau_ankle")
 
@@ -307,7 +316,7 @@ class RunResult:
     def force_x(self) -> npt.NDArray[np.float64]:
         """Horizontal ground reaction F_X on the foot. Unit: N. Shape (n, 4), legs LF, RF,
         LH, RH (trace columns ``force_x_LF`` ... ``force_x_RH``), float64. Of the step that
-        ends at ``time``.
+        ends at ``time``: NaN in the first row.
         """
         return self._column("force_x")
 
@@ -315,7 +324,7 @@ class RunResult:
     def force_y(self) -> npt.NDArray[np.float64]:
         """Vertical ground reaction F_Y on the foot. Unit: N. Shape (n, 4), legs LF, RF, LH,
         RH (trace columns ``force_y_LF`` ... ``force_y_RH``), float64. Of the step that ends
-        at ``time``.
+        at ``time``: NaN in the first row.
         """
         return self._column("force_y")
 
@@ -324,7 +333,7 @@ class RunResult:
         """Friction ratio |F_X| / F_Y the leg needs not to slip (0 for a leg producing no
         vertical force). Unit: 1 (dimensionless). Shape (n, 4), legs LF, RF, LH, RH (trace
         columns ``friction_LF`` ... ``friction_RH``), float64. Of the step that ends at
-        ``time``.
+        ``time``: NaN in the first row.
         """
         return self._column("friction")
 
@@ -332,21 +341,22 @@ class RunResult:
     def hip_target(self) -> npt.NDArray[np.float64]:
         """Hip-angle target theta_d of eqs (20), (21) the step drove the leg toward. Unit:
         rad. Shape (n, 4), legs LF, RF, LH, RH (trace columns ``hip_target_LF`` ...
-        ``hip_target_RH``), float64. Of the step that ends at ``time``.
+        ``hip_target_RH``), float64. Of the step that ends at ``time``: NaN in the first
+        row.
         """
         return self._column("hip_target")
 
     @property
     def energy_model(self) -> npt.NDArray[np.float64]:
         """Eq (1) at the speed the switching rule read, in the gait in force. Unit: J/m.
-        Shape (n,), float64. Of the step that ends at ``time``.
+        Shape (n,), float64. Of the step that ends at ``time``: NaN in the first row.
         """
         return self._column("energy_model")
 
     @property
     def amplitude(self) -> npt.NDArray[np.float64]:
         """Eq (15) amplitude Theta at the speed the switching rule read. Unit: rad. Shape
-        (n,), float64. Of the step that ends at ``time``.
+        (n,), float64. Of the step that ends at ``time``: NaN in the first row.
         """
         return self._column("amplitude")
 
@@ -515,7 +525,16 @@ class Simulator(_core.Simulator):
         step, the clock every front end reads), a callable ``f(t) -> m/s`` of that same
         time (called once per step), or
         None for the last commanded speed. A number or a profile runs with the GIL
-        released. ``every`` keeps one trace row every ``every`` steps (and the last one).
+        released.
+
+        The trace's first row is the state before the run (``sim.state`` as it was: time
+        0 for a fresh simulator, else the time the run continues from), then one row
+        every ``every`` steps and the last step, each after its step: ``len(result) ==
+        1 + ceil(steps / every)`` unless the run halts (its halting step is then the last
+        row). The CLI's trace.csv and ``run_scenario`` follow the same rule. The columns
+        of a step (``Column.of_step``: the command, torques, forces, ...) are NaN in the
+        first row (``active`` False): no step of this run ends there. A run continued
+        from another so repeats the other's last state as its first row.
 
         A fall ends the run early: the result says so (``fell``, ``halted``), or, with
         ``strict`` (default: the simulator's), ``SimulationError`` is raised with the
@@ -557,7 +576,8 @@ def run_scenario(
     ``source`` is a path (TOML; JSON if it ends in ``.json``), the name of a scenario
     shipped with the package (``scenarios()`` lists them: ``"walk-to-trot"``,
     ``"default-ramp"``, ...) or a dict of the same schema (``name``, ``duration``, ``[speed]``, parameter sections, ``[initial]``,
-    ``[output]``: note ``output.every`` defaults to 10 steps). With ``output_dir`` the
+    ``[output]``: note ``output.every`` defaults to 10 steps). The trace's first row is
+    the starting state at t = 0, as in ``Simulator.run``. With ``output_dir`` the
     CLI's files (trace.csv, events.csv, summary.json, scenario.toml) are written there
     too, as one folder: swapped in whole, so the folder holds this run or the previous
     one, never a mix; a folder that holds other files is refused (``OSError``),

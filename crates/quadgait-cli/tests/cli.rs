@@ -83,8 +83,8 @@ fn table_header() -> Vec<String> {
 }
 
 /// A trace file is complete: the column table's header of 66 names, exactly `rows` rows
-/// of 66 numbers, a final newline, and the last row at `end` s (the last step is always
-/// recorded).
+/// of 66 numbers, a final newline, the first row at 0 s (the start) and the last at `end`
+/// s (the last step is always recorded).
 fn assert_complete_trace(path: &Path, end: f64, rows: usize) {
     let t = fs::read_to_string(path).unwrap();
     assert!(
@@ -97,6 +97,16 @@ fn assert_complete_trace(path: &Path, end: f64, rows: usize) {
     assert_eq!(header.len(), TRACE_COLUMNS);
     assert_eq!(header, table_header());
     assert_eq!(header[..5], ["time", "x", "y", "psi", "xdot"]);
+    let first: f64 = t
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(first, 0.0, "the first row is the start");
     let mut last = f64::NAN;
     let mut count = 0;
     for l in lines {
@@ -270,7 +280,7 @@ fn default_run_works_from_an_empty_folder_and_switches_at_the_predicted_speeds()
         assert!(t > 2.0);
     }
     // 74 000 steps, a row every 10 steps.
-    assert_complete_trace(&dir.join("trace.csv"), 74.0, 7400);
+    assert_complete_trace(&dir.join("trace.csv"), 74.0, 7401);
     // events.csv holds the same switches, in order, with the summary's bits.
     let events = read_events(&dir);
     assert_contacts_alternate(&events);
@@ -784,7 +794,7 @@ fn outputs_are_replaced_atomically() {
     let ok = quadgait(&cwd, &["run", "big.toml", "-o", "o"]);
     assert!(ok.status.success(), "{}", text(&ok.stderr));
     let dir = cwd.join("o");
-    assert_complete_trace(&dir.join("trace.csv"), 60.0, 60_000);
+    assert_complete_trace(&dir.join("trace.csv"), 60.0, 60_001);
     assert_no_temp_files(&dir);
     let first = fs::read(dir.join("trace.csv")).unwrap();
 
@@ -801,7 +811,7 @@ fn outputs_are_replaced_atomically() {
         std::thread::sleep(std::time::Duration::from_millis(delay_ms));
         let _ = child.kill();
         let _ = child.wait();
-        assert_complete_trace(&dir.join("trace.csv"), 60.0, 60_000);
+        assert_complete_trace(&dir.join("trace.csv"), 60.0, 60_001);
         serde_json::from_str::<serde_json::Value>(
             &fs::read_to_string(dir.join("summary.json")).unwrap(),
         )
@@ -821,10 +831,11 @@ fn outputs_are_replaced_atomically() {
 
 #[test]
 fn a_short_run_off_the_row_grid_keeps_every_row_and_the_last_step() {
-    // 37 steps recorded every 10: rows after steps 10, 20, 30 and the last, 37; and one
-    // step, one row. Short traces take the single-threaded formatting path.
+    // 37 steps recorded every 10: the start, rows after steps 10, 20, 30 and the last, 37;
+    // and one step, the start and one row. Short traces take the single-threaded
+    // formatting path.
     let cwd = temp("short");
-    for (duration, rows) in [("0.037", 4), ("0.001", 1), ("0.03", 3)] {
+    for (duration, rows) in [("0.037", 5), ("0.001", 2), ("0.03", 4)] {
         fs::write(
             cwd.join("s.toml"),
             GOOD.replace("duration = 1.0", &format!("duration = {duration}")),

@@ -40,7 +40,8 @@ fn whole_run(dir: &Path) -> Option<f64> {
     let duration = summary["duration"].as_f64().unwrap();
     assert_eq!(summary["scenario"]["duration"].as_f64(), Some(duration));
     let trace = fs::read_to_string(dir.join("trace.csv")).unwrap();
-    let rows = trace.lines().count() - 1;
+    // The header, the start, then a row after every step.
+    let rows = trace.lines().count() - 2;
     assert_eq!(
         rows as f64,
         (duration / 0.001).round(),

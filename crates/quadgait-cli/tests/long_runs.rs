@@ -132,19 +132,19 @@ fn a_1000_s_run_traced_every_step_streams_in_bounded_memory() {
         peak_kib < 64 * 1024,
         "peak resident memory {peak_kib} KiB, bound 65536 KiB"
     );
-    // Every row is there, in order, the last at t = 1000 s.
+    // Every row is there, in order: the start at t = 0, the last at t = 1000 s.
     let trace = fs::File::open(d.join("out/long/trace.csv")).unwrap();
     let (mut rows, mut last) = (0u64, String::new());
     for (i, line) in BufReader::new(trace).lines().enumerate() {
         let line = line.unwrap();
         if i > 0 {
             let t: f64 = line.split(',').next().unwrap().parse().unwrap();
-            assert!((t - i as f64 * 1e-3).abs() < 1e-9, "row {i}: t = {t}");
+            assert!((t - (i - 1) as f64 * 1e-3).abs() < 1e-9, "row {i}: t = {t}");
             rows += 1;
         }
         last = line;
     }
-    assert_eq!(rows, 1_000_000);
+    assert_eq!(rows, 1_000_001);
     assert!(
         last.starts_with("1000,") || last.starts_with("1000.0000"),
         "{last:.40}"

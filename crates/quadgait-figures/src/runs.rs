@@ -273,10 +273,12 @@ fn record(
             reason: h.reason.clone(),
         });
     }
-    // The figures' series, read from the one recorder's trace (a row after every step).
+    // The figures' series, read from the one recorder's trace: a row after every step,
+    // after the first row (the start, which has no step: its command is NaN; the stance
+    // intervals below begin from the start state itself).
     let column = |name: &str| {
         let j = quadgait_scenario::Trace::column_index(name).expect("a trace column");
-        rec.trace.column_at(j)
+        rec.trace.rows().skip(1).map(|r| r[j]).collect::<Vec<f64>>()
     };
     let time = column("time");
     let leg_columns = |prefix: &str| -> [Vec<f64>; NUM_LEGS] {

@@ -806,8 +806,8 @@ impl PySimulator {
 
     /// Runs `duration` seconds (rounded to whole steps) and returns the raw pieces of a
     /// run result: `(trace, events, summary)`, the trace an `(n, len(TRACE_COLUMNS))`
-    /// float64 array. `quadgait.Simulator.run` wraps them into a
-    /// `RunResult`; see there.
+    /// float64 array whose first row is the state before the run (the one recorder's
+    /// rule). `quadgait.Simulator.run` wraps them into a `RunResult`; see there.
     #[pyo3(signature = (duration, speed = None, every = None))]
     fn _run<'py>(
         &mut self,
@@ -870,7 +870,8 @@ impl PySimulator {
         let steps = (duration / dt).round();
         let columns = TRACE_COLUMNS as f64;
         // Rows and values as floats first: `steps` may be astronomically large (a tiny dt).
-        let rows_f = (steps / every as f64).floor() + 1.0;
+        // The start, a row every `every` steps and the last step (`trace_rows`).
+        let rows_f = (steps / every as f64).ceil() + 1.0;
         if !(rows_f * columns <= MAX_TRACE_VALUES as f64) {
             return Err(Error::value(
                 "duration",
@@ -881,7 +882,7 @@ impl PySimulator {
             ));
         }
         let n = steps as u64;
-        let mut rec = Recorder::new(&self.data, n, Some(every));
+        let mut rec = Recorder::new(&self.model, &self.data, n, Some(every));
         let model = &self.model;
         let data = &mut self.data;
         let last_speed = &mut self.speed;

@@ -6,9 +6,11 @@
 //! per-leg column group is one entry and four trace columns, `NAME_LF NAME_RF NAME_LH
 //! NAME_RH` (for example `force_x_LF`).
 //!
-//! Rows: one every `every` steps, the last step and a halting step, each after its step.
-//! State columns ([`Column::of_step`] false) hold the state at `time`; the others belong to
-//! the step that ends at `time`.
+//! Rows: a recorded run's first row is the state it starts from (at time 0 for a fresh
+//! start, else at the time the run continues from); then one row every `every` steps, the
+//! last step and a halting step, each after its step. State columns ([`Column::of_step`]
+//! false) hold the state at `time`. The others belong to the step that ends at `time`: no
+//! step ends at a run's first row, so there they hold NaN (`active`, a flag, holds 0).
 
 use quadgait_core::LEG_NAMES;
 use serde::Serialize;
@@ -19,7 +21,7 @@ use serde::Serialize;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ColumnKind {
-    /// A real number.
+    /// A real number (NaN where the column has no value).
     Float,
     /// A flag: 0 (false) or 1 (true).
     Bool,
@@ -51,7 +53,8 @@ pub struct Column {
     pub kind: ColumnKind,
     /// A group of four columns, legs LF, RF, LH, RH.
     pub per_leg: bool,
-    /// `true`: a value of the step that ends at `time`; `false`: the state at `time`.
+    /// `true`: a value of the step that ends at `time` (NaN in a run's first row, 0 for a
+    /// flag); `false`: the state at `time`.
     pub of_step: bool,
     /// What it is, in a sentence without its unit.
     pub description: &'static str,
@@ -109,7 +112,8 @@ pub const COLUMNS: &[Column] = &[
         Float,
         false,
         false,
-        "Simulated time, steps * dt: the end of the step the row follows",
+        "Simulated time, steps * dt: the end of the step the row follows, or the start of \
+         the run in its first row",
     ),
     Column::new("x", "m", Float, false, false, "Trunk position X, forward"),
     Column::new("y", "m", Float, false, false, "Trunk height Y"),

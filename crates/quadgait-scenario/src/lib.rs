@@ -61,8 +61,9 @@ pub use plan::Plan;
 pub use preset::{preset_names, preset_params, preset_table, DEFAULT_PRESET, PRESETS};
 pub use profile::{ProfileError, Ramp, SpeedPoint, SpeedProfile};
 pub use record::{
-    ladder_summary, record_run, trace_row, EnergySummary, EventRecord, GaitSummary, HaltRecord,
-    PredictedSwitch, Recorder, Recording, RunSummary, Software, SwitchRecord, Trace,
+    initial_row, ladder_summary, record_run, trace_row, trace_rows, EnergySummary, EventRecord,
+    GaitSummary, HaltRecord, PredictedSwitch, Recorder, Recording, RunSummary, Software,
+    SwitchRecord, Trace,
 };
 pub use run::{run, run_plan, RunOutput, Summary};
 pub use scenario::{Initial, Output, Scenario, MAX_STEPS, MAX_TRACE_ROWS};

@@ -1,8 +1,9 @@
-//! Recording a run: the one recorder of every front end. It reads the state after each
-//! step of [`quadgait_core::run`] and keeps the sampled [`Trace`] (columns:
-//! [`crate::columns`]), every event with its time, and what the [`RunSummary`] needs; the
-//! CLI, `run_scenario`, Python's `Simulator.run`, the sweeps and the figures all record
-//! through it.
+//! Recording a run: the one recorder of every front end. It reads the state a run starts
+//! from and the state after each step of [`quadgait_core::run`], and keeps the sampled
+//! [`Trace`] (columns: [`crate::columns`]), every event with its time, and what the
+//! [`RunSummary`] needs; the CLI, `run_scenario`, Python's `Simulator.run`, the sweeps and
+//! the figures all record through it, so their traces follow one rule: the first row is
+//! the start, then a row every `every` steps, the last step and a halting step.
 
 use crate::columns::{trace_columns, LEADING, LEG_GROUPS, TRACE_COLUMNS, TRAILING};
 use quadgait_core::{
@@ -15,10 +16,22 @@ use serde::Serialize;
 /// [`trace_columns`] (names, units and meanings: [`crate::COLUMNS`]). The one trace
 /// layout of the project: the CLI writes it as trace.csv, Python hands the buffer to numpy
 /// as an `(n, TRACE_COLUMNS)` array without a copy, and the figures read their series from
-/// it.
-#[derive(Clone, Debug, PartialEq, Default)]
+/// it. Traces compare by bits: a NaN (the first row's step columns) equals itself, and
+/// `0.0` differs from `-0.0`, so `==` means the same bytes.
+#[derive(Clone, Debug, Default)]
 pub struct Trace {
     values: Vec<f64>,
+}
+
+impl PartialEq for Trace {
+    fn eq(&self, other: &Self) -> bool {
+        self.values.len() == other.values.len()
+            && self
+                .values
+                .iter()
+                .zip(&other.values)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
 }
 
 impl Trace {
@@ -360,7 +373,7 @@ impl Software {
 /// What a [`Recorder`] gathered.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Recording {
-    /// Sampled every `every` steps, plus the last step and a halting step.
+    /// The start, then a row every `every` steps, the last step and a halting step.
     pub trace: Trace,
     /// Every touch-down, lift-off, switch and halt, with its time.
     pub events: Vec<EventRecord>,
@@ -388,13 +401,19 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// A recorder for a run of `steps` steps from `data` (the state before the first step),
-    /// keeping a trace row every `every` steps (>= 1; `None`: no trace, events only).
-    pub fn new(data: &Data, steps: u64, every: Option<u64>) -> Self {
+    /// A recorder for a run of `steps` steps of `model` from `data` (the state before the
+    /// first step), keeping a trace row every `every` steps (>= 1; `None`: no trace,
+    /// events only). The trace's first row is `data` itself ([`initial_row`]): every
+    /// front end's trace starts with the state its run starts from.
+    pub fn new(model: &Model, data: &Data, steps: u64, every: Option<u64>) -> Self {
         let every = every.map(|e| e.max(1));
-        let rows = every.map_or(0, |e| (steps / e).saturating_add(1));
+        let rows = every.map_or(0, |e| trace_rows(steps, e));
         let k_quarter = steps - steps / 4;
-        let trace = Trace::with_capacity(usize::try_from(rows).unwrap_or(usize::MAX).min(1 << 16));
+        let mut trace =
+            Trace::with_capacity(usize::try_from(rows).unwrap_or(usize::MAX).min(1 << 16));
+        if every.is_some() {
+            trace.push(&initial_row(model, data));
+        }
         Self {
             every,
             planned: steps,
@@ -542,7 +561,7 @@ pub fn record_run<E>(
     every: Option<u64>,
     speed: impl FnMut(f64) -> Result<f64, E>,
 ) -> Result<Recording, RunError<E>> {
-    let mut rec = Recorder::new(data, steps, every);
+    let mut rec = Recorder::new(model, data, steps, every);
     quadgait_core::run(model, data, steps, speed, |d, r| rec.record(model, d, r))?;
     Ok(rec.finish(model, data))
 }
@@ -585,39 +604,52 @@ pub fn ladder_summary(model: &Model, names: &[String]) -> (Vec<GaitSummary>, Vec
     (gaits, predicted)
 }
 
+/// Rows a trace of a run of `steps` steps sampled every `every` (>= 1) steps holds when
+/// the run does not halt: the first row (the start), one every `every` steps and the last
+/// step.
+pub fn trace_rows(steps: u64, every: u64) -> u64 {
+    steps.div_ceil(every.max(1)).saturating_add(1)
+}
+
 /// One trace row, in the order of [`crate::COLUMNS`], after a step: `data` as it is after
 /// the step (the row's time is `data.time`), `report` what the step returned. The row
 /// builder of the one [`Recorder`].
 #[inline]
 pub fn trace_row(model: &Model, data: &Data, report: &StepReport) -> [f64; TRACE_COLUMNS] {
-    row(model, data, report)
+    row(model, data, Some(report))
 }
 
-/// The row builder: the state columns from `data`, the step's from `report`. Positional
-/// for speed (it runs after every step): the array lengths tie it to the table's shape at
-/// compile time, and
+/// The first trace row of a run starting from `data`: its state, and NaN in the columns
+/// of a step ([`crate::Column::of_step`]; 0 in the flag `active`), since no step ends there.
+pub fn initial_row(model: &Model, data: &Data) -> [f64; TRACE_COLUMNS] {
+    row(model, data, None)
+}
+
+/// The row builder: the state columns from `data`, the step's from `report` (`None`: the
+/// first row, no step). Positional for speed (it runs after every step): the array
+/// lengths tie it to the table's shape at compile time, and
 /// `tests/front_ends.rs::every_trace_column_holds_the_quantity_it_is_named_for` each
 /// named column to its quantity.
 #[inline]
-fn row(model: &Model, data: &Data, report: &StepReport) -> [f64; TRACE_COLUMNS] {
+fn row(model: &Model, data: &Data, report: Option<&StepReport>) -> [f64; TRACE_COLUMNS] {
     let mut r = [0.0; TRACE_COLUMNS];
     let p = &data.plant;
     let cpg = data.controller.cpg();
-    let d = &report.diagnostics;
-    let gait = d.gait;
+    let gait = report.map_or(data.gait(), |s| s.diagnostics.gait);
+    let step = |f: fn(&StepReport) -> f64| report.map_or(f64::NAN, f);
     let leading: [f64; LEADING] = [
-        data.time,             // time
-        p.position[0],         // x
-        p.position[1],         // y
-        p.position[2],         // psi
-        p.velocity[0],         // xdot
-        p.velocity[1],         // ydot
-        p.velocity[2],         // psidot
-        d.speed_command,       // speed_command
-        gait.index() as f64,   // gait
-        model.gait(gait).beta, // beta
-        cpg.d1,                // d1
-        cpg.d2,                // d2
+        data.time,                             // time
+        p.position[0],                         // x
+        p.position[1],                         // y
+        p.position[2],                         // psi
+        p.velocity[0],                         // xdot
+        p.velocity[1],                         // ydot
+        p.velocity[2],                         // psidot
+        step(|s| s.diagnostics.speed_command), // speed_command
+        gait.index() as f64,                   // gait
+        model.gait(gait).beta,                 // beta
+        cpg.d1,                                // d1
+        cpg.d2,                                // d2
     ];
     r[..LEADING].copy_from_slice(&leading);
     let mut j = LEADING;
@@ -626,20 +658,21 @@ fn row(model: &Model, data: &Data, report: &StepReport) -> [f64; TRACE_COLUMNS] 
     const _: () = assert!(LEG_GROUPS == 12);
     for group in 0..LEG_GROUPS {
         for i in 0..LEG_NAMES.len() {
-            let leg = &d.legs[i];
+            let leg = report.map(|s| &s.diagnostics.legs[i]);
+            let of_step = |f: fn(&quadgait_core::LegDiagnostics) -> f64| leg.map_or(f64::NAN, f);
             r[j] = match group {
-                0 => cpg.phase[i],         // phase
-                1 => p.legs[i].theta,      // theta
-                2 => p.legs[i].length,     // length
-                3 => b(p.legs[i].contact), // contact
-                4 => b(leg.active),        // active
-                5 => leg.tau[0],           // tau_hip
-                6 => leg.tau[1],           // tau_knee
-                7 => leg.tau[2],           // tau_ankle
-                8 => leg.force[0],         // force_x
-                9 => leg.force[1],         // force_y
-                10 => leg.friction_ratio,  // friction
-                _ => leg.hip_target,       // hip_target
+                0 => cpg.phase[i],                     // phase
+                1 => p.legs[i].theta,                  // theta
+                2 => p.legs[i].length,                 // length
+                3 => b(p.legs[i].contact),             // contact
+                4 => leg.map_or(0.0, |l| b(l.active)), // active
+                5 => of_step(|l| l.tau[0]),            // tau_hip
+                6 => of_step(|l| l.tau[1]),            // tau_knee
+                7 => of_step(|l| l.tau[2]),            // tau_ankle
+                8 => of_step(|l| l.force[0]),          // force_x
+                9 => of_step(|l| l.force[1]),          // force_y
+                10 => of_step(|l| l.friction_ratio),   // friction
+                _ => of_step(|l| l.hip_target),        // hip_target
             };
             j += 1;
         }
@@ -647,8 +680,8 @@ fn row(model: &Model, data: &Data, report: &StepReport) -> [f64; TRACE_COLUMNS] 
     let e = &data.energy;
     let body = &model.params().body;
     let trailing: [f64; TRAILING] = [
-        d.energy,                                     // energy_model
-        d.amplitude,                                  // amplitude
+        step(|s| s.diagnostics.energy),               // energy_model
+        step(|s| s.diagnostics.amplitude),            // amplitude
         e.muscle_hip_per_distance(),                  // muscle_hip_per_m
         e.muscle_theta_per_distance(),                // muscle_theta_per_m
         e.basal_per_distance(),                       // basal_per_m
@@ -656,4 +689,68 @@ fn row(model: &Model, data: &Data, report: &StepReport) -> [f64; TRACE_COLUMNS] 
     ];
     r[j..].copy_from_slice(&trailing);
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quadgait_core::Params;
+
+    #[test]
+    fn traces_compare_by_bits() {
+        let mut row = [0.0; TRACE_COLUMNS];
+        row[1] = f64::NAN;
+        let mut a = Trace::default();
+        a.push(&row);
+        assert_eq!(a, a.clone(), "a NaN equals itself");
+        let mut b = Trace::default();
+        row[2] = -0.0;
+        b.push(&row);
+        assert_ne!(a, b, "-0 is not 0");
+        assert_ne!(a, Trace::default());
+    }
+
+    #[test]
+    fn a_trace_has_the_start_then_every_every_th_step_and_the_last() {
+        let model = Model::new(Params::default()).unwrap();
+        for steps in [0u64, 1, 7, 10, 37] {
+            for every in [1u64, 3, 10] {
+                let mut data = Data::new(&model, 0, 1.0).unwrap();
+                let start = data;
+                let rec = record_run(&model, &mut data, steps, Some(every), |_| {
+                    Ok::<f64, core::convert::Infallible>(1.0)
+                })
+                .unwrap();
+                let t = &rec.trace;
+                assert_eq!(
+                    t.len() as u64,
+                    trace_rows(steps, every),
+                    "{steps} / {every}"
+                );
+                let mut first = Trace::default();
+                first.push(&initial_row(&model, &start));
+                assert_eq!(t.row(0).unwrap().len(), TRACE_COLUMNS);
+                assert!(t
+                    .row(0)
+                    .unwrap()
+                    .iter()
+                    .zip(first.values())
+                    .all(|(a, b)| a.to_bits() == b.to_bits()));
+                let time = t.column("time").unwrap();
+                let mut want: Vec<u64> = (0..=steps).filter(|k| k % every == 0).collect();
+                if steps % every != 0 {
+                    want.push(steps);
+                }
+                let want: Vec<f64> = want.iter().map(|&k| k as f64 * 0.001).collect();
+                assert_eq!(time, want, "{steps} / {every}");
+                // Without a trace, no row at all.
+                let mut data = start;
+                let none = record_run(&model, &mut data, steps, None, |_| {
+                    Ok::<f64, core::convert::Infallible>(1.0)
+                })
+                .unwrap();
+                assert!(none.trace.is_empty());
+            }
+        }
+    }
 }

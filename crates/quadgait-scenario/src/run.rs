@@ -3,7 +3,7 @@
 
 use crate::error::ScenarioError;
 use crate::plan::Plan;
-use crate::record::{record_run, EventRecord, RunSummary, Trace};
+use crate::record::{record_run, trace_rows, EventRecord, RunSummary, Trace};
 use crate::scenario::{Scenario, MAX_TRACE_ROWS};
 use serde::Serialize;
 
@@ -23,7 +23,7 @@ pub struct Summary {
 /// Everything a run produces.
 #[derive(Clone, Debug)]
 pub struct RunOutput {
-    /// Sampled every `scenario.output.every` steps, plus the last step.
+    /// The start, then a row every `scenario.output.every` steps and the last step.
     pub trace: Trace,
     /// Every touch-down, lift-off, switch and halt, with its time.
     pub events: Vec<EventRecord>,
@@ -45,7 +45,7 @@ pub fn run_plan(plan: &Plan) -> Result<RunOutput, ScenarioError> {
     let (scenario, model) = (plan.scenario(), plan.model());
     let mut data = *plan.initial_state();
     let out = &scenario.output;
-    let rows = (plan.steps() / out.every).saturating_add(1);
+    let rows = trace_rows(plan.steps(), out.every);
     if out.trace && rows > MAX_TRACE_ROWS {
         return Err(ScenarioError::invalid(
             "output.every",
@@ -115,7 +115,8 @@ mod tests {
         let ja = serde_json::to_string(&a.summary).unwrap();
         assert_eq!(ja, serde_json::to_string(&b.summary).unwrap());
 
-        assert_eq!(a.trace.len(), 1500 / 10);
+        // The start, then every 10th of 1500 steps.
+        assert_eq!(a.trace.len(), 1 + 1500 / 10);
         assert_eq!(a.trace.values().len(), a.trace.len() * TRACE_COLUMNS);
         let mut csv = Vec::new();
         a.trace.write_csv(&mut csv).unwrap();
@@ -287,11 +288,13 @@ mod tests {
         let out = run(&s).unwrap();
         let t = out.trace.column("time").unwrap();
         let v = out.trace.column("speed_command").unwrap();
-        assert_eq!(t.len(), 500);
-        // Row k ends step k + 1, which was commanded with the profile at k dt.
-        assert_eq!(v[249], 1.0);
-        assert_eq!(v[250], 1.5);
-        assert!((t[0] - 0.001).abs() < 1e-15 && (t[499] - 0.5).abs() < 1e-12);
+        assert_eq!(t.len(), 501);
+        // Row 0 is the start, no step: no command. Row k ends step k, which was commanded
+        // with the profile at (k - 1) dt.
+        assert!(v[0].is_nan() && t[0] == 0.0);
+        assert_eq!(v[250], 1.0);
+        assert_eq!(v[251], 1.5);
+        assert!((t[1] - 0.001).abs() < 1e-15 && (t[500] - 0.5).abs() < 1e-12);
         assert_eq!(out.summary.run.steps, 500);
         assert_eq!(out.summary.run.falls, 0);
         assert!(out.summary.run.halted.is_none());
@@ -340,8 +343,8 @@ mod tests {
         // The last trace row is the halting step, even off the every-7 grid.
         let t = out.trace.column("time").unwrap();
         assert!((t[t.len() - 1] - h.time).abs() < 1e-12);
-        // Rows at steps 7, 14, ... and the halting step.
-        assert_eq!(t.len() as u64, out.summary.run.steps.div_ceil(7));
+        // The start, rows at steps 7, 14, ... and the halting step.
+        assert_eq!(t.len() as u64, 1 + out.summary.run.steps.div_ceil(7));
         let last = out.events.last().unwrap();
         assert!(matches!(last.event, Event::Halt(_)));
         assert_eq!(last.step, out.summary.run.steps);

@@ -58,12 +58,16 @@ pub fn run_to_folder(
     let dir = folder.staging().to_path_buf();
     let mut data = *plan.initial_state();
     let planned = plan.steps();
-    let mut rec = Recorder::new(&data, planned, out.trace.then_some(out.every));
+    let mut rec = Recorder::new(model, &data, planned, out.trace.then_some(out.every));
     let mut trace = if out.trace {
         Some(TraceStream::create(&dir.join(TRACE_FILE))?)
     } else {
         None
     };
+    // The first row, the start (also for a run of no steps).
+    if let Some(t) = &mut trace {
+        t.send(rec.take_trace())?;
+    }
     let mut events = if out.events {
         Some(EventStream::create(&dir.join(EVENTS_FILE))?)
     } else {
@@ -335,7 +339,8 @@ mod tests {
             assert!(calls.len() as u64 > plan.steps() / BLOCK_STEPS);
         }
         let trace = |k: usize| fs::read_to_string(d.join(format!("streamed{k}/trace.csv")));
-        assert_eq!(trace(0).unwrap().lines().count(), 9001);
+        // The header, the start and the 9000 steps.
+        assert_eq!(trace(0).unwrap().lines().count(), 9002);
         assert!(trace(3).is_err(), "output.trace = false writes no trace");
         fs::remove_dir_all(&d).unwrap();
     }

@@ -48,10 +48,86 @@ every = 1
     assert_eq!(runner.len(), 1);
 }
 
+/// The trace columns of the state `d`, named by hand, each with its quantity.
+fn state_columns(d: &quadgait_core::Data) -> Vec<(String, f64)> {
+    let (p, cpg) = (&d.plant, d.controller.cpg());
+    let g = d.gait().index();
+    let flag = |b: bool| if b { 1.0 } else { 0.0 };
+    let mut want: Vec<(String, f64)> = vec![
+        ("time".into(), d.time),
+        ("x".into(), p.position[0]),
+        ("y".into(), p.position[1]),
+        ("psi".into(), p.position[2]),
+        ("xdot".into(), p.velocity[0]),
+        ("ydot".into(), p.velocity[1]),
+        ("psidot".into(), p.velocity[2]),
+        ("gait".into(), g as f64),
+        ("beta".into(), [0.75, 0.5, 0.25][g]),
+        ("d1".into(), cpg.d1),
+        ("d2".into(), cpg.d2),
+        (
+            "muscle_hip_per_m".into(),
+            d.energy.muscle_hip / d.energy.distance,
+        ),
+        (
+            "muscle_theta_per_m".into(),
+            d.energy.muscle_theta / d.energy.distance,
+        ),
+        ("basal_per_m".into(), d.energy.basal / d.energy.distance),
+        (
+            "cot".into(),
+            d.energy.mechanical / (d.energy.distance * 500.0 * 9.81),
+        ),
+    ];
+    for (i, leg) in ["LF", "RF", "LH", "RH"].iter().enumerate() {
+        for (name, value) in [
+            ("phase", cpg.phase[i]),
+            ("theta", p.legs[i].theta),
+            ("length", p.legs[i].length),
+            ("contact", flag(p.legs[i].contact)),
+        ] {
+            want.push((format!("{name}_{leg}"), value));
+        }
+    }
+    want
+}
+
+/// The trace columns of a step commanded `v` that reported `r` (`None`: no step, the
+/// first row), named by hand.
+fn step_columns(v: f64, r: Option<&quadgait_core::StepReport>) -> Vec<(String, f64)> {
+    let nan = f64::NAN;
+    let d = r.map(|r| &r.diagnostics);
+    let mut want: Vec<(String, f64)> = vec![
+        ("speed_command".into(), d.map_or(nan, |_| v)),
+        ("energy_model".into(), d.map_or(nan, |d| d.energy)),
+        ("amplitude".into(), d.map_or(nan, |d| d.amplitude)),
+    ];
+    for (i, leg) in ["LF", "RF", "LH", "RH"].iter().enumerate() {
+        let l = d.map(|d| d.legs[i]);
+        for (name, value) in [
+            (
+                "active",
+                l.map_or(0.0, |l| if l.active { 1.0 } else { 0.0 }),
+            ),
+            ("tau_hip", l.map_or(nan, |l| l.tau[0])),
+            ("tau_knee", l.map_or(nan, |l| l.tau[1])),
+            ("tau_ankle", l.map_or(nan, |l| l.tau[2])),
+            ("force_x", l.map_or(nan, |l| l.force[0])),
+            ("force_y", l.map_or(nan, |l| l.force[1])),
+            ("friction", l.map_or(nan, |l| l.friction_ratio)),
+            ("hip_target", l.map_or(nan, |l| l.hip_target)),
+        ] {
+            want.push((format!("{name}_{leg}"), value));
+        }
+    }
+    want
+}
+
 #[test]
 fn every_trace_column_holds_the_quantity_it_is_named_for() {
     // A trot that switches to the gallop (so gait, beta and D1 change), recorded every
-    // step; the same run stepped by hand gives each named value, row by row.
+    // step; the same run stepped by hand gives each named value, row by row: row 0 the
+    // state before the first step, row k the state after step k and that step's values.
     let text = r#"
 name = "t2g"
 duration = 2.5
@@ -67,91 +143,60 @@ every = 1
     let s = Scenario::from_toml_str(text).unwrap();
     let out = run(&s).unwrap();
     assert_eq!(out.summary.run.switches.len(), 1);
+    assert_eq!(out.trace.len(), 2501);
     let col = |name: &str| {
         out.trace
             .column(name)
             .unwrap_or_else(|| panic!("no column {name}"))
     };
+    // The hand-made split into state and step columns is the table's `of_step`, and
+    // together they name every column once.
+    let of_step: Vec<String> = quadgait_scenario::COLUMNS
+        .iter()
+        .filter(|c| c.of_step)
+        .flat_map(|c| c.trace_names())
+        .collect();
+    let mut names: Vec<String> = step_columns(0.0, None).into_iter().map(|c| c.0).collect();
+    let mut sorted = of_step.clone();
+    sorted.sort();
+    names.sort();
+    assert_eq!(names, sorted);
     let mut sim = Simulator::new(Params::default(), "trot", 3.0).unwrap();
-    let legs = ["LF", "RF", "LH", "RH"];
-    let flag = |b: bool| if b { 1.0 } else { 0.0 };
+    names.extend(state_columns(&sim.data).into_iter().map(|c| c.0));
+    names.sort();
+    let mut header = quadgait_scenario::trace_columns();
+    header.sort();
+    assert_eq!(names, header);
+
     let mut checked = 0;
-    for k in 0..2500 {
-        let v = s.speed.at(k as f64 * 0.001);
-        let r = sim.step(v).unwrap();
-        let (d, p, cpg) = (&sim.data, &sim.data.plant, &sim.data.controller.cpg());
-        let g = r.diagnostics.gait.index();
-        let mut want: Vec<(String, f64)> = vec![
-            ("time".into(), d.time),
-            ("x".into(), p.position[0]),
-            ("y".into(), p.position[1]),
-            ("psi".into(), p.position[2]),
-            ("xdot".into(), p.velocity[0]),
-            ("ydot".into(), p.velocity[1]),
-            ("psidot".into(), p.velocity[2]),
-            ("speed_command".into(), v),
-            ("gait".into(), g as f64),
-            ("beta".into(), [0.75, 0.5, 0.25][g]),
-            ("d1".into(), cpg.d1),
-            ("d2".into(), cpg.d2),
-            ("energy_model".into(), r.diagnostics.energy),
-            ("amplitude".into(), r.diagnostics.amplitude),
-            (
-                "muscle_hip_per_m".into(),
-                d.energy.muscle_hip / d.energy.distance,
-            ),
-            (
-                "muscle_theta_per_m".into(),
-                d.energy.muscle_theta / d.energy.distance,
-            ),
-            ("basal_per_m".into(), d.energy.basal / d.energy.distance),
-            (
-                "cot".into(),
-                d.energy.mechanical / (d.energy.distance * 500.0 * 9.81),
-            ),
-        ];
-        for (i, leg) in legs.iter().enumerate() {
-            let l = &r.diagnostics.legs[i];
-            for (name, value) in [
-                ("phase", cpg.phase[i]),
-                ("theta", p.legs[i].theta),
-                ("length", p.legs[i].length),
-                ("contact", flag(p.legs[i].contact)),
-                ("active", flag(l.active)),
-                ("tau_hip", l.tau[0]),
-                ("tau_knee", l.tau[1]),
-                ("tau_ankle", l.tau[2]),
-                ("force_x", l.force[0]),
-                ("force_y", l.force[1]),
-                ("friction", l.friction_ratio),
-                ("hip_target", l.hip_target),
-            ] {
-                want.push((format!("{name}_{leg}"), value));
-            }
-        }
+    let mut check = |k: usize, want: Vec<(String, f64)>| {
         assert_eq!(want.len(), 66);
-        if k == 0 {
-            // The names checked by hand are the header the table makes.
-            let mut names: Vec<&str> = want.iter().map(|(n, _)| n.as_str()).collect();
-            let mut header = quadgait_scenario::trace_columns();
-            names.sort();
-            header.sort();
-            assert_eq!(names, header);
-        }
         for (name, value) in &want {
             let got = col(name)[k];
             // Energies per metre are ratios the runner forms the same way; the rest are
-            // the state's own bits.
+            // the state's own bits (NaN where there is no value: the same NaN).
             let same = if name.ends_with("_per_m") || name == "cot" {
-                (got - value).abs() <= 1e-12 * value.abs()
+                (got - value).abs() <= 1e-12 * value.abs() || (got.is_nan() && value.is_nan())
             } else {
                 got.to_bits() == value.to_bits()
             };
             assert!(same, "row {k} column {name}: {got} vs {value}");
             checked += 1;
         }
+    };
+    let mut first = state_columns(&sim.data);
+    first.extend(step_columns(0.0, None));
+    check(0, first);
+    for k in 0..2500 {
+        let v = s.speed.at(k as f64 * 0.001);
+        let r = sim.step(v).unwrap();
+        let mut want = state_columns(&sim.data);
+        want.extend(step_columns(v, Some(&r)));
+        check(k + 1, want);
     }
-    assert_eq!(checked, 2500 * 66);
+    assert_eq!(checked, 2501 * 66);
+    // A fresh start has moved nowhere: its energies per metre have no value yet.
+    assert!(col("cot")[0].is_nan() && col("cot")[2500] > 0.0);
 }
 
 #[test]
@@ -175,7 +220,7 @@ fn a_recorded_run_continued_in_pieces_equals_one_run_bit_for_bit() {
 
     let mut data = Data::new(&model, 0, 1.0).unwrap();
     let first = record_run(&model, &mut data, 700, Some(1), speed).unwrap();
-    let mut rec = Recorder::new(&data, 2300, Some(1));
+    let mut rec = Recorder::new(&model, &data, 2300, Some(1));
     for chunk in [1000, 1300] {
         run_loop(&model, &mut data, chunk, speed, |d, r| {
             rec.record(&model, d, r)
@@ -184,8 +229,20 @@ fn a_recorded_run_continued_in_pieces_equals_one_run_bit_for_bit() {
     }
     let rest = rec.finish(&model, &data);
     assert_eq!(data, one);
+    // Each piece starts with the state it continues from: the first piece's last row,
+    // without the values of that row's step (NaN; `active` 0).
+    let (joint, start) = (first.trace.row(700).unwrap(), rest.trace.row(0).unwrap());
+    for (j, c) in quadgait_scenario::trace_columns().iter().enumerate() {
+        let col = quadgait_scenario::column_of(c).unwrap();
+        let want = match (col.of_step, col.kind) {
+            (false, _) => joint[j],
+            (true, quadgait_scenario::ColumnKind::Bool) => 0.0,
+            (true, _) => f64::NAN,
+        };
+        assert_eq!(start[j].to_bits(), want.to_bits(), "{c}");
+    }
     let mut values = first.trace.values().to_vec();
-    values.extend_from_slice(rest.trace.values());
+    values.extend_from_slice(&rest.trace.values()[quadgait_scenario::TRACE_COLUMNS..]);
     assert!(values
         .iter()
         .zip(whole.trace.values())
@@ -195,11 +252,12 @@ fn a_recorded_run_continued_in_pieces_equals_one_run_bit_for_bit() {
     events.extend_from_slice(&rest.events);
     assert_eq!(events, whole.events);
     for (k, row) in rest.trace.rows().enumerate() {
-        assert_eq!(row[0].to_bits(), ((701 + k) as f64 * 0.001).to_bits());
+        assert_eq!(row[0].to_bits(), ((700 + k) as f64 * 0.001).to_bits());
     }
-    // The step commanded at 1279 dt is the 1280th: its row has the new speed.
+    // The step commanded at 1279 dt is the 1280th: its row (after the start's) has the
+    // new speed.
     let command = whole.trace.column("speed_command").unwrap();
-    assert_eq!((command[1278], command[1279]), (1.0, 3.0));
+    assert_eq!((command[1279], command[1280]), (1.0, 3.0));
     assert_eq!(rest.summary.start_time, 700.0 * 0.001);
     assert_eq!(rest.summary.steps, 2300);
     assert_eq!(rest.summary.switches.len(), 1);
