@@ -105,7 +105,8 @@ def markdown_block(cols: List[Dict[str, Any]]) -> str:
         name = f"`{c['name']}_LF` ... `{c['name']}_RH`" if c["per_leg"] else f"`{c['name']}`"
         unit = f"`{c['unit']}`" if c["unit"] else ""
         when = "step" if c["of_step"] else "state"
-        rows.append(f"| {name} | {unit} | {c['kind']} | {when} | {c['description']} |")
+        meaning = c["description"].replace("|", "\\|")  # a pipe would end the cell
+        rows.append(f"| {name} | {unit} | {c['kind']} | {when} | {meaning} |")
     return "\n".join(rows) + "\n"
 
 

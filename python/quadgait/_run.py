@@ -65,7 +65,6 @@ _BY_NAME: Dict[str, Column] = {c.name: c for c in COLUMNS}
 _TRACE: Dict[str, Tuple[Column, Optional[int]]] = {
     n: (c, (i if c.per_leg else None)) for c in COLUMNS for i, n in enumerate(c.trace_names())
 }
-_DTYPES = {"float": np.float64, "bool": np.bool_, "int": np.int64}
 
 
 def _typed(raw: np.ndarray, kind: str) -> np.ndarray:
