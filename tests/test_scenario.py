@@ -29,6 +29,11 @@ def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and a.view(np.uint64).tobytes() == b.view(np.uint64).tobytes()
 
 
+def raw(res: qg.RunResult, col: str) -> np.ndarray:
+    """Trace column ``col`` as the recorder stored it (float64; ``res[col]`` is typed)."""
+    return np.ascontiguousarray(res.trace[:, res.columns.index(col)])
+
+
 @pytest.mark.parametrize("name", ["walk-to-trot", "trot-to-walk", "steady-gallop"])
 def test_same_arrays_bit_for_bit_as_the_cli_trace(name: str, cli: Path, scenarios: Path, tmp_path: Path) -> None:
     f = scenarios / f"{name}.toml"
@@ -39,7 +44,9 @@ def test_same_arrays_bit_for_bit_as_the_cli_trace(name: str, cli: Path, scenario
     res = qg.run_scenario(f)
     assert res.columns == list(cli_trace)
     for col in res.columns:
-        assert same_bits(np.asarray(res[col]), cli_trace[col]), col
+        assert same_bits(raw(res, col), cli_trace[col]), col
+    # The first row is the start, at t = 0, with no step's values (NaN).
+    assert cli_trace["time"][0] == 0.0 and np.isnan(cli_trace["speed_command"][0])
     summary = json.loads((out / "summary.json").read_text())
     assert [s["time"] for s in summary["switches"]] == [e.time for e in res.switches]
     assert [s["speed"] for s in summary["switches"]] == [e.speed for e in res.switches]
@@ -54,7 +61,7 @@ def test_output_dir_writes_the_cli_files(scenarios: Path, tmp_path: Path) -> Non
         assert (tmp_path / "o" / name).is_file(), name
     back = read_trace_csv(tmp_path / "o" / "trace.csv")
     for col in res.columns:
-        assert same_bits(np.asarray(res[col]), back[col]), col
+        assert same_bits(raw(res, col), back[col]), col
     # The written scenario.toml repeats the run.
     again = qg.run_scenario(tmp_path / "o" / "scenario.toml")
     assert again.trace.tobytes() == res.trace.tobytes()
@@ -92,7 +99,8 @@ def test_simulator_run_equals_run_scenario_bit_for_bit() -> None:
     b = qg.Simulator(gait="trot", speed=3.0).run(6.0, speed=prof)
     assert a.columns == b.columns
     for col in a.columns:
-        assert same_bits(np.asarray(a[col]), np.asarray(b[col])), col
+        assert same_bits(raw(a, col), raw(b, col)), col
+        assert a[col].dtype == b[col].dtype and np.array_equal(a[col], b[col], equal_nan=True)
     assert [(e.time, e.kind) for e in a.events] == [(e.time, e.kind) for e in b.events]
     # The per-leg groups, views of one row-major matrix in both.
     for name in ("phase", "theta", "length", "contact", "active", "tau_hip", "tau_knee",
@@ -172,15 +180,17 @@ def test_a_scenario_that_falls_is_reported_and_strict_raises() -> None:
     expected = yd - g * dt * dt * k * (k + 1) / 2
     assert expected[-1] <= 0.0 < expected[-2]
     assert res.fell and res.halted == "fall: the trunk reached the ground"
-    assert len(res) == res.summary["steps"] == flight + 50, (flight, len(res))
+    # Rows: the start, then every step (so row k is after step k).
+    assert len(res) == res.summary["steps"] + 1 == flight + 50, (flight, len(res))
     # Measured: equal to 6.7e-16 m (rounding); the tolerance is 3x that, rounded up.
     np.testing.assert_allclose(res.y[flight + 1:], expected, rtol=0, atol=2e-15)
     assert not res.contact[flight:].any(), "no foot touched down on the way"
     assert res.summary["falls"] == 1 and res.events[-1].kind == "halt"
-    assert res.events[-1].time == pytest.approx(len(res) * dt, rel=1e-12)
+    assert res.events[-1].time == pytest.approx(res.time[-1], rel=1e-12)
+    assert res.time[-1] == pytest.approx(res.summary["steps"] * dt, rel=1e-12)
     with pytest.raises(qg.SimulationError) as e:
         qg.run_scenario(free_fall_scenario(), strict=True)
-    assert e.value.reason == res.halted and e.value.time == pytest.approx(len(res) * dt)
+    assert e.value.reason == res.halted and e.value.time == pytest.approx(res.time[-1])
     assert e.value.result.trace.tobytes() == res.trace.tobytes()
     # The same scenario at normal gravity does not fall.
     normal = free_fall_scenario()

@@ -13,8 +13,9 @@ Quick start::
     sim = qg.Simulator(gait="walk", speed=1.0)
     result = sim.run(5.0, speed=qg.SpeedProfile.steps(1.0, [(2.0, 3.0)]))
     result.switches          # [Event(time=..., kind='switch', from_name='walk', ...)]
+    result.theta.shape       # (5001, 4): leg angles, rad, legs LF, RF, LH, RH (t = 0 first)
+    result.to_pandas()       # indexed by time; units in df.attrs["units"]
     v = sim.get_state()      # the whole state, a float64 vector: qg.State.layout() names it
-    result.theta.shape       # (5000, 4): leg angles, rad, legs LF, RF, LH, RH
     qg.plot.transition(result).savefig("walk-to-trot.png")
 
     # Gait maps at scale: every core by default, any concurrent.futures.Executor, or Dask.
@@ -67,7 +68,7 @@ from ._schema import install as _install_schema
 _install_schema()
 
 from ._helpers import paper_speed_steps, speed_step, switch_speed_ratios
-from ._run import RunResult, Simulator, run_scenario
+from ._run import COLUMNS, Column, RunResult, Simulator, run_scenario
 from ._sweep import SweepFrames, SweepResult, run_sweep_task, run_sweep_tasks, sweep
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -77,10 +78,12 @@ __version__: str = _core.__version__
 
 __all__ = [
     "__version__",
+    "COLUMNS",
     "LEG_NAMES",
     "MAX_SPEED",
     "TRACE_COLUMNS",
     "Body",
+    "Column",
     "Command",
     "Control",
     "Controller",
