@@ -257,7 +257,8 @@ def test_any_parameters_give_a_result_or_a_clean_error(ch, gait, speed, later) -
         # A halt is a fall or a divergence, never both, and the run ends on it.
         assert res.fell == res.halted.startswith("fall: ")
         assert res.fell != ("non-finite" in res.halted)
-        assert res.events[-1].kind == "halt" and len(res) == res.summary["steps"]
+        # The start row, then every step up to the halt.
+        assert res.events[-1].kind == "halt" and len(res) == 1 + res.summary["steps"]
         with pytest.raises(qg.SimulationError):
             sim.step(1.0)
 

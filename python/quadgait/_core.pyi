@@ -64,6 +64,7 @@ __all__ = [
     "_native_scenario_seconds",
     "_run_scenario",
     "_schema",
+    "_trace_column_table",
     "default_scenario",
     "load_scenario",
     "paper_experiments",

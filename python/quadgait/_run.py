@@ -460,7 +460,7 @@ class RunResult:
         rest float64; ``df.attrs["units"]`` maps every column (and ``time``) to its unit.
         Needs pandas: ``pip install quadgait[pandas]``."""
         try:
-            import pandas as pd  # type: ignore[import-untyped]
+            import pandas as pd  # type: ignore[import-untyped, unused-ignore]
         except ImportError as e:  # pragma: no cover - exercised without pandas only
             raise ImportError(
                 "RunResult.to_pandas needs pandas: pip install 'quadgait[pandas]'"
@@ -474,7 +474,7 @@ class RunResult:
 
     def events_to_pandas(self) -> Any:
         """The events as a ``pandas.DataFrame`` (one row per event)."""
-        import pandas as pd  # type: ignore[import-untyped]
+        import pandas as pd  # type: ignore[import-untyped, unused-ignore]
 
         return pd.DataFrame([e.to_dict() for e in self.events])
 

@@ -167,7 +167,7 @@ class SweepResult:
         """Both tables as ``pandas.DataFrame`` (needs pandas: ``pip install
         quadgait[pandas]``): ``tm, ct = result.to_pandas()``."""
         try:
-            import pandas as pd  # type: ignore[import-untyped]
+            import pandas as pd  # type: ignore[import-untyped, unused-ignore]
         except ImportError as e:  # pragma: no cover - exercised without pandas only
             raise ImportError(
                 "SweepResult.to_pandas needs pandas: pip install 'quadgait[pandas]'"
@@ -210,7 +210,7 @@ class _Progress:
         if not enabled:
             return
         try:
-            from tqdm.auto import tqdm  # type: ignore[import-untyped]
+            from tqdm.auto import tqdm  # type: ignore[import-untyped, unused-ignore]
         except ImportError:
             self._plain = True
             self._draw(force=True)
