@@ -17,7 +17,7 @@ def test_bench_run_10s(benchmark) -> None:
         return sim.run(10.0)
 
     res = benchmark.pedantic(run, rounds=20, iterations=1, warmup_rounds=2)
-    assert len(res) == 10_000
+    assert len(res) == 10_001  # the start row, then 10,000 steps
 
 
 def test_bench_run_10s_profile(benchmark) -> None:

@@ -2,9 +2,8 @@
 //! the trunk and legs and a commanded speed in, a `Command` out (the core's
 //! `Controller::update`).
 
-use crate::convert::{
-    float_arg, from_toml_value, py_to_toml, to_toml_value, toml_to_py, type_name,
-};
+use crate::convert::{float_arg, type_name};
+use crate::convert::{from_py, to_py};
 use crate::errors::{Error, Result};
 use crate::events::PyEvent;
 use crate::params::PyParams;
@@ -207,7 +206,7 @@ fn from_state<T: serde::de::DeserializeOwned>(state: &Bound<'_, PyAny>, what: &s
             format!("{what} state must be a dict, got {}", type_name(state)),
         ));
     }
-    from_toml_value(py_to_toml(state, what)?, what)
+    from_py(state, what)
 }
 
 /// The items of a sequence (list, tuple, numpy array) that must hold `n` of them: not a
@@ -562,7 +561,7 @@ impl PyController {
             initial: me.initial,
             steps: me.steps,
         };
-        let d = toml_to_py(slf.py(), &to_toml_value(&state)?)?;
+        let d = to_py(slf.py(), &state)?;
         Ok((slf.get_type().getattr("_restore")?, (me.params(), d)))
     }
 
@@ -893,7 +892,7 @@ impl PyPlant {
         slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyAny>, (PyParams, Bound<'py, PyAny>))> {
         let me = slf.borrow();
-        let d = toml_to_py(slf.py(), &to_toml_value(&me.state())?)?;
+        let d = to_py(slf.py(), &me.state())?;
         Ok((slf.get_type().getattr("_restore")?, (me.params(), d)))
     }
 

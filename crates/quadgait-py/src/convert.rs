@@ -62,7 +62,11 @@ pub fn from_py<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, path: &str) -> Resul
             (false, true) => path.to_string(),
             (false, false) => format!("{path}.{inner}"),
         };
-        let message = format!("{at}: {}", e.into_inner());
+        let inner = e.into_inner().to_string();
+        let message = match quadgait_scenario::error::plain_type_words(&inner) {
+            Some(p) => format!("{at} {p}"),
+            None => format!("{at}: {inner}"),
+        };
         Error::type_error(at, message)
     })
 }

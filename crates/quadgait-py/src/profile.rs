@@ -2,10 +2,8 @@
 //! points), wrapping `quadgait_scenario::SpeedProfile` so that `at(t)` is the very code
 //! the CLI runs.
 
-use crate::convert::{
-    from_toml_value, py_to_toml, serde_bits_eq, serde_bits_hash, to_toml_value, toml_to_py,
-    type_name,
-};
+use crate::convert::to_py;
+use crate::convert::{from_toml_value, py_to_toml, serde_bits_eq, serde_bits_hash, type_name};
 use crate::errors::{Error, Result};
 use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
@@ -158,7 +156,7 @@ impl PySpeedProfile {
 
     /// The profile as a `[speed]` table dict (round-trips through `from_dict`).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(toml_to_py(py, &to_toml_value(&self.inner)?)?)
+        Ok(to_py(py, &self.inner)?)
     }
 
     /// "constant", "steps", "ramps" or "points".

@@ -10,9 +10,8 @@
 //! `Data::validate` when a simulator takes it).
 
 use crate::controller::{bools, floats, PyObservation};
-use crate::convert::{
-    float_arg, from_toml_value, py_to_toml, to_toml_value, toml_to_py, type_name,
-};
+use crate::convert::{float_arg, from_toml_value, py_to_toml, to_toml_value, type_name};
+use crate::convert::{from_py, to_py};
 use crate::errors::{Error, Result};
 use crate::value::{to_value_pyclass, value_class, Value};
 use numpy::{PyArray1, PyArrayMethods};
@@ -806,7 +805,7 @@ impl PyState {
                     p.halted = if v.is_none() {
                         None
                     } else {
-                        Some(from_toml_value(py_to_toml(&v, f)?, f)?)
+                        Some(from_py(&v, f)?)
                     }
                 }
                 _ => {
@@ -929,7 +928,7 @@ value_class! {
         contact => s.data.plant.legs.map(|l| l.contact);
         /// The energy integrals since the start as a dict: distance m, steps, time s,
         /// muscle_hip, muscle_theta, basal, mechanical and model J.
-        energy => toml_to_py(py, &to_toml_value(&s.data.energy)?);
+        energy => crate::convert::to_py(py, &s.data.energy).map_err(PyErr::from);
         /// Why the run stopped, or None while it runs.
         halted => s.data.halted.map(|h| h.to_string());
         /// The simulator's last commanded speed when the snapshot was taken, m/s (None for
@@ -1004,7 +1003,7 @@ value_class! {
         /// The state as a nested dict (round-trips through `State.from_dict`), the
         /// commanded speed under `speed_command` when there is one.
         fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-            let d = toml_to_py(py, &to_toml_value(&self.data)?)?;
+            let d = to_py(py, &self.data)?;
             if let Some(v) = self.speed_command {
                 d.set_item("speed_command", v)?;
             }
@@ -1019,16 +1018,21 @@ value_class! {
             _cls: &Bound<'_, pyo3::types::PyType>,
             d: &Bound<'_, PyAny>,
         ) -> Result<Self> {
-            let mut value = py_to_toml(d, "state")?;
-            let speed_command =
-                match value.as_table_mut().and_then(|t| t.remove("speed_command")) {
-                    Some(v) => Some(crate::sim::speed_value(
-                        &toml_to_py(d.py(), &v)?,
-                        "state.speed_command",
-                    )?),
-                    None => None,
-                };
-            let data: Data = from_toml_value(value, "state")?;
+            let Ok(dict) = d.cast::<PyDict>() else {
+                return Err(Error::type_error(
+                    "state",
+                    format!("state must be a dict, got {}", type_name(d)),
+                ));
+            };
+            let dict = dict.copy()?;
+            let speed_command = match dict.get_item("speed_command")? {
+                Some(v) => {
+                    dict.del_item("speed_command")?;
+                    Some(crate::sim::speed_value(&v, "state.speed_command")?)
+                }
+                None => None,
+            };
+            let data: Data = from_py(dict.as_any(), "state")?;
             data.validate_fields().map_err(|e| core_state_error(&e))?;
             Ok(Self {
                 data,

@@ -8,7 +8,8 @@
 //! results in Rust with [`quadgait_sweep::SweepResult::assemble`], so the tables, and the
 //! CSV texts, are the same bytes whoever ran the tasks, and the same as the CLI's files.
 
-use crate::convert::{from_toml_value, py_to_toml, type_name};
+use crate::convert::from_py;
+use crate::convert::{py_to_toml, type_name};
 use crate::errors::{Error, Result};
 use crate::params::PyParams;
 use crate::sim::{json_to_py, serde_to_py};
@@ -105,7 +106,7 @@ impl PySweep {
                 ),
             ));
         }
-        let t: Task = from_toml_value(py_to_toml(task, "task")?, "task")?;
+        let t: Task = from_py(task, "task")?;
         Ok(t)
     }
 }

@@ -11,7 +11,8 @@
 //! and strings themselves. Arrays are fresh copies marked read-only, so a frozen value
 //! cannot be changed through them.
 
-use crate::convert::{from_toml_value, py_to_toml, type_name};
+use crate::convert::from_py;
+use crate::convert::type_name;
 use crate::errors::{Error, Result};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
@@ -143,7 +144,7 @@ pub fn from_state_dict<T: Value>(state: &Bound<'_, PyAny>) -> Result<T> {
             ),
         ));
     }
-    let s: T::State = from_toml_value(py_to_toml(state, &what)?, &what)?;
+    let s: T::State = from_py(state, &what)?;
     T::from_state(s)
 }
 
