@@ -67,7 +67,7 @@ _TRACE: Dict[str, Tuple[Column, Optional[int]]] = {
 }
 
 
-def _typed(raw: np.ndarray, kind: str) -> np.ndarray:
+def _typed(raw: npt.NDArray[Any], kind: str) -> npt.NDArray[Any]:
     """A trace slice as its kind's dtype: the float64 view itself, or a read-only copy."""
     if kind == "float":
         return raw
@@ -96,7 +96,7 @@ class RunResult:
 
     def __init__(
         self,
-        trace: np.ndarray,
+        trace: npt.NDArray[Any],
         events: List[Event],
         summary: Dict[str, Any],
     ) -> None:
@@ -105,7 +105,7 @@ class RunResult:
         trace.flags.writeable = False
         self._matrix = trace
         self._index = {name: j for j, name in enumerate(_core.TRACE_COLUMNS)}
-        self._cache: Dict[str, np.ndarray] = {}
+        self._cache: Dict[str, npt.NDArray[Any]] = {}
         self.events: List[Event] = list(events)
         """Every touch-down, lift-off, switch and halt, in order (``Event``)."""
         self.summary: Dict[str, Any] = summary
@@ -121,7 +121,7 @@ class RunResult:
 
     # -- columns ------------------------------------------------------------------------
 
-    def _column(self, name: str) -> np.ndarray:
+    def _column(self, name: str) -> npt.NDArray[Any]:
         """The attribute of table entry ``name``: (n,) or (n, 4), in its kind's dtype."""
         out = self._cache.get(name)
         if out is None:
@@ -136,7 +136,7 @@ class RunResult:
         """Trace column names, in the CLI's trace.csv order."""
         return list(_core.TRACE_COLUMNS)
 
-    def __getitem__(self, name: str) -> np.ndarray:
+    def __getitem__(self, name: str) -> npt.NDArray[Any]:
         try:
             c, leg = _TRACE[name]
         except KeyError:
@@ -166,7 +166,7 @@ class RunResult:
         )
 
     @property
-    def trace(self) -> np.ndarray:
+    def trace(self) -> npt.NDArray[Any]:
         """The whole trace as one (n, len(columns)) float64 array, columns in the order of
         ``columns`` (flags 0/1, the gait index as a float)."""
         return self._matrix
@@ -444,7 +444,7 @@ class RunResult:
         scenario = self.summary["scenario"]
         return Params.from_dict({k: scenario[k] for k in sections})
 
-    def to_dict(self) -> Dict[str, np.ndarray]:
+    def to_dict(self) -> Dict[str, npt.NDArray[Any]]:
         """The trace columns as a dict of arrays: trace.csv names, each in its dtype (as
         ``result[name]``)."""
         return {name: self[name] for name in _core.TRACE_COLUMNS}

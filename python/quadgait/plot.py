@@ -27,6 +27,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any, List, Optional, Sequence, Tuple, Union, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 from ._core import LEG_NAMES, Model, Params
@@ -68,7 +69,7 @@ def _axes(ax: Optional["Axes"], figsize: Tuple[float, float] = (8.0, 3.5)) -> "A
     return cast("Axes", axes)
 
 
-def _gait_runs(gait: np.ndarray) -> list[tuple[int, int, int]]:
+def _gait_runs(gait: npt.NDArray[Any]) -> list[tuple[int, int, int]]:
     """(start index, end index exclusive, gait) of each run of equal gait values."""
     if len(gait) == 0:
         return []
@@ -161,7 +162,7 @@ def footfall(result: "RunResult", ax: Optional["Axes"] = None, bands: bool = Fal
 def energy_curves(
     params: Union[Params, Model, None] = None,
     ax: Optional["Axes"] = None,
-    v: Optional[np.ndarray] = None,
+    v: Optional[npt.NDArray[np.float64]] = None,
     switch_speeds: bool = True,
 ) -> "Axes":
     """Eq (1), energy per unit distance E(v, beta) = K1 rho v + K2 / (rho v), against speed

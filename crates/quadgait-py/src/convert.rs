@@ -65,7 +65,11 @@ pub fn from_py<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, path: &str) -> Resul
         let inner = e.into_inner().to_string();
         let message = match quadgait_scenario::error::plain_type_words(&inner) {
             Some(p) => format!("{at} {p}"),
-            None => format!("{at}: {inner}"),
+            // pythonize reports a failed extraction as Python's own exception text.
+            None => match inner.strip_prefix("TypeError: ") {
+                Some(why) => format!("{at} has the wrong type ({why})"),
+                None => format!("{at}: {inner}"),
+            },
         };
         Error::type_error(at, message)
     })

@@ -244,6 +244,18 @@ fn opt(v: Option<f64>) -> Attr {
     v.map_or(Attr::None, Attr::Float)
 }
 
+/// The offending number of a message that ends `..., got -1` (every range message of
+/// the project does), so that `.value` is set whenever the message shows one.
+fn value_in(message: &str) -> Option<f64> {
+    let tail = message.rsplit_once(", got ")?.1.trim();
+    match tail {
+        "NaN" | "nan" => Some(f64::NAN),
+        "inf" => Some(f64::INFINITY),
+        "-inf" => Some(f64::NEG_INFINITY),
+        t => t.parse::<f64>().ok(),
+    }
+}
+
 impl From<Error> for PyErr {
     fn from(e: Error) -> PyErr {
         match e {
@@ -283,18 +295,27 @@ impl From<Error> for PyErr {
                 field,
                 value,
                 message,
-            } => with_attrs::<exc::ParamError>(
-                message,
-                &[("field", Attr::Str(field)), ("value", opt(value))],
-            ),
-            Error::Scenario { field, message } => with_attrs::<exc::ScenarioError>(
-                message,
-                &[("field", Attr::Str(field)), ("value", Attr::None)],
-            ),
-            Error::Sweep { field, message } => with_attrs::<exc::SweepError>(
-                message,
-                &[("field", Attr::Str(field)), ("value", Attr::None)],
-            ),
+            } => {
+                let value = opt(value.or_else(|| value_in(&message)));
+                with_attrs::<exc::ParamError>(
+                    message,
+                    &[("field", Attr::Str(field)), ("value", value)],
+                )
+            }
+            Error::Scenario { field, message } => {
+                let value = opt(value_in(&message));
+                with_attrs::<exc::ScenarioError>(
+                    message,
+                    &[("field", Attr::Str(field)), ("value", value)],
+                )
+            }
+            Error::Sweep { field, message } => {
+                let value = opt(value_in(&message));
+                with_attrs::<exc::SweepError>(
+                    message,
+                    &[("field", Attr::Str(field)), ("value", value)],
+                )
+            }
             Error::Io { path, source } => {
                 // PyOSError with (errno, strerror, filename) picks the right subclass
                 // (FileNotFoundError, PermissionError, ...).
