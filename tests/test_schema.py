@@ -205,6 +205,13 @@ def test_from_toml_reads_the_parameters_of_a_scenario_file(tmp_path: Path) -> No
     assert "body.mass must be > 0, got -3" in str(e.value)
 
 
+def test_a_misspelt_section_of_a_parameter_file_is_not_read_as_a_scenario() -> None:
+    with pytest.raises(qg.ParamError) as e:
+        qg.Params.from_toml_str("[bdy]\nmass = 3.0\n")
+    assert "bdy" in str(e.value) and "duration" not in str(e.value), str(e.value)
+    assert str(e.value).startswith("<string>:1")
+
+
 def test_closed_forms_broadcast_over_speed_and_duty_factor() -> None:
     m = qg.Model()
     v = np.array([1.0, 2.0, 4.0])

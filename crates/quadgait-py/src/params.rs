@@ -704,14 +704,13 @@ impl PyParams {
     }
 }
 
-/// Parameters from TOML text: a parameter file, or a scenario file (a key that is not a
-/// parameter section, such as `name`, `duration`, `speed` or `preset`), whose parameters
-/// are read as the CLI reads them. A validation error names `source` and the line of the
-/// key.
+/// Parameters from TOML text: a parameter file, or a scenario file (one with a `duration`
+/// or a `[speed]`, the keys every scenario has and no parameter file), whose parameters
+/// are read as the CLI reads them, preset included. A validation error names `source`
+/// and the line of the key; a misspelt key of a parameter file is reported as one.
 fn params_from_toml(text: &str, source: &str) -> Result<PyParams> {
     let table: toml::Table = from_toml_text(text, source)?;
-    let top = <core::Params as Section>::FIELDS;
-    if table.keys().any(|k| !top.iter().any(|f| f.name == k)) {
+    if table.contains_key("duration") || table.contains_key("speed") {
         use quadgait_scenario::ScenarioError as S;
         let scenario = quadgait_scenario::Scenario::from_toml_str(text).map_err(|e| match e {
             S::Syntax(mut l) | S::Invalid(mut l) => {
