@@ -171,30 +171,7 @@ pub fn field<'a>(fields: &'a [Field], name: &str) -> Option<&'a Field> {
     fields.iter().find(|f| f.name == name)
 }
 
-/// The closest of `names` to `key` when it is a likely misspelling (edit distance at most
-/// 2, or one contains the other).
-pub fn suggestion<'a>(key: &str, names: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    fn distance(a: &str, b: &str) -> usize {
-        let b: Vec<char> = b.chars().collect();
-        let mut row: Vec<usize> = (0..=b.len()).collect();
-        for (i, ca) in a.chars().enumerate() {
-            let mut prev = row[0];
-            row[0] = i + 1;
-            for (j, &cb) in b.iter().enumerate() {
-                let cur = row[j + 1];
-                row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
-                prev = cur;
-            }
-        }
-        row[b.len()]
-    }
-    names
-        .into_iter()
-        .map(|n| (distance(key, n), n))
-        .filter(|&(d, n)| d <= 2 || (key.len() >= 3 && (n.contains(key) || key.contains(n))))
-        .min_by_key(|&(d, _)| d)
-        .map(|(_, n)| n)
-}
+pub use quadgait_scenario::error::suggestion;
 
 /// A section's table (a dict) checked field by field into `out` (existing entries are
 /// overwritten; `None` for an optional field removes it). Unknown keys are refused with

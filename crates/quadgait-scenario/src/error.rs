@@ -128,6 +128,44 @@ impl ScenarioError {
     }
 }
 
+/// The closest of `names` to `key` when it is a likely misspelling (edit distance at most
+/// 2, or one name containing the other): the one suggestion rule of the project's
+/// messages (`did you mean mass?`).
+pub fn suggestion<'a>(key: &str, names: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    fn distance(a: &str, b: &str) -> usize {
+        let b: Vec<char> = b.chars().collect();
+        let mut row: Vec<usize> = (0..=b.len()).collect();
+        for (i, ca) in a.chars().enumerate() {
+            let mut prev = row[0];
+            row[0] = i + 1;
+            for (j, &cb) in b.iter().enumerate() {
+                let cur = row[j + 1];
+                row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
+                prev = cur;
+            }
+        }
+        row[b.len()]
+    }
+    names
+        .into_iter()
+        .filter(|n| *n != key)
+        .map(|n| (distance(key, n), n))
+        .filter(|&(d, n)| d <= 2 || (key.len() >= 3 && (n.contains(key) || key.contains(n))))
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, n)| n)
+}
+
+/// Serde's `unknown field `mas`, expected one of `mass`, `inertia`, ...` with a suggestion
+/// appended (`; did you mean mass?`); `None` when there is none to make.
+pub fn with_field_suggestion(message: &str) -> Option<String> {
+    let rest = message.split_once("unknown field `")?.1;
+    let (key, rest) = rest.split_once('`')?;
+    let expected = rest.split_once("expected ")?.1;
+    let names: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+    let best = suggestion(key, names.iter().copied())?;
+    Some(format!("{message}; did you mean {best}?"))
+}
+
 /// Serde's wording of a value of the wrong type, `invalid type: string "heavy", expected
 /// f64`, in the project's: `must be a number, got the string "heavy"`; `None` when
 /// `message` is not one. Floats are echoed short (`1.7e308`, not 309 digits).

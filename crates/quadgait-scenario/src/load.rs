@@ -208,6 +208,7 @@ fn name_the_key(message: &str, text: &str, span: Option<std::ops::Range<usize>>)
 
 fn located(key: KeyPath, message: &str, at: Option<(usize, usize)>) -> Located {
     let message = one_line(message);
+    let message = crate::error::with_field_suggestion(&message).unwrap_or(message);
     let plain = crate::error::plain_type_words(&message);
     let wrong_type = plain.is_some();
     let message = match (plain, key.is_root()) {
@@ -381,6 +382,26 @@ mod tests {
             Some((1, 1))
         );
         assert_eq!(line_col("ab\ncd", 4), (2, 2));
+    }
+
+    #[test]
+    fn a_misspelt_key_gets_the_closest_name_and_no_wild_guess() {
+        let text = "[body]\nmas = 400.0\n";
+        let e = from_toml_str::<quadgait_core::Params>(text).unwrap_err();
+        assert_eq!((e.key.as_str(), e.line), ("body.mas", Some(2)));
+        assert!(
+            e.message.starts_with("body.mas: unknown field `mas`"),
+            "{e}"
+        );
+        assert!(e.message.ends_with("; did you mean mass?"), "{e}");
+        // Nothing close: serde's list alone.
+        let e = from_toml_str::<quadgait_core::Params>("[body]\nzzzzzz = 1.0\n").unwrap_err();
+        assert!(!e.message.contains("did you mean"), "{e}");
+        assert_eq!(
+            crate::error::suggestion("bdy", ["dt", "body", "control"]),
+            Some("body")
+        );
+        assert_eq!(crate::error::suggestion("zzz", ["dt", "body"]), None);
     }
 
     #[test]
