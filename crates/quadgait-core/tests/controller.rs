@@ -1,5 +1,8 @@
 //! The controller on its own: observation in, commands out, as a robot stack runs it.
 
+mod common;
+
+use common::plant_bits;
 use nalgebra::Vector3;
 use quadgait_core::kinematics::LegFrame;
 use quadgait_core::{
@@ -490,21 +493,6 @@ fn the_dwell_after_a_switch_is_dwell_cycles_of_the_new_period_in_steps() {
     let period = p.cpg.swing_time / (1.0 - p.gaits.gaits()[1].beta);
     let want = (p.switching.dwell_cycles * period / p.dt).round() as u64 - 1;
     assert_eq!(data.controller.dwell_steps(), want);
-}
-
-/// Every float of a plant by its bits (NaN-safe, -0.0 differs from 0.0).
-fn plant_bits(p: &Plant) -> Vec<u64> {
-    let mut v: Vec<u64> = p
-        .position
-        .iter()
-        .chain(&p.velocity)
-        .map(|x| x.to_bits())
-        .collect();
-    for l in &p.legs {
-        v.extend([l.theta.to_bits(), l.length.to_bits(), l.foot_x.to_bits()]);
-        v.push(u64::from(l.contact));
-    }
-    v
 }
 
 #[test]

@@ -1,5 +1,7 @@
 //! Same inputs, same bits: repeated runs and a cloned state stepped alongside.
 
+mod common;
+
 use quadgait_core::{step, Data, Model, Params};
 
 fn ramp(t: f64) -> f64 {
@@ -20,21 +22,7 @@ fn run(model: &Model, n: usize) -> Data {
 }
 
 fn bits(d: &Data) -> Vec<u64> {
-    let p = &d.plant;
-    let mut v: Vec<u64> = p
-        .position
-        .iter()
-        .chain(&p.velocity)
-        .map(|x| x.to_bits())
-        .collect();
-    for l in &p.legs {
-        v.extend([
-            l.theta.to_bits(),
-            l.length.to_bits(),
-            l.foot_x.to_bits(),
-            l.contact as u64,
-        ]);
-    }
+    let mut v = common::plant_bits(&d.plant);
     v.extend(d.controller.cpg().phase.iter().map(|x| x.to_bits()));
     v.extend([
         d.controller.cpg().d1.to_bits(),

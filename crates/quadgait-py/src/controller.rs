@@ -442,6 +442,7 @@ value_class! {
 /// index) with the left fore leg at phase 0. Each `update(observation, speed)` advances
 /// it by `params.dt` and returns a `Command`.
 #[pyclass(name = "Controller", module = "quadgait._core")]
+#[derive(Clone)]
 pub struct PyController {
     model: Model,
     ctrl: Controller,
@@ -531,13 +532,7 @@ impl PyController {
 
     /// An independent copy (same parameters, same state).
     fn copy(&self) -> Self {
-        Self {
-            model: self.model.clone(),
-            ctrl: self.ctrl,
-            initial: self.initial,
-            steps: self.steps,
-            names: self.names.clone(),
-        }
+        self.clone()
     }
 
     fn __copy__(&self) -> Self {
@@ -671,6 +666,7 @@ struct ControllerState {
 /// commands of a `Simulator` run from the same start (`StepResult.command`), or by a
 /// `Controller` that observes it, the plant goes through the run's states bit for bit.
 #[pyclass(name = "Plant", module = "quadgait._core")]
+#[derive(Clone)]
 pub struct PyPlant {
     model: Model,
     plant: Plant,
@@ -846,14 +842,12 @@ impl PyPlant {
         gait: Option<&Bound<'_, PyAny>>,
         speed: Option<&Bound<'_, PyAny>>,
     ) -> Result<()> {
-        let g = match gait {
-            Some(obj) if !obj.is_none() => gait_index(&self.model, obj, &self.names)?,
-            _ => self.initial_gait,
-        };
-        let v = match speed {
-            Some(obj) if !obj.is_none() => speed_value(obj, "speed")?,
-            _ => self.initial_speed,
-        };
+        let (g, v) = crate::sim::start_or(
+            &self.model,
+            &self.names,
+            (gait, speed),
+            (self.initial_gait, self.initial_speed),
+        )?;
         self.plant = Data::new(&self.model, g, v)?.plant;
         self.steps = 0;
         self.halted = None;
@@ -863,17 +857,7 @@ impl PyPlant {
 
     /// An independent copy (same parameters, same state).
     fn copy(&self) -> Self {
-        Self {
-            model: self.model.clone(),
-            plant: self.plant,
-            steps: self.steps,
-            halted: self.halted,
-            events: self.events.clone(),
-            initial_gait: self.initial_gait,
-            initial_speed: self.initial_speed,
-            strict: self.strict,
-            names: self.names.clone(),
-        }
+        self.clone()
     }
 
     fn __copy__(&self) -> Self {

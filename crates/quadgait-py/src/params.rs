@@ -204,10 +204,10 @@ fn pick<'py>(d: &Bound<'py, PyAny>, f: &Field) -> Result<Bound<'py, PyAny>> {
 
 /// `mass=500.0, inertia=130.0, ...`: every field as Python writes it.
 fn fields_repr<T: serde::Serialize>(py: Python<'_>, v: &T, fields: &[Field]) -> Result<String> {
+    let d = to_py(py, v)?;
     let mut parts = Vec::new();
     for f in fields {
-        let x = field_value(py, v, fields, f.name)?;
-        parts.push(format!("{}={}", f.name, x.repr()?));
+        parts.push(format!("{}={}", f.name, pick(&d, f)?.repr()?));
     }
     Ok(parts.join(", "))
 }
@@ -335,8 +335,11 @@ impl PyParams {
 fn blame(e: core::ParamError, changed: &[String]) -> Error {
     let path = e.path().to_string();
     let field = e.field;
+    // A change covers its own path and everything below it (`cpg` covers `cpg.beta0`,
+    // `body.hip_offset` covers `body.hip_offset[2]`).
     let covered = changed.iter().any(|c| {
-        field == c.as_str() || field.starts_with(&format!("{c}.")) || path.starts_with(c.as_str())
+        path.strip_prefix(c.as_str())
+            .is_some_and(|rest| rest.is_empty() || rest.starts_with(['.', '[']))
     });
     if covered || changed.is_empty() {
         return e.into();

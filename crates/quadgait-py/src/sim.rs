@@ -331,6 +331,25 @@ pub struct PySimulator {
 }
 
 /// A ladder index from a gait name or an index.
+/// The start `reset(gait, speed)` asks for: each argument given (a name or ladder index,
+/// a speed in m/s) or, when None, the one the simulator or plant was created with.
+pub(crate) fn start_or(
+    model: &Model,
+    names: &[String],
+    (gait, speed): (Option<&Bound<'_, PyAny>>, Option<&Bound<'_, PyAny>>),
+    (initial_gait, initial_speed): (usize, f64),
+) -> Result<(usize, f64)> {
+    let g = match gait {
+        Some(obj) if !obj.is_none() => gait_index(model, obj, names)?,
+        _ => initial_gait,
+    };
+    let v = match speed {
+        Some(obj) if !obj.is_none() => speed_value(obj, "speed")?,
+        _ => initial_speed,
+    };
+    Ok((g, v))
+}
+
 pub(crate) fn gait_index(
     model: &Model,
     gait: &Bound<'_, PyAny>,
@@ -709,14 +728,12 @@ impl PySimulator {
         gait: Option<&Bound<'_, PyAny>>,
         speed: Option<&Bound<'_, PyAny>>,
     ) -> Result<()> {
-        let g = match gait {
-            Some(obj) if !obj.is_none() => gait_index(&self.model, obj, &self.names)?,
-            _ => self.initial_gait,
-        };
-        let v = match speed {
-            Some(obj) if !obj.is_none() => speed_value(obj, "speed")?,
-            _ => self.initial_speed,
-        };
+        let (g, v) = start_or(
+            &self.model,
+            &self.names,
+            (gait, speed),
+            (self.initial_gait, self.initial_speed),
+        )?;
         self.data = Data::new(&self.model, g, v)?;
         self.speed = v;
         Ok(())

@@ -1,7 +1,23 @@
 //! Shared helpers of the simulation tests.
 #![allow(dead_code)]
 
-use quadgait_core::{Event, GaitSwitch, HaltReason, Params, Simulator};
+use quadgait_core::{Event, GaitSwitch, HaltReason, Params, Plant, Simulator};
+
+/// Every float of a plant by its bits (NaN-safe, -0.0 differs from 0.0), then each leg's
+/// contact: what "the same plant state, bit for bit" compares.
+pub fn plant_bits(p: &Plant) -> Vec<u64> {
+    let mut v: Vec<u64> = p
+        .position
+        .iter()
+        .chain(&p.velocity)
+        .map(|x| x.to_bits())
+        .collect();
+    for l in &p.legs {
+        v.extend([l.theta.to_bits(), l.length.to_bits(), l.foot_x.to_bits()]);
+        v.push(u64::from(l.contact));
+    }
+    v
+}
 
 /// A switch seen during a run: when, and what the rule read.
 #[derive(Clone, Copy, Debug)]
