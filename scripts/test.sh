@@ -46,7 +46,7 @@ cargo clippy --workspace --all-targets --release -- -D warnings
 echo "== cargo doc -D warnings"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 
-cargo test --workspace --release
+cargo test --workspace --profile tests
 
 # The core is no_std and allocation-free: it must build for a Cortex-M4F, with and without
 # serde (the README's claim). rustup adds the target when it is missing.

@@ -222,7 +222,20 @@ impl TargetConstants {
 /// `x` wrapped to [0, 2 pi).
 #[inline]
 pub fn wrap(x: f64) -> f64 {
-    let y = x - TAU * libm::floor(x / TAU);
+    // `x - TAU floor(x / TAU)`, with the floor taken by comparisons for the quotients of
+    // a phase one step past either end (the CPG's case): the same bits as the general
+    // form, which is kept for the rest (the libm floor call cost about 13 instructions,
+    // six times a step).
+    let q = x / TAU;
+    let y = if (0.0..1.0).contains(&q) {
+        x + 0.0 // -0 to +0, as x - TAU * 0
+    } else if (1.0..2.0).contains(&q) {
+        x - TAU
+    } else if (-1.0..0.0).contains(&q) {
+        x + TAU
+    } else {
+        x - TAU * libm::floor(q)
+    };
     // Rounding can give exactly 2 pi for tiny negative x.
     if y >= TAU {
         0.0
@@ -235,4 +248,59 @@ pub fn wrap(x: f64) -> f64 {
 #[inline]
 pub fn wrap_signed(x: f64) -> f64 {
     wrap(x + PI) - PI
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use std::vec;
+    use super::wrap;
+    use core::f64::consts::TAU;
+    use rand::{rngs::SmallRng, Rng, SeedableRng};
+
+    /// The general form `wrap` had before its comparisons took the floor's place.
+    fn wrap_by_floor(x: f64) -> f64 {
+        let y = x - TAU * libm::floor(x / TAU);
+        if y >= TAU {
+            0.0
+        } else {
+            y
+        }
+    }
+
+    /// `wrap` gives the bits of the floor form everywhere: around 0, 2 pi and -2 pi to the
+    /// ulp (where x / TAU rounds to a whole number), for -0, far from the CPG's range, and
+    /// for non-finite values.
+    #[test]
+    fn wrap_matches_the_floor_form_bit_for_bit() {
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            1e300,
+            -1e300,
+        ];
+        for centre in [0.0, TAU, -TAU, 2.0 * TAU, -2.0 * TAU, 3.0 * TAU] {
+            let (mut up, mut down) = (centre, centre);
+            for _ in 0..64 {
+                cases.extend([up, down]);
+                up = up.next_up();
+                down = down.next_down();
+            }
+        }
+        let mut rng = SmallRng::seed_from_u64(7);
+        for _ in 0..200_000 {
+            cases.push(rng.random_range(-3.0 * TAU..4.0 * TAU));
+            cases.push(rng.random_range(-1e-12..1e-12));
+        }
+        for x in cases {
+            let (a, b) = (wrap(x), wrap_by_floor(x));
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "wrap({x:e}) = {a:e}, the floor form gives {b:e}"
+            );
+        }
+    }
 }

@@ -19,6 +19,20 @@ pub fn attitude_sin_cos(psi: f64) -> (f64, f64) {
     (c, -s)
 }
 
+/// Leg angle theta (rad, from the downward vertical, positive with the foot behind the
+/// hip) of a leg whose hip is `dx` ahead of and `dy` above its foot (m): `atan2(dx, dy)`.
+/// With the hip above the ground (`dy > 0`) libm's `atan2(dx, dy)` is `atan(dx / dy)` bit
+/// for bit (it evaluates `atan(|dx / dy|)` and restores the sign, as `atan` does), so that
+/// is what is evaluated: `atan2`'s special cases cost about 40 instructions a stance leg.
+#[inline]
+pub fn leg_angle(dx: f64, dy: f64) -> f64 {
+    if dy > 0.0 {
+        libm::atan(dx / dy)
+    } else {
+        libm::atan2(dx, dy)
+    }
+}
+
 /// Hip position `(x, y)`, m, of a leg with offset `l` (m) on a trunk at `(x, y, psi)`.
 #[inline]
 pub fn hip_position(q: &[f64; 3], l: f64) -> [f64; 2] {
@@ -111,4 +125,52 @@ impl LegFrame {
 pub fn leg_force(jacobian: &Matrix3<f64>, tau: &Vector3<f64>) -> [f64; 2] {
     let w = jacobian.tr_mul(tau);
     [w[0], w[1]]
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use std::vec;
+    use super::leg_angle;
+    use rand::{rngs::SmallRng, Rng, SeedableRng};
+
+    /// The claim `leg_angle` rests on, checked against libm's atan2 itself: the same bits
+    /// for every dy > 0, over the magnitudes a leg can have and far beyond (ratios from
+    /// 1e-300 to 1e300, both signs of dx, zeros, the x = 1 special case), and for dy <= 0.
+    #[test]
+    fn leg_angle_is_libm_atan2_bit_for_bit() {
+        let mut rng = SmallRng::seed_from_u64(12);
+        let mut cases = vec![
+            (0.0, 1.0),
+            (-0.0, 1.0),
+            (0.3, 1.0),
+            (-0.3, 1.0),
+            (1.0, 1e-300),
+            (1e300, 1e-10),
+            (1e-300, 1e300),
+            (0.5, 0.0),
+            (0.5, -0.2),
+            (-0.5, -0.2),
+            (f64::NAN, 1.0),
+            (1.0, f64::NAN),
+            (f64::INFINITY, 1.0),
+            (1.0, f64::INFINITY),
+        ];
+        for _ in 0..200_000 {
+            let e: i32 = rng.random_range(-30..30);
+            let dx = rng.random_range(-1.0..1.0) * 10f64.powi(e);
+            let dy = rng.random_range(1e-9..3.0);
+            cases.push((dx, dy));
+            // Leg-like: |theta| < pi/2, r about 1 m.
+            let th: f64 = rng.random_range(-1.5..1.5);
+            cases.push((libm::sin(th), libm::cos(th) * rng.random_range(0.1..2.0)));
+        }
+        for (dx, dy) in cases {
+            let (a, b) = (leg_angle(dx, dy), libm::atan2(dx, dy));
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "atan2({dx:e}, {dy:e}) = {b:e}, leg_angle gave {a:e}"
+            );
+        }
+    }
 }

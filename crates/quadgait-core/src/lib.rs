@@ -63,8 +63,8 @@ pub use model::Model;
 pub use params::{Body, Control, Cpg, Energy, Params, SpeedSource, Switching};
 pub use plant::{LegState, Plant};
 pub use sim::{
-    run, step, step_plant, step_with_output, Data, Diagnostics, LegDiagnostics, RunError,
-    Simulator, StepReport, MAX_STEPS,
+    run, step, step_into, step_plant, step_with_output, step_with_output_into, Data, Diagnostics,
+    LegDiagnostics, RunError, Simulator, StepReport, MAX_STEPS,
 };
 
 /// Number of legs.

@@ -175,13 +175,15 @@ impl Plant {
             }
         }
 
+        // The attitude's sine and cosine at the step's end, once for the lift-offs, the
+        // stance geometry and the fall check.
+        let (s, c) = attitude_sin_cos(self.position[2]);
         // Contact events from the schedule.
         for i in 0..NUM_LEGS {
             match (self.legs[i].contact, cmd.stance[i]) {
                 (true, false) => {
                     // The step was spent in stance: the angle at its end comes from the
                     // stored foot, as for every stance leg, before the leg swings.
-                    let (s, c) = attitude_sin_cos(self.position[2]);
                     self.stance_angle(model, i, s, c);
                     let leg = &mut self.legs[i];
                     leg.contact = false;
@@ -199,8 +201,8 @@ impl Plant {
                 _ => {}
             }
         }
-        self.update_stance_geometry(model);
-        self.check(model).map(|()| swing_rate)
+        self.stance_geometry_with(model, s, c);
+        self.check_with(model, s, c).map(|()| swing_rate)
     }
 
     /// Places the foot of leg `i` where its line meets the ground; `None` (and no contact)
@@ -221,6 +223,13 @@ impl Plant {
     /// Recomputes r and theta of every stance leg from its hip and stored foot.
     pub fn update_stance_geometry(&mut self, model: &Model) {
         let (s, c) = attitude_sin_cos(self.position[2]);
+        self.stance_geometry_with(model, s, c);
+    }
+
+    /// [`Plant::update_stance_geometry`] with `(s, c)` the sine and cosine of the trunk
+    /// attitude.
+    #[inline]
+    fn stance_geometry_with(&mut self, model: &Model, s: f64, c: f64) {
         for i in 0..NUM_LEGS {
             if self.legs[i].contact {
                 self.stance_angle(model, i, s, c);
@@ -237,12 +246,20 @@ impl Plant {
         let dy = self.position[1] - l * c;
         let leg = &mut self.legs[i];
         leg.length = libm::sqrt(dx * dx + dy * dy);
-        leg.theta = libm::atan2(dx, dy);
+        leg.theta = crate::kinematics::leg_angle(dx, dy);
     }
 
     /// Falls and divergence: trunk or a hip at or below the ground, a leg at or beyond the
     /// horizontal, or any non-finite value.
     pub fn check(&self, model: &Model) -> Result<(), HaltReason> {
+        let (s, c) = attitude_sin_cos(self.position[2]);
+        self.check_with(model, s, c)
+    }
+
+    /// [`Plant::check`] with `(s, c)` the sine and cosine of the trunk attitude (not used
+    /// before the values are known finite).
+    #[inline]
+    fn check_with(&self, model: &Model, s: f64, c: f64) -> Result<(), HaltReason> {
         let finite = self
             .position
             .iter()
@@ -258,7 +275,6 @@ impl Plant {
         if self.position[1] <= 0.0 {
             return Err(HaltReason::TrunkOnGround);
         }
-        let (s, c) = attitude_sin_cos(self.position[2]);
         for i in 0..NUM_LEGS {
             if hip_position_with(&self.position, model.params().body.hip_offset[i], s, c)[1] <= 0.0
             {

@@ -226,9 +226,24 @@ impl StepReport {
 /// Advances `data` by one step of `model.params().dt` at commanded forward speed `speed`
 /// (m/s). Never panics and never allocates. A refused step (bad speed, already halted)
 /// leaves `data` untouched; a step that falls or diverges reports [`Event::Halt`] and
-/// sets `data.halted`.
+/// sets `data.halted`. Returns the step's report by value; [`step_into`] fills one the
+/// caller keeps instead (what [`run`] does: no copy of the report per step).
 pub fn step(model: &Model, data: &mut Data, speed: f64) -> Result<StepReport, StepError> {
-    step_inner(model, data, speed, None)
+    let mut report = StepReport::default();
+    step_into(model, data, speed, &mut report)?;
+    Ok(report)
+}
+
+/// [`step`] writing its report into `report` (every field of it: the diagnostics, and
+/// the events, cleared first). A refused step leaves `report` untouched.
+#[inline]
+pub fn step_into(
+    model: &Model,
+    data: &mut Data,
+    speed: f64,
+    report: &mut StepReport,
+) -> Result<(), StepError> {
+    step_inner(model, data, speed, report, None)
 }
 
 /// [`step`], also returning what the controller output in the step: the actuator
@@ -241,19 +256,36 @@ pub fn step_with_output(
     speed: f64,
 ) -> Result<(StepReport, ControlOutput), StepError> {
     let mut output = ControlOutput::default();
-    let report = step_inner(model, data, speed, Some(&mut output))?;
+    let mut report = StepReport::default();
+    step_inner(model, data, speed, &mut report, Some(&mut output))?;
     Ok((report, output))
 }
 
-/// The one step of [`step`] and [`step_with_output`]: the controller's output is copied
-/// out only when asked for (returning it by value cost [`step`] about 170 instructions),
-/// and one body serves both, so the controller's update stays inlined into it.
+/// [`step_with_output`] writing into the caller's `report` and `output` (every field of
+/// both). A refused step leaves them untouched.
+#[inline]
+pub fn step_with_output_into(
+    model: &Model,
+    data: &mut Data,
+    speed: f64,
+    report: &mut StepReport,
+    output: &mut ControlOutput,
+) -> Result<(), StepError> {
+    step_inner(model, data, speed, report, Some(output))
+}
+
+/// The one step of [`step`], [`step_into`] and [`step_with_output`]: the controller's output
+/// is copied out only when asked for (returning it by value cost [`step`] about 170
+/// instructions), and one body serves all, so the controller's update stays inlined
+/// into it.
+#[inline(always)]
 fn step_inner(
     model: &Model,
     data: &mut Data,
     speed: f64,
+    report: &mut StepReport,
     keep: Option<&mut ControlOutput>,
-) -> Result<StepReport, StepError> {
+) -> Result<(), StepError> {
     if let Some(h) = data.halted {
         return Err(StepError::Halted(h));
     }
@@ -275,7 +307,7 @@ fn step_inner(
         };
     }
 
-    let mut report = StepReport::default();
+    report.events.clear();
     if let Some(sw) = tel.switch {
         let _ = report.events.push(Event::Switch(sw));
     }
@@ -338,7 +370,7 @@ fn step_inner(
         data.halted = Some(h);
         let _ = report.events.push(Event::Halt(h));
     }
-    Ok(report)
+    Ok(())
 }
 
 /// Advances a plant alone by one step of `model.params().dt` under `cmd`, the command of
@@ -500,9 +532,10 @@ pub fn run<E>(
     mut speed: impl FnMut(f64) -> Result<f64, E>,
     mut on_step: impl FnMut(&Data, &StepReport),
 ) -> Result<Option<HaltReason>, RunError<E>> {
+    let mut report = StepReport::default();
     for _ in 0..steps {
         let v = speed(data.time).map_err(RunError::Speed)?;
-        let report = step(model, data, v).map_err(RunError::Step)?;
+        step_into(model, data, v, &mut report).map_err(RunError::Step)?;
         on_step(data, &report);
         if let Some(h) = report.halt() {
             return Ok(Some(h));

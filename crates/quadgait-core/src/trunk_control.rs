@@ -53,12 +53,19 @@ pub fn distribute(
     rhs: &Vector3<f64>,
     ankle_torque: bool,
 ) -> LegEfforts {
-    let mut j = *jac;
-    if !ankle_torque {
-        for m in j.iter_mut() {
+    // Without ankle torque the ankle rows are zeroed in a copy; with it (the paper's
+    // case) the Jacobians are used in place (the copy cost about 50 instructions a step).
+    let zeroed;
+    let j = if ankle_torque {
+        jac
+    } else {
+        let mut z = *jac;
+        for m in z.iter_mut() {
             m.row_mut(2).fill(0.0);
         }
-    }
+        zeroed = z;
+        &zeroed
+    };
     let mut active = candidate;
     // At most NUM_LEGS drops; each pass removes one leg or ends.
     for _ in 0..=NUM_LEGS {
