@@ -287,9 +287,23 @@ impl Controller {
         speed: f64,
     ) -> ControlOutput {
         let mut out = ControlOutput::default();
-        write_efforts(model, obs, speed, &mut out);
-        self.advance_into(model, obs, speed, &mut out);
+        self.update_valid_into(model, obs, speed, &mut out);
         out
+    }
+
+    /// [`Controller::update_valid`] writing into `out`, which must start as
+    /// `ControlOutput::default()` (the stages leave the joint rates of swing legs and the
+    /// switch as they find them).
+    #[inline]
+    pub(crate) fn update_valid_into(
+        &mut self,
+        model: &Model,
+        obs: &Observation,
+        speed: f64,
+        out: &mut ControlOutput,
+    ) {
+        write_efforts(model, obs, speed, out);
+        self.advance_into(model, obs, speed, out);
     }
 
     /// Stages 2 to 4 (what a robot runs after applying [`efforts`], like MuJoCo's

@@ -253,10 +253,10 @@ pub fn wrap_signed(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     extern crate std;
-    use std::vec;
     use super::wrap;
     use core::f64::consts::TAU;
     use rand::{rngs::SmallRng, Rng, SeedableRng};
+    use std::vec;
 
     /// The general form `wrap` had before its comparisons took the floor's place.
     fn wrap_by_floor(x: f64) -> f64 {

@@ -130,9 +130,9 @@ pub fn leg_force(jacobian: &Matrix3<f64>, tau: &Vector3<f64>) -> [f64; 2] {
 #[cfg(test)]
 mod tests {
     extern crate std;
-    use std::vec;
     use super::leg_angle;
     use rand::{rngs::SmallRng, Rng, SeedableRng};
+    use std::vec;
 
     /// The claim `leg_angle` rests on, checked against libm's atan2 itself: the same bits
     /// for every dy > 0, over the magnitudes a leg can have and far beyond (ratios from

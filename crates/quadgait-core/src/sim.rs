@@ -296,16 +296,17 @@ fn step_inner(
         return Err(StepError::GaitOutOfRange(data.gait()));
     }
     let obs = data.plant.observe();
-    let ControlOutput {
-        command: cmd,
-        telemetry: tel,
-    } = data.controller.update_valid(model, &obs, speed);
-    if let Some(k) = keep {
-        *k = ControlOutput {
-            command: cmd,
-            telemetry: tel,
-        };
-    }
+    // The controller writes into the caller's output when one is kept (no copy of it).
+    let mut local = ControlOutput::default();
+    let out = match keep {
+        Some(k) => {
+            *k = ControlOutput::default();
+            k
+        }
+        None => &mut local,
+    };
+    data.controller.update_valid_into(model, &obs, speed, out);
+    let (cmd, tel) = (&out.command, &out.telemetry);
 
     report.events.clear();
     if let Some(sw) = tel.switch {
@@ -314,7 +315,7 @@ fn step_inner(
     let x_before = data.plant.position[0];
     let outcome = data
         .plant
-        .advance(model, &cmd, &tel.wrench, &mut report.events);
+        .advance(model, cmd, &tel.wrench, &mut report.events);
     data.steps = data.steps.saturating_add(1);
     // A multiple of dt, not a running sum: the k-th step ends at exactly k dt, the one
     // clock every front end reads (a speed profile switches on the same step everywhere).
@@ -329,8 +330,8 @@ fn step_inner(
         model,
         model.gait(gait).beta,
         &obs,
-        &cmd,
-        &tel,
+        cmd,
+        tel,
         &swing_rate,
         dx,
     );

@@ -263,6 +263,10 @@ fn loader_error(l: quadgait_scenario::Located, source: Option<&str>) -> Error {
 
 /// A finite or non-finite float argument named `field`: a real number (bool refused).
 pub fn float_arg(obj: &Bound<'_, PyAny>, field: &str) -> Result<f64> {
+    // A Python float (the common case: a speed per step) is read directly.
+    if let Ok(f) = obj.cast_exact::<PyFloat>() {
+        return Ok(f.value());
+    }
     if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyString>() {
         return Err(Error::type_error(
             field,

@@ -14,7 +14,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use quadgait_core::{
-    step_with_output, ControlOutput, Data, Diagnostics, Event, HaltReason, Model, RunError,
+    step_with_output_into, ControlOutput, Data, Diagnostics, Event, HaltReason, Model, RunError,
     StepReport,
 };
 use quadgait_scenario::{EventRecord, Recorder, RunSummary, SpeedProfile, TRACE_COLUMNS};
@@ -39,11 +39,42 @@ pub fn gait_names(model: &Model) -> Vec<String> {
 /// order LF, RF, LH, RH. Immutable and hashable; `==` compares every value by its bits
 /// (NaN equals NaN); pickles and copies.
 #[pyclass(frozen, name = "StepResult", module = "quadgait._core")]
-pub struct PyStepResult {
-    d: Diagnostics,
-    events: Vec<EventRecord>,
+pub struct PyStepResult(Box<StepResultData>);
+
+/// What a `StepResult` holds, behind one pointer: the Python object stays small, so
+/// creating one per `step()` moves 8 bytes, not a kilobyte through each of pyo3's layers
+/// (six such copies were a fifth of a `step()` call's overhead).
+pub struct StepResultData {
+    /// The core's report, written in place by the step.
+    report: StepReport,
+    /// `Data::steps` after the step.
+    step: u64,
     out: ControlOutput,
     names: std::sync::Arc<[String]>,
+}
+
+impl StepResultData {
+    /// The step's diagnostics.
+    fn d(&self) -> &Diagnostics {
+        &self.report.diagnostics
+    }
+
+    /// The step's events as records: each at the step's end time and speed command.
+    fn records(&self) -> impl Iterator<Item = EventRecord> + '_ {
+        self.report.events.iter().map(|e| EventRecord {
+            time: self.report.diagnostics.time,
+            step: self.step,
+            speed_command: self.report.diagnostics.speed_command,
+            event: *e,
+        })
+    }
+}
+
+impl std::ops::Deref for PyStepResult {
+    type Target = StepResultData;
+    fn deref(&self) -> &StepResultData {
+        &self.0
+    }
 }
 
 /// An event record as `StepResult` pickles it.
@@ -78,10 +109,9 @@ impl Value for PyStepResult {
 
     fn state(&self) -> StepResultState {
         StepResultState {
-            diagnostics: self.d,
+            diagnostics: *self.d(),
             events: self
-                .events
-                .iter()
+                .records()
                 .map(|e| EventState {
                     time: e.time,
                     step: e.step,
@@ -95,35 +125,49 @@ impl Value for PyStepResult {
     }
 
     fn from_state(s: StepResultState) -> Result<Self> {
-        Ok(Self {
-            d: s.diagnostics,
-            events: s
-                .events
-                .into_iter()
-                .map(|e| EventRecord {
-                    time: e.time,
-                    step: e.step,
-                    speed_command: e.speed_command,
-                    event: e.event,
-                })
-                .collect(),
+        // A step's events all happened at its end: the step's time and speed command.
+        let d = s.diagnostics;
+        let step = s.events.first().map_or(0, |e| e.step);
+        let mut events = quadgait_core::Events::new();
+        for e in &s.events {
+            let same = e.time.to_bits() == d.time.to_bits()
+                && e.speed_command.to_bits() == d.speed_command.to_bits()
+                && e.step == step;
+            if !same || events.push(e.event).is_err() {
+                return Err(Error::invalid(
+                    "events",
+                    format!(
+                        "a StepResult's events must be at most {} events of its own step \
+                         (time {}, speed_command {})",
+                        quadgait_core::events::MAX_EVENTS,
+                        d.time,
+                        d.speed_command
+                    ),
+                ));
+            }
+        }
+        Ok(Self(Box::new(StepResultData {
+            report: StepReport {
+                diagnostics: d,
+                events,
+            },
+            step,
             out: s.output,
             names: s.names.into(),
-        })
+        })))
     }
 }
 
 impl PyStepResult {
     fn event_objects(&self) -> Vec<PyEvent> {
-        self.events
-            .iter()
-            .map(|e| PyEvent::new(e, &self.names))
+        self.records()
+            .map(|e| PyEvent::new(&e, &self.names))
             .collect()
     }
 
     fn gait_name_str(&self) -> String {
         self.names
-            .get(self.d.gait.index())
+            .get(self.d().gait.index())
             .cloned()
             .unwrap_or_default()
     }
@@ -133,52 +177,52 @@ value_class! {
     PyStepResult as s, py;
     getters {
         /// Time at the end of the step, s.
-        time => s.d.time;
+        time => s.d().time;
         /// Commanded forward speed, m/s.
-        speed_command => s.d.speed_command;
+        speed_command => s.d().speed_command;
         /// Speed the switching rule read, m/s.
-        speed_read => s.d.speed_read;
+        speed_read => s.d().speed_read;
         /// Eq (1) at that speed in the gait in force during the step, J/m.
-        energy => s.d.energy;
+        energy => s.d().energy;
         /// Eq (15) amplitude at that speed, rad.
-        amplitude => s.d.amplitude;
+        amplitude => s.d().amplitude;
         /// Ladder index of the gait after the step.
-        gait => s.d.gait.index();
+        gait => s.d().gait.index();
         /// Name of the gait after the step.
         gait_name => s.gait_name_str();
         /// Legs in contact at the start of the step, bool array of shape (4,): legs LF,
         /// RF, LH, RH.
-        contact => s.d.legs.map(|l| l.contact);
+        contact => s.d().legs.map(|l| l.contact);
         /// Legs in contact and producing force (kept by the unilateral active set), bool
         /// array of shape (4,).
-        active => s.d.legs.map(|l| l.active);
+        active => s.d().legs.map(|l| l.active);
         /// Actuator efforts, shape (4, 3): per leg (T_h, T_k, T_a) in N m, N, N m.
-        tau => s.d.legs.map(|l| l.tau);
+        tau => s.d().legs.map(|l| l.tau);
         /// Ground reaction, shape (4, 2): per leg (F_X, F_Y), N.
-        force => s.d.legs.map(|l| l.force);
+        force => s.d().legs.map(|l| l.force);
         /// Friction ratio |F_X| / F_Y each leg needs not to slip, shape (4,) (0 without
         /// vertical force).
-        friction_ratio => s.d.legs.map(|l| l.friction_ratio);
+        friction_ratio => s.d().legs.map(|l| l.friction_ratio);
         /// Hip targets theta_d after the step, rad, shape (4,).
-        hip_target => s.d.legs.map(|l| l.hip_target);
+        hip_target => s.d().legs.map(|l| l.hip_target);
         /// The events of the step (`Event` list).
         events => s.event_objects();
         /// The gait switch of the step as an `Event`, or None.
         switch => s
-            .events
-            .iter()
+            .records()
             .find(|e| matches!(e.event, Event::Switch(_)))
-            .map(|e| PyEvent::new(e, &s.names));
+            .map(|e| PyEvent::new(&e, &s.names));
         /// Why the run stopped in this step, or None.
-        halted => s.events.iter().find_map(|e| match e.event {
+        halted => s.report.events.iter().find_map(|e| match e {
             Event::Halt(h) => Some(h.to_string()),
             _ => None,
         });
         /// True if the step ended in a fall.
         fell => s
+            .report
             .events
             .iter()
-            .any(|e| matches!(e.event, Event::Halt(h) if h.is_fall()));
+            .any(|e| matches!(e, Event::Halt(h) if h.is_fall()));
         /// The controller's output of the step: the actuator command that drove the plant
         /// (hip targets, contact schedule, efforts) and its telemetry (`Command`). Giving
         /// these commands to a `Plant` from the same start reproduces the run bit for bit.
@@ -409,14 +453,6 @@ pub(crate) fn speed_value(obj: &Bound<'_, PyAny>, field: &str) -> Result<f64> {
     }
 }
 
-impl PySimulator {
-    fn step_report(&mut self, speed: f64) -> Result<(StepReport, ControlOutput)> {
-        let out = step_with_output(&self.model, &mut self.data, speed)?;
-        self.speed = speed;
-        Ok(out)
-    }
-}
-
 #[pymethods]
 impl PySimulator {
     #[new]
@@ -470,31 +506,25 @@ impl PySimulator {
             None => self.speed,
             Some(obj) => float_arg(obj, "speed")?,
         };
-        let (report, out) = self.step_report(v)?;
+        // The report and the output are written straight into the result's box.
+        let mut r = Box::new(StepResultData {
+            report: StepReport::default(),
+            step: 0,
+            out: ControlOutput::default(),
+            names: self.names.clone(),
+        });
+        step_with_output_into(&self.model, &mut self.data, v, &mut r.report, &mut r.out)?;
+        self.speed = v;
         if self.strict {
-            if let Some(h) = report.halt() {
+            if let Some(h) = r.report.halt() {
                 return Err(Error::Fell {
                     reason: h,
                     time: self.data.time,
                 });
             }
         }
-        let (time, step) = (self.data.time, self.data.steps);
-        Ok(PyStepResult {
-            d: report.diagnostics,
-            events: report
-                .events
-                .iter()
-                .map(|e| EventRecord {
-                    time,
-                    step,
-                    speed_command: v,
-                    event: *e,
-                })
-                .collect(),
-            out,
-            names: self.names.clone(),
-        })
+        r.step = self.data.steps;
+        Ok(PyStepResult(r))
     }
 
     /// Runs `duration` seconds (rounded to whole steps) and returns the raw pieces of a
