@@ -8,6 +8,8 @@
 //! quadgait batch FILES...|DIR [-j N] [-o DIR]  many scenarios on all cores
 //! quadgait check SCENARIO.toml                 validate without running
 //! quadgait figures [-o DIR]                    the paper's figures as SVG
+//! quadgait animate RUN_DIR [-o FILE.html]      a run as one offline HTML animation
+//! quadgait plot RUN_DIR [-o DIR]               a run's speed, hip angles, footfalls, energies as SVG
 //! quadgait sweep SWEEP.toml [-j N] [-o DIR]    gait maps and cost tables over a grid
 //! quadgait merge DIRS... -o DIR                join the outputs of --shard runs
 //! ```
@@ -64,6 +66,35 @@ enum Command {
         /// such a run exits with status 3 (its files are written either way).
         #[arg(long)]
         allow_fall: bool,
+        /// Also write the run's animation, as `quadgait animate` does, beside the output
+        /// folder: DIR.html (out/<scenario name>.html by default).
+        #[arg(long)]
+        animate: bool,
+    },
+    /// Write one self-contained HTML file that plays a run: side view, footfalls, speed.
+    ///
+    /// RUN_DIR is a folder `quadgait run` wrote (trace.csv, summary.json). The page needs
+    /// no network (inline SVG and JavaScript; open it in any browser): the trunk and the
+    /// four legs (stance thick with a filled foot, swing thin; left legs solid, right legs
+    /// dashed), the ground force on each foot as an arrow scaled to body weight, the
+    /// ground marked every metre and the camera on the trunk; a scrolling footfall
+    /// diagram; the commanded and measured speed over the whole run with the gait bands
+    /// and switches. Keys: space plays and pauses, left and right arrows step 0.1 s (with
+    /// shift 1 s), up and down change the playback speed (0.1x to 4x), Home and End; click
+    /// or drag the timeline to jump. A run that stopped early (a fall) plays up to its
+    /// end, and the page says so. Frames are the trace's rows at --fps per second of model
+    /// time, at most 8000 in all (a long run gets fewer per second), so the file stays
+    /// under 2 MB (about 0.7 MB for the default ramp).
+    Animate {
+        /// The run folder (for example out/default-ramp).
+        run_dir: PathBuf,
+        /// The HTML file to write [default: RUN_DIR.html, beside the folder: a run folder
+        /// holds only a run's own files].
+        #[arg(short, long, value_name = "FILE.html")]
+        output: Option<PathBuf>,
+        /// Frames per second of model time.
+        #[arg(long, value_name = "N", default_value_t = 50.0)]
+        fps: f64,
     },
     /// Run many scenarios in parallel; one failure never stops the others.
     Batch {
@@ -313,13 +344,23 @@ fn dispatch(cli: Cli) -> Result<ExitCode, CliError> {
             preset,
             output,
             allow_fall,
+            animate,
         } => cmd_run(
             scenario.as_deref(),
             preset.as_deref(),
             output,
             allow_fall,
+            animate,
             &mut out,
         ),
+        Command::Animate {
+            run_dir,
+            output,
+            fps,
+        } => {
+            let file = output.unwrap_or_else(|| beside(&run_dir, ".html"));
+            cmd_animate(&run_dir, &file, fps, &mut out)
+        }
         Command::Presets => cmd_presets(&mut out),
         Command::Batch {
             inputs,
@@ -359,6 +400,7 @@ fn cmd_run(
     preset: Option<&str>,
     output: Option<PathBuf>,
     allow_fall: bool,
+    animate: bool,
     out: &mut impl Write,
 ) -> Result<ExitCode, CliError> {
     // Parsed and validated once, into the plan the run steps from.
@@ -417,6 +459,9 @@ fn cmd_run(
     let total = start.elapsed();
     report::print_run(out, &written.summary, &dir, &written.files, total)?;
     out.flush()?;
+    if animate {
+        cmd_animate(&dir, &beside(&dir, ".html"), animate::DEFAULT_FPS, out)?;
+    }
     if let (Some(h), false) = (&written.summary.run.halted, allow_fall) {
         let _ = writeln!(
             io::stderr(),
@@ -426,6 +471,56 @@ fn cmd_run(
         );
         return Ok(ExitCode::from(EXIT_FELL));
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+use quadgait_figures::animate;
+
+/// The path beside folder `dir` named after it with `suffix`: `out/run` -> `out/run.html`.
+pub(crate) fn beside(dir: &Path, suffix: &str) -> PathBuf {
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .filter(|n| n != "." && n != "..")
+        .unwrap_or_else(|| "run".into());
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() && dir.file_name().is_some() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    parent.join(format!("{name}{suffix}"))
+}
+
+/// Writes the animation of the run in `dir` to `file` (complete or not at all: a
+/// temporary file renamed into place).
+fn cmd_animate(
+    dir: &Path,
+    file: &Path,
+    fps: f64,
+    out: &mut impl Write,
+) -> Result<ExitCode, CliError> {
+    let a = animate::render(dir, fps).map_err(|e| CliError::Msg(e.to_string()))?;
+    if let Some(parent) = file.parent().filter(|p| !p.as_os_str().is_empty()) {
+        create_dir(parent)?;
+    }
+    quadgait_figures::write_atomic(file, a.html.as_bytes())
+        .map_err(|e| CliError::Msg(e.to_string()))?;
+    writeln!(
+        out,
+        "animation: {} ({:.2} MB: {} frames of {} trace rows, {} per second of model time)",
+        file.display(),
+        a.html.len() as f64 / 1e6,
+        a.frames,
+        a.trace_rows,
+        (a.fps * 100.0).round() / 100.0
+    )?;
+    if let Some(h) = &a.halted {
+        writeln!(
+            out,
+            "  the run stopped early at t = {} s ({}): the animation ends there, and says so",
+            h.time, h.reason
+        )?;
+    }
+    out.flush()?;
     Ok(ExitCode::SUCCESS)
 }
 

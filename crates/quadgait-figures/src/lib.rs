@@ -30,9 +30,12 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod animate;
 pub mod data;
 mod draw;
+pub mod geometry;
 pub mod palette;
+pub mod run_folder;
 pub mod runs;
 pub mod sweep_plots;
 pub mod validation;
