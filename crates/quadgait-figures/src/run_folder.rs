@@ -220,6 +220,16 @@ fn json_at<'a>(v: &'a serde_json::Value, key: &str) -> Option<&'a serde_json::Va
 
 /// Reads summary.json of `dir`.
 pub fn read_info(dir: &Path) -> Result<RunInfo, RunFolderError> {
+    if !dir.is_dir() {
+        return Err(err(
+            dir.display().to_string(),
+            if dir.exists() {
+                "not a folder (give the run's folder, for example out/default-ramp)"
+            } else {
+                "no such folder"
+            },
+        ));
+    }
     let path = dir.join(quadgait_scenario::SUMMARY_FILE);
     let shown = path.display().to_string();
     let text = std::fs::read_to_string(&path).map_err(|e| {
@@ -335,16 +345,6 @@ pub fn read_info(dir: &Path) -> Result<RunInfo, RunFolderError> {
 /// Reads the run in `dir`: summary.json, then trace.csv once, keeping the rows `keep`
 /// asks for.
 pub fn read(dir: &Path, keep: &Keep) -> Result<RunData, RunFolderError> {
-    if !dir.is_dir() {
-        return Err(err(
-            dir.display().to_string(),
-            if dir.exists() {
-                "not a folder (give the run's folder, for example out/default-ramp)"
-            } else {
-                "no such folder"
-            },
-        ));
-    }
     let info = read_info(dir)?;
     let path = dir.join(quadgait_scenario::TRACE_FILE);
     let shown = path.display().to_string();
