@@ -27,6 +27,20 @@ elif ! "$PY" -c 'import sys; sys.exit(sys.version_info < (3, 9))'; then
 elif ! "$PY" -c 'import venv, ensurepip' >/dev/null 2>&1; then
   MISSING+=("venv and pip for $PY (Debian, Ubuntu: apt install python3-venv)")
 fi
+# The browser test of `quadgait animate`'s page (tests/test_animate.py) drives headless
+# Chromium through chromedriver: Debian's chromium and chromium-driver, installed here
+# with apt-get when missing (as root, or through sudo), after one apt-get update.
+if ! command -v chromium >/dev/null 2>&1 || ! command -v chromedriver >/dev/null 2>&1; then
+  SUDO=()
+  [ "$(id -u)" -ne 0 ] && command -v sudo >/dev/null 2>&1 && SUDO=(sudo)
+  if command -v apt-get >/dev/null 2>&1 && { [ "$(id -u)" -eq 0 ] || [ ${#SUDO[@]} -gt 0 ]; }; then
+    echo "== apt-get install chromium chromium-driver (the browser test of quadgait animate)"
+    "${SUDO[@]}" apt-get update -qq
+    "${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null
+  fi
+  command -v chromium >/dev/null 2>&1 && command -v chromedriver >/dev/null 2>&1 \
+    || MISSING+=("chromium and chromedriver (Debian: apt-get install chromium chromium-driver)")
+fi
 if [ ${#MISSING[@]} -gt 0 ]; then
   printf 'scripts/test.sh: missing: %s\n' "$(IFS=';'; echo "${MISSING[*]}" | sed 's/;/; /g')" >&2
   exit 1
