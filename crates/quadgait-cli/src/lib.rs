@@ -96,6 +96,17 @@ enum Command {
         #[arg(long, value_name = "N", default_value_t = 50.0)]
         fps: f64,
     },
+    /// Draw SVG figures of a run: speed.svg (commanded and measured speed, gait bands,
+    /// switches beside their predictions), hip_angles.svg, footfall.svg, energy.svg, and
+    /// for a run longer than 20 s one switch_K_FROM_to_TO.svg per switch, zoomed to 2.5 s
+    /// either side.
+    Plot {
+        /// The run folder (for example out/default-ramp).
+        run_dir: PathBuf,
+        /// Output folder [default: RUN_DIR-plots, beside the run folder].
+        #[arg(short, long, value_name = "DIR")]
+        output: Option<PathBuf>,
+    },
     /// Run many scenarios in parallel; one failure never stops the others.
     Batch {
         /// Scenario files, or folders whose *.toml and *.json files are all run.
@@ -360,6 +371,23 @@ fn dispatch(cli: Cli) -> Result<ExitCode, CliError> {
         } => {
             let file = output.unwrap_or_else(|| beside(&run_dir, ".html"));
             cmd_animate(&run_dir, &file, fps, &mut out)
+        }
+        Command::Plot { run_dir, output } => {
+            let dir = output.unwrap_or_else(|| beside(&run_dir, "-plots"));
+            let paths = quadgait_figures::run_plots::write(&run_dir, &dir)
+                .map_err(|e| CliError::Msg(e.to_string()))?;
+            for p in &paths {
+                writeln!(out, "{}", p.display())?;
+            }
+            writeln!(
+                out,
+                "{} figures of {} in {}",
+                paths.len(),
+                run_dir.display(),
+                dir.display()
+            )?;
+            out.flush()?;
+            Ok(ExitCode::SUCCESS)
         }
         Command::Presets => cmd_presets(&mut out),
         Command::Batch {

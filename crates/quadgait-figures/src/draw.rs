@@ -878,7 +878,13 @@ fn gait_bands<'a, 'b: 'a>(
     y: &Range<f64>,
     names: bool,
 ) -> DrawResult {
+    // Only the part of each stretch inside the chart (a zoomed window of a long run).
+    let x = ch.x_range();
     for (a, b, g) in tr.gait_segments() {
+        let (a, b) = (a.max(x.start), b.min(x.end));
+        if b <= a {
+            continue;
+        }
         ch.draw_series(std::iter::once(Rectangle::new(
             [(a, y.start), (b, y.end)],
             gait_color(g).mix(0.10).filled(),
@@ -1487,5 +1493,292 @@ pub fn validation_timing(
             }
         }
         Ok(())
+    })
+}
+
+/// The series of a run's energy figure: time (s), eq (1) at the speed the rule read, and
+/// the measured energy per distance since the start (muscle at theta + basal), J/m.
+pub(crate) struct EnergySeries<'a> {
+    pub time: &'a [f64],
+    pub model: &'a [f64],
+    pub measured: &'a [f64],
+    pub min_energy: f64,
+    pub switch_energy: f64,
+}
+
+/// The speed panel of a run: gait bands with names, commanded and measured speed, each
+/// switch marked (a red line, its speed and the closed-form prediction).
+fn run_speed_panel(
+    area: &Area,
+    tr: &Trace,
+    predicted: &[f64],
+    t0: f64,
+    t1: f64,
+    caption: &str,
+) -> DrawResult {
+    let idx = window_indices(tr, t0, t1, 3000);
+    let v_top = idx
+        .iter()
+        .flat_map(|&k| [tr.speed[k], tr.command[k]])
+        .filter(|v| v.is_finite())
+        .fold(1.0_f64, f64::max)
+        * 1.2;
+    let yr = 0.0..v_top;
+    let mut ax = Axes::new(t0..t1, yr.clone(), TIME, SPEED);
+    ax.caption = Some(caption);
+    ax.right = OUTSIDE_LEGEND;
+    let mut ch = build(area, &ax)?;
+    gait_bands(&mut ch, tr, &yr, true)?;
+    let cmd: Vec<(f64, f64)> = idx.iter().map(|&k| (tr.time[k], tr.command[k])).collect();
+    let meas: Vec<(f64, f64)> = idx.iter().map(|&k| (tr.time[k], tr.speed[k])).collect();
+    line(
+        &mut ch,
+        &cmd,
+        RGBColor(90, 90, 90).stroke_width(2),
+        true,
+        Some("commanded Xdot_d".into()),
+    )?;
+    line(
+        &mut ch,
+        &meas,
+        BLACK.stroke_width(2),
+        false,
+        Some("measured Xdot".into()),
+    )?;
+    for (k, s) in tr.switches.iter().enumerate() {
+        if s.time < t0 || s.time > t1 {
+            continue;
+        }
+        line(
+            &mut ch,
+            &[(s.time, 0.0), (s.time, v_top)],
+            RED.stroke_width(2),
+            false,
+            None,
+        )?;
+        let p = predicted.get(k).copied().unwrap_or(f64::NAN);
+        let text = if p.is_finite() {
+            format!("{} (predicted {p:.3})", switch_text(tr, s))
+        } else {
+            switch_text(tr, s)
+        };
+        let left = s.time > t0 + 0.6 * (t1 - t0);
+        marker(
+            &mut ch,
+            (s.time, s.speed),
+            RED,
+            true,
+            text,
+            (
+                if left { -10 } else { 10 },
+                if k % 2 == 0 { -16 } else { 16 },
+            ),
+            if left { HPos::Right } else { HPos::Left },
+        )?;
+    }
+    legend(&mut ch, SeriesLabelPosition::LowerMiddle)
+}
+
+/// The hip-angle panel of a run, switches as red lines.
+fn run_hip_panel(area: &Area, tr: &Trace, t0: f64, t1: f64, caption: &str) -> DrawResult {
+    let yr = trace_angle_range(tr, t0, t1);
+    let mut ax = Axes::new(t0..t1, yr.clone(), TIME, HIP);
+    ax.caption = Some(caption);
+    ax.right = OUTSIDE_LEGEND;
+    let mut ch = build(area, &ax)?;
+    gait_bands(&mut ch, tr, &yr, false)?;
+    hip_lines(&mut ch, tr, t0, t1)?;
+    for s in tr.switches.iter().filter(|s| s.time >= t0 && s.time <= t1) {
+        line(
+            &mut ch,
+            &[(s.time, yr.start), (s.time, yr.end)],
+            RED.stroke_width(2),
+            false,
+            None,
+        )?;
+    }
+    leg_key(area)
+}
+
+/// The footfall panel of a run: stance bars per leg (LF top), gait bands, switches.
+fn run_footfall_panel(area: &Area, tr: &Trace, t0: f64, t1: f64, caption: &str) -> DrawResult {
+    let names = LEG_NAMES;
+    let fmt = move |y: &f64| {
+        let r = y.round();
+        if (y - r).abs() < 1e-6 && (0.0..NUM_LEGS as f64).contains(&r) {
+            names[NUM_LEGS - 1 - r as usize].to_string()
+        } else {
+            String::new()
+        }
+    };
+    let yr = -0.6..(NUM_LEGS as f64 - 0.4);
+    let mut ax = Axes::new(t0..t1, yr.clone(), TIME, LEG);
+    ax.y_fmt = Some(&fmt);
+    ax.y_labels = NUM_LEGS + 1;
+    ax.caption = Some(caption);
+    ax.right = OUTSIDE_LEGEND;
+    let mut ch = build(area, &ax)?;
+    gait_bands(&mut ch, tr, &yr, false)?;
+    for leg in 0..NUM_LEGS {
+        let y = (NUM_LEGS - 1 - leg) as f64;
+        let bars: Vec<(f64, f64)> = tr.stance[leg]
+            .iter()
+            .map(|&(a, b)| (a.max(t0), b.min(t1)))
+            .filter(|&(a, b)| b > a)
+            .collect();
+        ch.draw_series(
+            bars.into_iter()
+                .map(|(a, b)| Rectangle::new([(a, y - 0.3), (b, y + 0.3)], BAR.filled())),
+        )?;
+    }
+    for s in tr.switches.iter().filter(|s| s.time >= t0 && s.time <= t1) {
+        line(
+            &mut ch,
+            &[(s.time, yr.start), (s.time, yr.end)],
+            RED.stroke_width(2),
+            false,
+            None,
+        )?;
+    }
+    Ok(())
+}
+
+const RUN_NOTE: &str = "Shaded: gait in force. Red: a gait switch (the speed the rule read). θ from the downward vertical, positive with the foot behind the hip; left legs solid, right legs dashed.";
+
+/// A run's speed: commanded and measured, gait bands, switches with their predictions.
+pub(crate) fn run_speed(title: &str, tr: &Trace, predicted: &[f64]) -> DrawResult<String> {
+    svg((1000, 460), |root| {
+        let area = frame(root, title, RUN_NOTE)?;
+        run_speed_panel(
+            &area,
+            tr,
+            predicted,
+            tr.window_start,
+            tr.window_end,
+            "speed: measured Xdot and commanded Xdot_d",
+        )
+    })
+}
+
+/// A run's hip angles, all four legs.
+pub(crate) fn run_hips(title: &str, tr: &Trace) -> DrawResult<String> {
+    svg((1000, 460), |root| {
+        let area = frame(root, title, RUN_NOTE)?;
+        run_hip_panel(
+            &area,
+            tr,
+            tr.window_start,
+            tr.window_end,
+            "hip angles θ of the four legs",
+        )
+    })
+}
+
+/// A run's footfall diagram.
+pub(crate) fn run_footfall(title: &str, tr: &Trace) -> DrawResult<String> {
+    svg((1000, 360), |root| {
+        let area = frame(root, title, RUN_NOTE)?;
+        run_footfall_panel(
+            &area,
+            tr,
+            tr.window_start,
+            tr.window_end,
+            "stance (foot on the ground) of each leg",
+        )
+    })
+}
+
+/// A run's energies per distance: eq (1) at the speed the rule read, and the measured
+/// energy since the start; the least energy and the threshold E_sw.
+pub(crate) fn run_energy(title: &str, tr: &Trace, e: &EnergySeries) -> DrawResult<String> {
+    let note = "Eq (1): the model's energy per distance at the speed the switching rule read, in the gait in force; it crosses E_sw where the rule switches.\nMeasured: muscle energy at the leg angle rate θ plus the basal term (eq 14) since t = 0, per distance travelled.";
+    svg((1000, 500), |root| {
+        let area = frame(root, title, note)?;
+        let lo = if e.min_energy.is_finite() {
+            0.8 * e.min_energy
+        } else {
+            0.0
+        };
+        let top = e
+            .measured
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(e.switch_energy.max(lo), f64::max);
+        let hi = if top.is_finite() && top > lo {
+            (1.25 * top).min(3.0 * lo.max(1.0))
+        } else {
+            lo + 1.0
+        };
+        let yr = lo..hi;
+        let mut ax = Axes::new(tr.window_start..tr.window_end, yr.clone(), TIME, ENERGY);
+        ax.caption = Some("energy per distance");
+        let mut ch = build(&area, &ax)?;
+        gait_bands(&mut ch, tr, &yr, true)?;
+        let stride = e.time.len().div_ceil(3000).max(1);
+        let pts = |v: &[f64]| -> Vec<(f64, f64)> {
+            e.time
+                .iter()
+                .zip(v)
+                .step_by(stride)
+                .map(|(&t, &y)| (t, y))
+                .collect()
+        };
+        line(
+            &mut ch,
+            &pts(e.model),
+            RGBColor(90, 90, 90).stroke_width(2),
+            false,
+            Some("eq (1) at the speed the rule read".into()),
+        )?;
+        line(
+            &mut ch,
+            &pts(e.measured),
+            BLACK.stroke_width(2),
+            false,
+            Some("measured since t = 0 (muscle θ + basal)".into()),
+        )?;
+        for (v, what) in [
+            (e.min_energy, "least energy 2√(K1K2)"),
+            (e.switch_energy, "threshold E_sw"),
+        ] {
+            if v.is_finite() {
+                line(
+                    &mut ch,
+                    &[(tr.window_start, v), (tr.window_end, v)],
+                    BLACK.stroke_width(1),
+                    true,
+                    Some(format!("{what} = {v:.0} J/m")),
+                )?;
+            }
+        }
+        for s in &tr.switches {
+            line(
+                &mut ch,
+                &[(s.time, lo), (s.time, hi)],
+                RED.stroke_width(2),
+                false,
+                None,
+            )?;
+        }
+        legend(&mut ch, SeriesLabelPosition::UpperRight)
+    })
+}
+
+/// One switch of a long run, zoomed to `[t0, t1]`: speed, hip angles, footfalls.
+pub(crate) fn run_switch(
+    title: &str,
+    tr: &Trace,
+    predicted: &[f64],
+    t0: f64,
+    t1: f64,
+) -> DrawResult<String> {
+    svg((1000, 1000), |root| {
+        let area = frame(root, title, RUN_NOTE)?;
+        let (top, rest) = area.split_vertically(360);
+        let (mid, bottom) = rest.split_vertically(340);
+        run_speed_panel(&top, tr, predicted, t0, t1, "speed")?;
+        run_hip_panel(&mid, tr, t0, t1, "hip angles θ")?;
+        run_footfall_panel(&bottom, tr, t0, t1, "stance of each leg")
     })
 }

@@ -15,6 +15,10 @@
 //! | `footfall_walk.svg`, `footfall_trot.svg`, `footfall_gallop.svg` | (Hildebrand) | stance bars per leg in each steady gait |
 //! | `footfall_walk_to_trot.svg` ... | (Hildebrand) | stance bars through each transition of Figs. 10-13 |
 //!
+//! [`run_plots`] draws any run folder `quadgait run` wrote (speed, hip angles, footfalls,
+//! energies, each switch of a long run zoomed), and [`animate`] makes it a self-contained
+//! HTML animation, its side view from [`geometry`].
+//!
 //! [`sweep_plots`] draws a sweep's results (`gait_map.svg`, `energy_speed.svg`) for the
 //! front ends that write a sweep's files.
 //!
@@ -36,6 +40,7 @@ mod draw;
 pub mod geometry;
 pub mod palette;
 pub mod run_folder;
+pub mod run_plots;
 pub mod runs;
 pub mod sweep_plots;
 pub mod validation;
