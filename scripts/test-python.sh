@@ -18,7 +18,7 @@
 #   scripts/test-python.sh -k scenario   # extra arguments go to pytest
 #
 # Environment: PYTHON (test this interpreter only), QUADGAIT_CLI (CLI binary for the
-# bit-for-bit test; default target/release/quadgait, built here when the crate exists).
+# bit-for-bit test; default target/tests/quadgait, built here when the crate exists).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -94,9 +94,12 @@ wheel_for() {  # the wheel for Python $1 (MAJOR.MINOR): the abi3 one if built, e
 
 T0=$SECONDS
 if [ -z "${QUADGAIT_CLI:-}" ] && [ -d crates/quadgait-cli ]; then
-  echo "== cargo build --release -p quadgait-cli (for the bit-for-bit test against trace.csv)"
-  cargo build --release -p quadgait-cli
-  export QUADGAIT_CLI=$ROOT/target/release/quadgait
+  # The `tests` profile's binary (scripts/test.sh's cargo test has built it, so this is
+  # quick): optimised without LTO, while the wheel is the fat-LTO release build, so the
+  # bit-for-bit tests also check that LTO changes no bits.
+  echo "== cargo build --profile tests -p quadgait-cli (for the bit-for-bit test against trace.csv)"
+  cargo build --profile tests -p quadgait-cli
+  export QUADGAIT_CLI=$ROOT/target/tests/quadgait
 fi
 T_CLI=$((SECONDS - T0))
 
