@@ -269,6 +269,28 @@ fn legend_line(
     move |(x, y)| DashedPathElement::new(vec![(x, y), (x + 26, y)], dash, gap, style)
 }
 
+/// The commanded (grey, dashed) and measured (black) speed of trace rows `idx`, with
+/// their legend entries: the speed panel of the paper's speed-step figures and of
+/// `quadgait plot`.
+fn speed_curves<'a, 'b: 'a>(ch: &mut Chart<'a, 'b>, tr: &Trace, idx: &[usize]) -> DrawResult {
+    let cmd: Vec<(f64, f64)> = idx.iter().map(|&k| (tr.time[k], tr.command[k])).collect();
+    let meas: Vec<(f64, f64)> = idx.iter().map(|&k| (tr.time[k], tr.speed[k])).collect();
+    line(
+        ch,
+        &cmd,
+        RGBColor(90, 90, 90).stroke_width(2),
+        true,
+        Some("commanded Xdot_d".into()),
+    )?;
+    line(
+        ch,
+        &meas,
+        BLACK.stroke_width(2),
+        false,
+        Some("measured Xdot".into()),
+    )
+}
+
 /// Draws a polyline clipped to the chart, with an optional legend entry.
 fn line<'a, 'b: 'a>(
     ch: &mut Chart<'a, 'b>,
@@ -971,22 +993,7 @@ pub fn fig_step(model: &Model, spec: &StepSpec, tr: &Trace) -> DrawResult<String
         let mut ch = build(&top, &ax)?;
         gait_bands(&mut ch, tr, &yr, true)?;
         let idx = window_indices(tr, t0, t1, 2500);
-        let cmd: Vec<(f64, f64)> = idx.iter().map(|&k| (tr.time[k], tr.command[k])).collect();
-        let meas: Vec<(f64, f64)> = idx.iter().map(|&k| (tr.time[k], tr.speed[k])).collect();
-        line(
-            &mut ch,
-            &cmd,
-            RGBColor(90, 90, 90).stroke_width(2),
-            true,
-            Some("commanded Xdot_d".into()),
-        )?;
-        line(
-            &mut ch,
-            &meas,
-            BLACK.stroke_width(2),
-            false,
-            Some("measured Xdot".into()),
-        )?;
+        speed_curves(&mut ch, tr, &idx)?;
         for s in &tr.switches {
             let (up, down) = model
                 .gait_index(s.from)
@@ -1529,22 +1536,7 @@ fn run_speed_panel(
     ax.right = OUTSIDE_LEGEND;
     let mut ch = build(area, &ax)?;
     gait_bands(&mut ch, tr, &yr, true)?;
-    let cmd: Vec<(f64, f64)> = idx.iter().map(|&k| (tr.time[k], tr.command[k])).collect();
-    let meas: Vec<(f64, f64)> = idx.iter().map(|&k| (tr.time[k], tr.speed[k])).collect();
-    line(
-        &mut ch,
-        &cmd,
-        RGBColor(90, 90, 90).stroke_width(2),
-        true,
-        Some("commanded Xdot_d".into()),
-    )?;
-    line(
-        &mut ch,
-        &meas,
-        BLACK.stroke_width(2),
-        false,
-        Some("measured Xdot".into()),
-    )?;
+    speed_curves(&mut ch, tr, &idx)?;
     for (k, s) in tr.switches.iter().enumerate() {
         if s.time < t0 || s.time > t1 {
             continue;
