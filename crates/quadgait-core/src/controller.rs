@@ -20,6 +20,21 @@ use crate::trunk_control::{distribute, pd_wrench};
 use crate::NUM_LEGS;
 use nalgebra::{Matrix3, Vector3};
 
+/// Who chooses the gait in a step: the paper's energy rule, or a policy of the caller's
+/// (a learned one, a schedule, a person).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum GaitChoice {
+    /// The energy-based switching rule of section 5.2.1 (when `switching.enabled`).
+    #[default]
+    EnergyRule,
+    /// The gait of this ladder index, in place of the rule: when it differs from the gait
+    /// in force and no dwell is running, the controller switches to it as the rule would
+    /// (the same kick of the CPG toward the new gait and the same dwell after it, even two
+    /// rungs at once); otherwise the gait stays. The rule does not run, whatever
+    /// `switching.enabled` says (its energy and amplitude are still reported).
+    Policy(GaitIndex),
+}
+
 /// What the controller is told about one leg.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -266,6 +281,22 @@ impl Controller {
         Ok(self.update_valid(model, obs, speed))
     }
 
+    /// [`Controller::update`] with the gait chosen by `choice` instead of always by the
+    /// energy rule. Also refuses a policy's gait off `model`'s ladder.
+    pub fn update_choosing(
+        &mut self,
+        model: &Model,
+        obs: &Observation,
+        speed: f64,
+        choice: GaitChoice,
+    ) -> Result<ControlOutput, StepError> {
+        self.check(model, obs, speed)?;
+        check_choice(model, choice)?;
+        let mut out = ControlOutput::default();
+        self.update_valid_into(model, obs, speed, choice, &mut out);
+        Ok(out)
+    }
+
     /// The refusals of [`Controller::update`] and [`Controller::advance`].
     fn check(&self, model: &Model, obs: &Observation, speed: f64) -> Result<(), StepError> {
         if !(0.0..=crate::MAX_SPEED).contains(&speed) {
@@ -287,7 +318,7 @@ impl Controller {
         speed: f64,
     ) -> ControlOutput {
         let mut out = ControlOutput::default();
-        self.update_valid_into(model, obs, speed, &mut out);
+        self.update_valid_into(model, obs, speed, GaitChoice::EnergyRule, &mut out);
         out
     }
 
@@ -300,10 +331,11 @@ impl Controller {
         model: &Model,
         obs: &Observation,
         speed: f64,
+        choice: GaitChoice,
         out: &mut ControlOutput,
     ) {
         write_efforts(model, obs, speed, out);
-        self.advance_into(model, obs, speed, out);
+        self.advance_into(model, obs, speed, choice, out);
     }
 
     /// Stages 2 to 4 (what a robot runs after applying [`efforts`], like MuJoCo's
@@ -320,7 +352,7 @@ impl Controller {
     ) -> Result<(Command, Telemetry), StepError> {
         self.check(model, obs, speed)?;
         let mut out = ControlOutput::default();
-        self.advance_into(model, obs, speed, &mut out);
+        self.advance_into(model, obs, speed, GaitChoice::EnergyRule, &mut out);
         Ok((out.command, out.telemetry))
     }
 
@@ -332,10 +364,11 @@ impl Controller {
         model: &Model,
         obs: &Observation,
         speed: f64,
+        choice: GaitChoice,
         out: &mut ControlOutput,
     ) {
         self.advance_cpg(model);
-        self.switch(model, obs, speed, &mut out.telemetry);
+        self.switch(model, obs, speed, choice, &mut out.telemetry);
         out.telemetry.gait = self.gait;
         self.schedule(model, speed, &mut out.command);
     }
@@ -358,9 +391,17 @@ impl Controller {
     }
 
     /// Stage 3: the energy-based switching rule at the speed it reads (measured or
-    /// commanded); a switch kicks the CPG toward the new gait and starts the dwell.
+    /// commanded), or the gait a policy chose; a switch kicks the CPG toward the new gait
+    /// and starts the dwell.
     #[inline]
-    fn switch(&mut self, model: &Model, obs: &Observation, speed: f64, t: &mut Telemetry) {
+    fn switch(
+        &mut self,
+        model: &Model,
+        obs: &Observation,
+        speed: f64,
+        choice: GaitChoice,
+        t: &mut Telemetry,
+    ) {
         let p = model.params();
         t.speed_read = match p.switching.speed_source {
             SpeedSource::Measured => obs.velocity[0],
@@ -369,8 +410,12 @@ impl Controller {
         let verdict = switching::evaluate(model, self.gait, t.speed_read);
         t.energy = verdict.energy;
         t.amplitude = verdict.amplitude;
-        if p.switching.enabled && self.dwell_steps == 0 {
-            if let Some(next) = verdict.next {
+        let target = match choice {
+            GaitChoice::EnergyRule => verdict.next.filter(|_| p.switching.enabled),
+            GaitChoice::Policy(g) => (g != self.gait).then_some(g),
+        };
+        if self.dwell_steps == 0 {
+            if let Some(next) = target {
                 let from = self.gait;
                 self.gait = next;
                 let ng = model.gait(next);
@@ -403,6 +448,17 @@ impl Controller {
             cmd.hip_target[i] = cpg::hip_target(phi, g, &tc);
             cmd.stance[i] = g.in_stance(phi);
         }
+    }
+}
+
+/// Refuses a policy's gait off `model`'s ladder.
+#[inline]
+pub(crate) fn check_choice(model: &Model, choice: GaitChoice) -> Result<(), StepError> {
+    match choice {
+        GaitChoice::Policy(g) if g.index() >= model.num_gaits() => {
+            Err(StepError::GaitOutOfRange(g))
+        }
+        _ => Ok(()),
     }
 }
 

@@ -53,7 +53,8 @@ pub mod switching;
 pub mod trunk_control;
 
 pub use controller::{
-    efforts, Command, ControlOutput, Controller, Efforts, LegObservation, Observation, Telemetry,
+    efforts, Command, ControlOutput, Controller, Efforts, GaitChoice, LegObservation, Observation,
+    Telemetry,
 };
 pub use energy::{EnergyModel, EnergyTotals};
 pub use error::{ParamError, Rule, Shown, StepError};
@@ -63,8 +64,8 @@ pub use model::Model;
 pub use params::{Body, Control, Cpg, Energy, Params, SpeedSource, Switching};
 pub use plant::{LegState, Plant};
 pub use sim::{
-    run, step, step_into, step_plant, step_with_output, step_with_output_into, Data, Diagnostics,
-    LegDiagnostics, RunError, Simulator, StepReport, MAX_STEPS,
+    run, step, step_choosing_into, step_into, step_plant, step_with_output, step_with_output_into,
+    Data, Diagnostics, LegDiagnostics, RunError, Simulator, StepReport, MAX_STEPS,
 };
 
 /// Number of legs.

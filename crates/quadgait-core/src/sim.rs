@@ -7,7 +7,7 @@
 //! contact events and recomputes the stance geometry; then the energy integrals and the
 //! diagnostics. The switching rule reads the speed observed at the start of the step.
 
-use crate::controller::{ControlOutput, Controller};
+use crate::controller::{ControlOutput, Controller, GaitChoice};
 use crate::energy::EnergyTotals;
 use crate::error::{ParamError, Rule, StepError};
 use crate::events::{Event, Events, HaltReason};
@@ -243,7 +243,22 @@ pub fn step_into(
     speed: f64,
     report: &mut StepReport,
 ) -> Result<(), StepError> {
-    step_inner(model, data, speed, report, None)
+    step_inner(model, data, speed, GaitChoice::EnergyRule, report, None)
+}
+
+/// [`step_into`] with the gait chosen by `choice` ([`GaitChoice::Policy`]: a policy's
+/// gait in place of the energy rule, switched to with the rule's kick and dwell). Also
+/// refuses a policy's gait off `model`'s ladder, leaving `data` and `report` untouched.
+#[inline]
+pub fn step_choosing_into(
+    model: &Model,
+    data: &mut Data,
+    speed: f64,
+    choice: GaitChoice,
+    report: &mut StepReport,
+) -> Result<(), StepError> {
+    crate::controller::check_choice(model, choice)?;
+    step_inner(model, data, speed, choice, report, None)
 }
 
 /// [`step`], also returning what the controller output in the step: the actuator
@@ -257,7 +272,14 @@ pub fn step_with_output(
 ) -> Result<(StepReport, ControlOutput), StepError> {
     let mut output = ControlOutput::default();
     let mut report = StepReport::default();
-    step_inner(model, data, speed, &mut report, Some(&mut output))?;
+    step_inner(
+        model,
+        data,
+        speed,
+        GaitChoice::EnergyRule,
+        &mut report,
+        Some(&mut output),
+    )?;
     Ok((report, output))
 }
 
@@ -271,7 +293,14 @@ pub fn step_with_output_into(
     report: &mut StepReport,
     output: &mut ControlOutput,
 ) -> Result<(), StepError> {
-    step_inner(model, data, speed, report, Some(output))
+    step_inner(
+        model,
+        data,
+        speed,
+        GaitChoice::EnergyRule,
+        report,
+        Some(output),
+    )
 }
 
 /// The one step of [`step`], [`step_into`] and [`step_with_output`]: the controller's output
@@ -283,6 +312,7 @@ fn step_inner(
     model: &Model,
     data: &mut Data,
     speed: f64,
+    choice: GaitChoice,
     report: &mut StepReport,
     keep: Option<&mut ControlOutput>,
 ) -> Result<(), StepError> {
@@ -305,7 +335,8 @@ fn step_inner(
         }
         None => &mut local,
     };
-    data.controller.update_valid_into(model, &obs, speed, out);
+    data.controller
+        .update_valid_into(model, &obs, speed, choice, out);
     let (cmd, tel) = (&out.command, &out.telemetry);
 
     report.events.clear();
