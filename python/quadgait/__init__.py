@@ -70,6 +70,7 @@ _install_schema()
 from ._helpers import paper_speed_steps, speed_step, switch_speed_ratios
 from ._run import COLUMNS, Column, RunResult, Simulator, run_scenario
 from ._sweep import SweepFrames, SweepResult, run_sweep_task, run_sweep_tasks, sweep
+from ._vec import VecSimulator, VecStep
 
 if TYPE_CHECKING:  # pragma: no cover
     from . import plot as plot
@@ -109,6 +110,8 @@ __all__ = [
     "SweepFrames",
     "SweepResult",
     "Switching",
+    "VecSimulator",
+    "VecStep",
     "default_scenario",
     "load_scenario",
     "paper_speed_steps",

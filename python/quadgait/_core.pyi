@@ -58,7 +58,9 @@ __all__ = [
     "SweepResult",
     "Switching",
     "TRACE_COLUMNS",
+    "VecSimulator",
     "__version__",
+    "_EnvBatch",
     "_cli_main",
     "_native_run_seconds",
     "_native_scenario_seconds",
@@ -1163,6 +1165,103 @@ class SweepResult:
     def transition_csv(self) -> Optional[str]: ...
     def cost_csv(self) -> Optional[str]: ...
     def write(self, dir: Union[str, os.PathLike[str]]) -> List[str]: ...
+
+_VecArrays = Tuple[
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.int64],
+    npt.NDArray[np.bool_],
+]
+_Floats = Union[float, Sequence[float], npt.NDArray[np.float64], None]
+
+@disjoint_base
+class VecSimulator:
+    """n simulations stepped in lockstep in Rust (see quadgait.VecSimulator)."""
+
+    def __new__(
+        cls,
+        n: int,
+        params: Union[Params, Sequence[Params], None] = None,
+        gait: Union[str, int, Sequence[Union[str, int]], None] = None,
+        speed: _Floats = None,
+        *,
+        autoreset: bool = False,
+    ) -> Self: ...
+    def __len__(self) -> int: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def autoreset(self) -> bool: ...
+    @staticmethod
+    def observation_layout() -> _StateLayout:
+        """The slots of an observation row: ``(name, unit, description)``."""
+    def _step(self, speeds: _Floats = None) -> _VecArrays: ...
+    def _run(self, duration: float, speeds: Union[_Floats, SpeedProfile] = None) -> _VecArrays: ...
+    @property
+    def time(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def gait(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def halted(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def speed(self) -> npt.NDArray[np.float64]: ...
+    def observation(self) -> npt.NDArray[np.float64]: ...
+    def halt_reason(self, i: int) -> Optional[str]: ...
+    def gait_name(self, i: int) -> str: ...
+    def params(self, i: int) -> Params: ...
+    def get_state(self, i: int) -> npt.NDArray[np.float64]: ...
+    def set_state(
+        self, i: int, state: Union[npt.NDArray[np.float64], Sequence[float], State]
+    ) -> None: ...
+    def state(self, i: int) -> State: ...
+    def reset(self, i: Optional[int] = None) -> None: ...
+
+@final
+class _EnvBatch:
+    """The Rust side of quadgait.gym's environments."""
+
+    def __new__(
+        cls,
+        n: int,
+        task: str,
+        params: Union[Params, Sequence[Params], None],
+        *,
+        frame_skip: int,
+        episode_duration: float,
+        segment_duration: float,
+        healthy_reward: float,
+        energy_weight: float,
+        speed_weight: float,
+        max_speed: float,
+    ) -> Self: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def num_segments(self) -> int: ...
+    @property
+    def episode_steps(self) -> int: ...
+    def num_gaits(self, i: int) -> int: ...
+    @staticmethod
+    def observation_size() -> int: ...
+    def reset(
+        self, i: int, targets: npt.NDArray[np.float64], perturbation: npt.NDArray[np.float64]
+    ) -> npt.NDArray[np.float64]: ...
+    def step1(
+        self, action: Any
+    ) -> Tuple[npt.NDArray[np.float64], float, bool, bool, Dict[str, Any]]: ...
+    def info_dict(self, i: int) -> Dict[str, Any]: ...
+    def step(
+        self, actions: Any, skip: Optional[npt.NDArray[np.bool_]] = None
+    ) -> Tuple[
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+    ]: ...
+    def rule_actions(self) -> npt.NDArray[np.int64]: ...
+    def observations(self) -> npt.NDArray[np.float64]: ...
+    def get_state(self, i: int) -> npt.NDArray[np.float64]: ...
 
 def _run_scenario(
     source: Union[str, os.PathLike[str], Dict[str, Any]],

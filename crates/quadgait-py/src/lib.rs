@@ -16,9 +16,11 @@
 // binding's error and `PyErr`, which clippy does not see through.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_question_mark)]
 
+pub mod batch;
 pub mod cli;
 pub mod controller;
 pub mod convert;
+pub mod env;
 pub mod errors;
 pub mod events;
 pub mod params;
@@ -29,6 +31,7 @@ pub mod sim;
 pub mod state;
 pub mod sweep;
 pub mod value;
+pub mod vec;
 
 use pyo3::prelude::*;
 
@@ -111,6 +114,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyPlant>()?;
     m.add_class::<sweep::PySweep>()?;
     m.add_class::<sweep::PySweepResult>()?;
+    m.add_class::<vec::PyVecSimulator>()?;
+    m.add_class::<env::PyEnvBatch>()?;
     m.add_function(wrap_pyfunction!(params::_schema, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::_run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
