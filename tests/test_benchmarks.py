@@ -52,6 +52,38 @@ def test_bench_step_call(benchmark) -> None:
     benchmark.pedantic(sim.step, rounds=2000, iterations=10, warmup_rounds=10)
 
 
+def test_bench_vec_simulator_step(benchmark) -> None:
+    import numpy as np
+
+    for n in (256,):
+        vec = qg.VecSimulator(n, gait="trot", speed=3.0)
+        v = np.full(n, 3.0)
+        benchmark.pedantic(vec.step, args=(v,), rounds=500, iterations=4, warmup_rounds=10)
+
+
+def _gym_or_skip():
+    import pytest
+
+    return pytest.importorskip("quadgait.gym")
+
+
+def test_bench_gym_env_step(benchmark) -> None:
+    qgym = _gym_or_skip()
+    env = qgym.QuadrupedEnv(task="gait")
+    env.reset(seed=0)
+    benchmark.pedantic(env.step, args=(1,), rounds=2000, iterations=4, warmup_rounds=10)
+
+
+def test_bench_gym_vector_env_step_256(benchmark) -> None:
+    import numpy as np
+
+    qgym = _gym_or_skip()
+    venv = qgym.QuadrupedVectorEnv(256, task="gait")
+    venv.reset(seed=0)
+    a = np.ones(256, dtype=np.int64)
+    benchmark.pedantic(venv.step, args=(a,), rounds=500, iterations=4, warmup_rounds=10)
+
+
 def test_bench_step_loop_1000(benchmark) -> None:
     sim = qg.Simulator(gait="trot", speed=3.0)
     step = sim.step

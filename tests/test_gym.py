@@ -48,8 +48,8 @@ def documented_start(env: qgym.QuadrupedEnv, seed: int) -> qg.Simulator:
     """The reset of the module doc, rebuilt with a Simulator and numpy's default_rng (the
     generator Gymnasium seeds): targets first, then the perturbation."""
     rng = np.random.default_rng(seed)
-    n_seg = math.ceil(10.0 / 2.5)
-    targets = rng.uniform(0.5, 10.0, size=n_seg)
+    n_targets = math.ceil(10.0 / 2.5) + 1  # the segment boundaries
+    targets = rng.uniform(0.5, 10.0, size=n_targets)
     dphi = rng.uniform(-0.05, 0.05, size=4)
     du = rng.uniform(-0.02, 0.02)
     dvy, dpsi = rng.uniform(-0.02, 0.02, size=2)
@@ -196,9 +196,9 @@ def singles_run(n: int, seed: int, actions: np.ndarray, kw: dict, params: list) 
 
 @pytest.mark.parametrize("task", ["speed", "gait"])
 def test_the_vector_env_is_n_single_envs_bit_for_bit_through_autoresets(task: str) -> None:
-    # 20 envs (stepped over threads), episodes of 40 steps, some envs slipping early
+    # 50 envs (stepped over threads, from 48), episodes of 40 steps, some envs slipping early
     # (low friction): truncations and terminations, and the resets after them.
-    n, seed = 20, 5
+    n, seed = 50, 5
     kw = dict(task=task, episode_duration=0.08, frame_skip=2, segment_duration=0.03)
     params = [qg.Params(friction=0.05) if i % 4 == 0 else qg.Params() for i in range(n)]
     venv = qgym.QuadrupedVectorEnv(n, params=params, **kw)
@@ -223,7 +223,7 @@ def test_the_vector_env_is_n_single_envs_bit_for_bit_through_autoresets(task: st
 
 
 def test_a_terminated_env_does_not_poison_the_others() -> None:
-    n = 18
+    n = 50
     params = [qg.Params(friction=0.02) if i == 4 else qg.Params() for i in range(n)]
     venv = qgym.QuadrupedVectorEnv(n, task="gait", params=params)
     ref = qgym.QuadrupedVectorEnv(n, task="gait")
@@ -313,3 +313,48 @@ def test_stepping_before_reset_and_bad_seeds_are_refused() -> None:
     assert e.value.field == "seed"
     with pytest.raises(TypeError, match="frame_skip"):
         qgym.QuadrupedEnv(frame_skip=2.5)
+
+
+def test_docs_python_md_lists_the_observation_and_the_settings_as_the_code_has_them() -> None:
+    import inspect
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "PYTHON.md").read_text()
+    text = text[text.index("## Batches and Gymnasium"):]
+    rows = re.findall(r"^\| (\d+) \| `(\w+)` \| ([^|]+) \| ([^|]+) \|$", text, re.M)
+    assert [(int(i), n, u.strip(), d.strip()) for i, n, u, d in rows] == [
+        (i, n, u, d) for i, (n, u, d) in enumerate(qgym.OBSERVATION)
+    ]
+    settings = dict(re.findall(r"^\| `(\w+)` \| ([^|]+) \|", text, re.M))
+    sig = inspect.signature(qgym._Settings.__init__).parameters
+    documented = {k for k in sig if k not in ("self", "params", "num_envs")}
+    assert documented <= set(settings)
+    for name in documented:
+        default = sig[name].default
+        shown = settings[name].strip()
+        if name == "task":
+            continue
+        if default is None:
+            assert "speed:" in shown and "gait:" in shown, name
+        elif isinstance(default, tuple):
+            assert shown.startswith(str(default)), name
+        else:
+            assert float(shown.split()[0]) == float(default), name
+
+
+def test_the_target_ramps_linearly_between_the_drawn_boundary_values() -> None:
+    env = qgym.QuadrupedEnv(task="gait", episode_duration=0.05, segment_duration=0.01)
+    obs, _ = env.reset(seed=4)
+    targets = np.random.default_rng(4).uniform(0.5, 10.0, size=6)  # 5 segments of 10 steps
+    seen = [obs[OBS["target_speed"]]]
+    while True:
+        obs, _, term, trunc, _ = env.step(env.rule_action())
+        seen.append(obs[OBS["target_speed"]])
+        if term or trunc:
+            break
+    assert len(seen) == 51
+    for k, t in enumerate(seen):
+        i, f = divmod(k, 10)
+        want = targets[5] if i >= 5 else targets[i] + (targets[i + 1] - targets[i]) * (f / 10)
+        assert t == pytest.approx(want, rel=1e-15), k

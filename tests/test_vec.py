@@ -27,9 +27,9 @@ def speeds_at(k: int, n: int) -> np.ndarray:
     return np.array([start(i)[1] + 2e-4 * k * (1 if i % 2 else -1) for i in range(n)])
 
 
-@pytest.mark.parametrize("n", [1, 5, 40])
+@pytest.mark.parametrize("n", [1, 5, 60])
 def test_each_member_is_a_single_simulator_bit_for_bit(n: int) -> None:
-    # 40 members are stepped over rayon's threads, 1 and 5 on the calling thread.
+    # 60 members are stepped over rayon's threads (from 48), 1 and 5 on the calling thread.
     masses = [400.0 + 10.0 * i for i in range(n)]
     params = [qg.Params(mass=m) for m in masses]
     starts = [start(i) for i in range(n)]
@@ -51,7 +51,7 @@ def test_each_member_is_a_single_simulator_bit_for_bit(n: int) -> None:
     assert out.distance.tobytes() == np.array(
         [s.get_state()[SLOT["energy_distance"]] for s in sims]).tobytes()
     assert not out.halted.any()
-    if n == 40:
+    if n == 60:
         assert switched > 0
 
 
@@ -125,7 +125,7 @@ def kick(vec: qg.VecSimulator, i: int, v_down: float = 40.0) -> None:
 
 
 def test_a_member_that_falls_stops_and_the_others_do_not_notice() -> None:
-    n = 20
+    n = 50
     vec = qg.VecSimulator(n, gait="walk", speed=1.0)
     ref = qg.VecSimulator(n, gait="walk", speed=1.0)
     kick(vec, 7)

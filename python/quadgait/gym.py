@@ -34,8 +34,10 @@ D1 and D2; the gait; the speed command; the energy rate; the dwell left; the fou
 contacts; the target speed. Episodes end by termination when the body falls or a foot
 slips (``info["halted"]`` says why), by truncation after ``episode_duration`` seconds.
 
-``reset(seed=...)`` draws from the env's ``np_random``, in this order: the target speeds
-(one per ``segment_duration`` seconds, uniform in ``target_speed``), then the start's
+``reset(seed=...)`` draws from the env's ``np_random``, in this order: the target speeds at
+the boundaries of segments of ``segment_duration`` seconds (uniform in ``target_speed``;
+the target ramps linearly between them: a random piecewise-linear speed profile), then
+the start's
 perturbation: each phase offset uniform in ``[-phase_noise, phase_noise]`` rad, the
 forward speed scaled by ``1 + u``, u uniform in ``[-speed_noise, speed_noise]``, and the
 vertical speed (m/s) and pitch rate (rad/s) each uniform in
@@ -160,7 +162,7 @@ class _Settings:
     def draw(self, rng: np.random.Generator) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """The random start of an episode: targets, then the perturbation (module doc)."""
         lo, hi = self.target_speed
-        targets = rng.uniform(lo, hi, size=self.core.num_segments)
+        targets = rng.uniform(lo, hi, size=self.core.num_targets)
         p = np.empty(7)
         p[:4] = rng.uniform(-self.phase_noise, self.phase_noise, size=4)
         p[4] = rng.uniform(-self.speed_noise, self.speed_noise)
@@ -249,6 +251,7 @@ class QuadrupedVectorEnv(VectorEnv[npt.NDArray[np.float64], Any, npt.NDArray[Any
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._rngs: List[Optional[np.random.Generator]] = [None] * self.num_envs
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+        self._any_autoreset = False
         self._started = False
 
     @property
@@ -284,7 +287,8 @@ class QuadrupedVectorEnv(VectorEnv[npt.NDArray[np.float64], Any, npt.NDArray[Any
             if s is not None:
                 self._rngs[i] = seeding.np_random(s)[0]
             self._reset_one(i)
-        self._autoreset[:] = False
+        self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+        self._any_autoreset = False
         self._started = True
         return self._core.observations(), {}
 
@@ -295,12 +299,13 @@ class QuadrupedVectorEnv(VectorEnv[npt.NDArray[np.float64], Any, npt.NDArray[Any
         if not self._started:
             raise gym.error.ResetNeeded("call reset() before step()")
         skip = None
-        if self._autoreset.any():
+        if self._any_autoreset:
             for i in np.flatnonzero(self._autoreset):
                 self._reset_one(int(i))
             skip = self._autoreset
-        obs, rewards, terminated, truncated = self._core.step(actions, skip)
-        self._autoreset = terminated | truncated
+        obs, rewards, terminated, truncated, self._autoreset, self._any_autoreset = (
+            self._core.step(actions, skip)
+        )
         return obs, rewards, terminated, truncated, {}
 
     def env_info(self, i: int) -> Dict[str, Any]:

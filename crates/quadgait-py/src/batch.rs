@@ -71,9 +71,10 @@ pub const OBSERVATION: [(&str, &str, &str); OBS_SIZE] = [
     ("contact_rh", "1", "1 if leg RH is in stance, else 0"),
 ];
 
-/// Batches below this size are stepped on the calling thread: spreading a few steps of
-/// 0.3 us over threads costs more than it saves.
-const PARALLEL_FROM: usize = 16;
+/// Batches below this size are stepped on the calling thread: handing a batch to rayon's
+/// pool and waking its threads costs about 8 us per call on the 2-core machine
+/// (BENCHMARKS.md), which half of 48 steps of 0.35 us each pays for.
+const PARALLEL_FROM: usize = 48;
 
 /// One simulation of a batch.
 #[derive(Clone, Debug)]
@@ -246,10 +247,11 @@ mod tests {
 
     #[test]
     fn a_member_is_a_single_run_bit_for_bit_in_batches_of_any_size() {
-        // The same speeds through `for_each` (threaded for 40 members) and through the
+        // The same speeds through `for_each` (threaded for 60 members) and through the
         // core's step one member at a time.
         let model = Model::new(Params::default()).unwrap();
-        let speeds: Vec<f64> = (0..40).map(|i| 0.5 + 0.25 * i as f64).collect();
+        let speeds: Vec<f64> = (0..60).map(|i| 0.5 + 0.17 * i as f64).collect();
+        assert!(speeds.len() >= PARALLEL_FROM);
         let mut members: Vec<Member> = speeds
             .iter()
             .map(|&v| Member::new(model.clone(), steady_gait(&model, v), v).unwrap())

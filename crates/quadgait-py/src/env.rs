@@ -41,7 +41,8 @@ pub struct Config {
     pub frame_skip: u32,
     /// Env steps of an episode before truncation.
     pub episode_steps: u64,
-    /// Env steps per segment of the target profile (one target per segment).
+    /// Env steps per segment of the target profile: the target ramps linearly from one
+    /// drawn value to the next over each segment.
     pub segment_steps: u64,
     /// Reward per env step while the body stands.
     pub healthy_reward: f64,
@@ -57,17 +58,24 @@ pub struct Config {
 #[derive(Clone, Debug)]
 struct Episode {
     member: Member,
-    /// Target speed of each segment, m/s.
+    /// Target speeds at the segment boundaries, m/s (one more than the segments).
     targets: Vec<f64>,
     /// Env steps taken in the episode.
     steps: u64,
 }
 
 impl Episode {
-    /// The target speed of env step `k`, m/s.
+    /// The target speed of env step `k`, m/s: linear between the boundary values of its
+    /// segment (held at the last value after the end).
     fn target(&self, cfg: &Config, k: u64) -> f64 {
-        let i = (k / cfg.segment_steps.max(1)) as usize;
-        self.targets[i.min(self.targets.len() - 1)]
+        let seg = cfg.segment_steps.max(1);
+        let last = self.targets.len() - 1;
+        let i = (k / seg) as usize;
+        if i >= last {
+            return self.targets[last];
+        }
+        let (a, b) = (self.targets[i], self.targets[i + 1]);
+        a + (b - a) * ((k % seg) as f64 / seg as f64)
     }
 }
 
@@ -315,10 +323,10 @@ impl PyEnvBatch {
         self.episodes.len()
     }
 
-    /// Target segments of an episode (how many targets a reset takes).
+    /// Target speeds a reset takes: the segment boundaries of an episode.
     #[getter]
-    fn num_segments(&self) -> u64 {
-        self.cfg.episode_steps.div_ceil(self.cfg.segment_steps)
+    fn num_targets(&self) -> u64 {
+        self.cfg.episode_steps.div_ceil(self.cfg.segment_steps) + 1
     }
 
     /// Env steps of an episode.
@@ -338,7 +346,7 @@ impl PyEnvBatch {
         ENV_OBS_SIZE
     }
 
-    /// Starts episode `i` with the target speeds `targets` (m/s, one per segment) and the
+    /// Starts episode `i` with the target speeds `targets` (m/s, at the segment boundaries) and the
     /// perturbation `perturbation` (see [`PERTURBATION_SIZE`]): the steady state of the
     /// gait the first target is steady in, at that speed, perturbed. Returns the
     /// observation row.
@@ -350,8 +358,8 @@ impl PyEnvBatch {
         perturbation: &Bound<'py, PyAny>,
     ) -> Result<Bound<'py, PyArray1<f64>>> {
         let i = self.index(i)?;
-        let segs = self.num_segments() as usize;
-        let targets = floats_arg(targets, "targets", segs)?;
+        let count = self.num_targets() as usize;
+        let targets = floats_arg(targets, "targets", count)?;
         crate::vec::check_speeds(&targets, "targets")?;
         let p = floats_arg(perturbation, "perturbation", PERTURBATION_SIZE)?;
         if let Some((k, v)) = p.iter().enumerate().find(|(_, v)| !v.is_finite()) {
@@ -446,7 +454,8 @@ impl PyEnvBatch {
     /// indices), `skip` an optional bool array of envs not to step (reset just before, as
     /// Gymnasium's next-step autoreset does: their row is the reset observation, reward 0,
     /// not terminated nor truncated). Returns `(observations (n, k), rewards (n,),
-    /// terminated (n,), truncated (n,))`.
+    /// terminated (n,), truncated (n,), ended (n,), any_ended)`: `ended` is terminated or
+    /// truncated (the envs the next step resets), `any_ended` whether any is.
     #[pyo3(signature = (actions, skip = None))]
     #[allow(clippy::type_complexity)]
     fn step<'py>(
@@ -459,6 +468,8 @@ impl PyEnvBatch {
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<bool>>,
         Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        bool,
     )> {
         let n = self.episodes.len();
         let a = floats_arg(actions, "actions", n)?;
@@ -518,11 +529,14 @@ impl PyEnvBatch {
             .map_err(|e| Error::invalid("", format!("observation shape: {e}")))?
             .into_pyarray(py)
             .into_any();
+        let ended = self.outcomes.iter().map(|o| o.terminated || o.truncated);
         Ok((
             obs,
             PyArray1::from_iter(py, self.outcomes.iter().map(|o| o.reward)),
             PyArray1::from_iter(py, self.outcomes.iter().map(|o| o.terminated)),
             PyArray1::from_iter(py, self.outcomes.iter().map(|o| o.truncated)),
+            PyArray1::from_iter(py, ended.clone()),
+            ended.into_iter().any(|e| e),
         ))
     }
 

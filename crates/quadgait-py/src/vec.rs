@@ -70,7 +70,12 @@ pub(crate) fn floats_arg(obj: &Bound<'_, PyAny>, field: &str, n: usize) -> Resul
             format!("{field} must have shape ({n},), got {shape:?}"),
         ));
     };
-    let v: Vec<f64> = flat.extract()?;
+    // Read through numpy's buffer, not element by element.
+    let flat = flat.call_method1("astype", (np.getattr("float64")?,))?;
+    let a = flat.cast::<PyArray1<f64>>().map_err(PyErr::from)?;
+    let v = a
+        .to_vec()
+        .map_err(|e| Error::invalid(field, e.to_string()))?;
     check_len(v, field, n)
 }
 
