@@ -47,6 +47,7 @@ pub mod kinematics;
 pub mod model;
 pub mod params;
 pub mod plant;
+pub mod qp;
 pub mod schema;
 pub mod sim;
 pub mod switching;
