@@ -65,7 +65,7 @@ def test_every_field_is_an_attribute_whose_docstring_is_its_rust_doc_comment() -
             else:
                 assert value == want
             n += 1
-    assert n == 27  # the fields of the five sections today (5 + 8 + 8 + 2 + 4)
+    assert n == 30  # the fields of the five sections today (6 + 10 + 8 + 2 + 4)
     assert qg.Params.dt.__doc__ == rust_doc_of("dt")
 
 
@@ -146,7 +146,7 @@ def test_nan_reaches_the_validation_and_none_restores_an_optional_default() -> N
 def test_section_classes_take_their_doc_from_rust() -> None:
     assert qg.Body.__doc__ is not None
     assert qg.Body.__doc__.startswith("The trunk and the leg attachment points.")
-    assert "Fields: mass, inertia, hip_offset, gravity, friction." in qg.Body.__doc__
+    assert "Fields: mass, inertia, hip_offset, gravity, friction, foot_length." in qg.Body.__doc__
 
 
 def test_the_stubs_are_those_the_schema_generates() -> None:

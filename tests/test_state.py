@@ -420,6 +420,8 @@ def test_the_stubs_list_every_getter_with_its_docstring(cls: str) -> None:
 
 def test_the_docs_table_is_the_layout() -> None:
     text = (ROOT / "docs" / "PYTHON.md").read_text()
+    # The state's table (the observation's, of quadgait.gym, comes after).
+    text = text[: text.index("## Batches and Gymnasium")]
     rows = re.findall(r"^\| (\d+) \| `([^`]+)` \| ([^|]+) \| ([^|]+) \|$", text, re.M)
     assert [(int(k), n, u.strip(), d.strip()) for k, n, u, d in rows] == [
         (k, n, u, d) for k, (n, u, d) in enumerate(LAYOUT)]

@@ -140,6 +140,13 @@ class Body:
         With a value, a step in which a stance
         leg needs a friction ratio |F_X| / F_Y above mu stops the run with a slip halt
         (docs/MODEL.md section 12). In (0, 1000]."""
+    @property
+    def foot_length(self) -> Optional[float]:
+        """Length of each foot, m, heel to toe with the ankle at its middle: with
+        `control.distribution = "contact_qp"` the centre of pressure of a leg with ankle
+        torque stays on the foot, |T_a| <= F_Y foot_length / 2 (docs/MODEL.md section
+        6). Default: none (None in Python, absent in TOML): a pinned foot that takes any
+        moment, the paper's. In (0, 100]."""
     def _get(self, name: str) -> Any: ...
     def to_dict(self) -> Dict[str, Any]:
         """The section as a dict (the layout of its TOML table)."""
@@ -189,6 +196,15 @@ class Control:
         """Whether stance legs have an ankle torque (3 actuators per leg). Without it (2
         actuators: hip and knee) the model walks and trots but cannot hold pitch in the
         bound. Default true."""
+    @property
+    def distribution(self) -> Literal["min_norm", "contact_qp"]:
+        """How the wrench is shared among the stance legs: "min_norm" (the paper's
+        pseudo-inverse) or "contact_qp" (forces a real foot can deliver). Default
+        "min_norm"."""
+    @property
+    def min_vertical_force(self) -> float:
+        """Least vertical force of a stance leg under "contact_qp", N, in [0, 1e9].
+        Default 0."""
     def _get(self, name: str) -> Any: ...
     def to_dict(self) -> Dict[str, Any]:
         """The section as a dict (the layout of its TOML table)."""
@@ -369,6 +385,7 @@ class _ParamChanges(TypedDict, total=False):
     hip_offset: Union[Sequence[float], npt.NDArray[np.float64]]
     gravity: float
     friction: Optional[float]
+    foot_length: Optional[float]
     height: float
     pitch: float
     b_x: float
@@ -377,6 +394,8 @@ class _ParamChanges(TypedDict, total=False):
     k_psi: float
     b_psi: float
     ankle_torque: bool
+    distribution: Literal["min_norm", "contact_qp"]
+    min_vertical_force: float
     swing_time: float
     coupling_gain: float
     diagonal_coupling: bool
@@ -689,6 +708,12 @@ class Command:
     def wrench(self) -> Optional[npt.NDArray[np.float64]]:
         """Wrench the legs produce on the trunk (F_X, F_Y, M_psi), shape (3,): N, N, N m
         (gravity excluded; None for a built command)."""
+    @property
+    def shortfall(self) -> Optional[npt.NDArray[np.float64]]:
+        """What the legs did not produce of the PD wrench plus gravity, shape (3,)."""
+    @property
+    def constraints(self) -> Optional[npt.NDArray[np.int64]]:
+        """The binding contact limits of each leg under "contact_qp", bits, shape (4,)."""
     @property
     def gait(self) -> Optional[int]:
         """Ladder index of the gait in force after this step (None for a built command)."""

@@ -8,13 +8,14 @@
 //! [`Controller::advance`]. The output splits what goes to the actuators ([`Command`])
 //! from what is reported ([`Telemetry`]).
 
+use crate::contact_qp::{distribute_qp, ContactLimits};
 use crate::cpg::{self, CpgState, TargetConstants};
 use crate::error::{ParamError, Rule, StepError};
 use crate::events::GaitSwitch;
 use crate::gait::GaitIndex;
 use crate::kinematics::{attitude_sin_cos, LegFrame};
 use crate::model::Model;
-use crate::params::SpeedSource;
+use crate::params::{Distribution, SpeedSource};
 use crate::switching;
 use crate::trunk_control::{distribute, pd_wrench};
 use crate::NUM_LEGS;
@@ -134,6 +135,13 @@ pub struct Telemetry {
     pub joint_rate: [[f64; 3]; NUM_LEGS],
     /// Wrench the legs produce on the trunk, `sum J_i^T tau_i`: N, N, N m (gravity excluded).
     pub wrench: [f64; 3],
+    /// The PD wrench plus gravity compensation minus `wrench`: what the legs did not
+    /// produce, N, N, N m (zero to rounding under "min_norm" unless legs were dropped or
+    /// the stance set cannot produce some direction).
+    pub shortfall: [f64; 3],
+    /// Under "contact_qp", the binding constraints of each leg, bits of
+    /// [`crate::contact_qp::ActiveConstraint`]; 0 under "min_norm".
+    pub constraints: [u8; NUM_LEGS],
     /// Ladder index of the gait in force after this step.
     pub gait: GaitIndex,
     /// The switch decided in this step, if any.
@@ -451,6 +459,11 @@ impl Controller {
     }
 }
 
+/// How far inside the friction cone the contact-aware distribution keeps each stance
+/// force, relative to `body.friction`: well above the solver's tolerance (1e-13 of the
+/// constraint's terms) over the least load a leg keeps (`contact_qp::UNLOADED`).
+pub const FRICTION_MARGIN: f64 = 1e-6;
+
 /// Refuses a policy's gait off `model`'s ladder.
 #[inline]
 pub(crate) fn check_choice(model: &Model, choice: GaitChoice) -> Result<(), StepError> {
@@ -507,9 +520,29 @@ fn write_efforts(model: &Model, obs: &Observation, speed: f64, out: &mut Control
     }
     let mut rhs = pd_wrench(&p.control, &obs.position, &obs.velocity, speed);
     rhs[1] += p.body.mass * p.body.gravity;
-    let d = distribute(&jac, contact, &rhs, p.control.ankle_torque);
+    let d = match p.control.distribution {
+        Distribution::MinNorm => distribute(&jac, contact, &rhs, p.control.ankle_torque),
+        Distribution::ContactQp => {
+            let limits = ContactLimits {
+                min_vertical_force: p.control.min_vertical_force,
+                // A hair inside the cone, so that rounding in the efforts never reads
+                // as a slip in the step's strict check.
+                friction: p.body.friction.map(|mu| mu * (1.0 - FRICTION_MARGIN)),
+                half_foot: p.body.foot_length.map(|l| 0.5 * l),
+                moment_scale: model.moment_scale(),
+            };
+            let q = distribute_qp(&jac, contact, &rhs, p.control.ankle_torque, &limits);
+            t.constraints = q.active;
+            q.efforts
+        }
+    };
     out.command.tau = d.tau;
     t.force = d.force;
     t.active = d.active;
     t.wrench = d.wrench;
+    t.shortfall = [
+        rhs[0] - d.wrench[0],
+        rhs[1] - d.wrench[1],
+        rhs[2] - d.wrench[2],
+    ];
 }

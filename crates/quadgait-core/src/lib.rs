@@ -37,6 +37,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod contact_qp;
 pub mod controller;
 pub mod cpg;
 pub mod energy;
@@ -62,7 +63,7 @@ pub use error::{ParamError, Rule, Shown, StepError};
 pub use events::{leg_name, Event, Events, GaitSwitch, HaltReason};
 pub use gait::{Gait, GaitIndex, GaitLadder, MAX_BETA, MAX_GAITS, MIN_BETA};
 pub use model::Model;
-pub use params::{Body, Control, Cpg, Energy, Params, SpeedSource, Switching};
+pub use params::{Body, Control, Cpg, Distribution, Energy, Params, SpeedSource, Switching};
 pub use plant::{LegState, Plant};
 pub use sim::{
     run, step, step_choosing_into, step_into, step_plant, step_with_output, step_with_output_into,

@@ -108,6 +108,17 @@ impl Model {
         &self.hip_height
     }
 
+    /// The largest |hip offset|, m: the length that turns the trunk's moment into a force
+    /// in the contact-aware distribution's fit.
+    #[inline]
+    pub fn moment_scale(&self) -> f64 {
+        self.params
+            .body
+            .hip_offset
+            .iter()
+            .fold(0.0, |m: f64, l| m.max(libm::fabs(*l)))
+    }
+
     /// Swing leg length, m.
     #[inline]
     pub fn swing_length(&self) -> f64 {

@@ -36,6 +36,13 @@ section! {
         /// (docs/MODEL.md section 12). In (0, 1000].
         #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
         pub friction: Option<f64> = None,
+        /// Length of each foot, m, heel to toe with the ankle at its middle: with
+        /// `control.distribution = "contact_qp"` the centre of pressure of a leg with ankle
+        /// torque stays on the foot, |T_a| <= F_Y foot_length / 2 (docs/MODEL.md section
+        /// 6). Default: none (None in Python, absent in TOML): a pinned foot that takes any
+        /// moment, the paper's. In (0, 100].
+        #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+        pub foot_length: Option<f64> = None,
     }
 }
 
@@ -65,6 +72,13 @@ section! {
         /// actuators: hip and knee) the model walks and trots but cannot hold pitch in the
         /// bound. Default true.
         pub ankle_torque: bool = true,
+        /// How the wrench is shared among the stance legs: "min_norm" (the paper's
+        /// pseudo-inverse) or "contact_qp" (forces a real foot can deliver). Default
+        /// "min_norm".
+        pub distribution: Distribution = Distribution::MinNorm,
+        /// Least vertical force of a stance leg under "contact_qp", N, in [0, 1e9].
+        /// Default 0.
+        pub min_vertical_force: f64 = 0.0,
     }
 }
 
@@ -129,6 +143,27 @@ pub enum SpeedSource {
 
 impl SchemaType for SpeedSource {
     const TYPE: FieldType = FieldType::Choice(&["measured", "commanded"]);
+}
+
+/// How the trunk controller shares its wrench among the stance legs (docs/MODEL.md
+/// section 6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Distribution {
+    /// The paper's: the minimum-norm efforts that produce the wrench exactly, legs whose
+    /// vertical force would pull dropped (default).
+    #[default]
+    MinNorm,
+    /// A quadratic program: the efforts whose wrench is closest to the PD wrench, with
+    /// every stance leg's vertical force at least `control.min_vertical_force`, within
+    /// the friction cone of `body.friction` and with its centre of pressure on a foot of
+    /// `body.foot_length`; what it cannot produce is reported as the shortfall.
+    ContactQp,
+}
+
+impl SchemaType for Distribution {
+    const TYPE: FieldType = FieldType::Choice(&["min_norm", "contact_qp"]);
 }
 
 section! {
@@ -259,6 +294,9 @@ impl Params {
         if let Some(mu) = b.friction {
             positive_at_most("body.friction", mu, 1000.0)?;
         }
+        if let Some(len) = b.foot_length {
+            positive_at_most("body.foot_length", len, 100.0)?;
+        }
         for (i, &l) in b.hip_offset.iter().enumerate() {
             range("body.hip_offset", l, -100.0, 100.0).map_err(|e| e.at(i))?;
             if l == 0.0 {
@@ -293,6 +331,7 @@ impl Params {
         positive_at_most("control.b_y", c.b_y, MAX_GAIN)?;
         positive_at_most("control.k_psi", c.k_psi, MAX_GAIN)?;
         positive_at_most("control.b_psi", c.b_psi, MAX_GAIN)?;
+        range("control.min_vertical_force", c.min_vertical_force, 0.0, 1e9)?;
 
         self.gaits.validate()?;
 

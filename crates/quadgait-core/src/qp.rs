@@ -97,7 +97,9 @@ fn givens(a: f64, b: f64) -> (f64, f64, f64) {
     if b == 0.0 {
         return (1.0, 0.0, a);
     }
-    let h = libm::hypot(a, b);
+    // sqrt(a^2 + b^2) rather than hypot: the entries are far from overflow (efforts and
+    // Jacobian entries), and hypot's care cost about 20 ns a rotation.
+    let h = libm::sqrt(a * a + b * b);
     (a / h, b / h, h)
 }
 

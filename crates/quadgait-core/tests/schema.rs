@@ -86,8 +86,10 @@ mod with_serde {
     fn fields_are_the_serialized_keys_in_order() {
         // serde_json's map sorts its keys, so compare as sets (the Python tests check the
         // order of `to_dict()` against the attributes).
+        // The optional fields set, so that they serialize.
         let body = Body {
             friction: Some(0.8),
+            foot_length: Some(0.15),
             ..Body::default()
         };
         let mut want = keys(&body);

@@ -280,7 +280,8 @@ fn command_floats<const N: usize>(
 /// N, N m (only legs in contact act on the trunk; T_a only with `control.ankle_torque`).
 /// Sequences or numpy arrays; a wrong shape or a non-finite value raises `ParamError`
 /// naming the field (`tau[2][1]`). Such a command has no telemetry: `force`, `active`,
-/// `joint_rate`, `wrench`, `gait`, `gait_name`, `speed_read`, `energy` and `amplitude` are
+/// `joint_rate`, `wrench`, `shortfall`, `constraints`, `gait`, `gait_name`, `speed_read`,
+/// `energy` and `amplitude` are
 /// None (and `switch`). Immutable and hashable; `==` compares every value by its bits;
 /// pickles and copies.
 #[pyclass(frozen, name = "Command", module = "quadgait._core")]
@@ -363,6 +364,13 @@ value_class! {
         /// Wrench the legs produce on the trunk (F_X, F_Y, M_psi), shape (3,): N, N, N m
         /// (gravity excluded; None for a built command).
         wrench => s.telemetry.map(|t| t.wrench);
+        /// What the legs did not produce of the PD wrench plus gravity compensation,
+        /// shape (3,): N, N, N m (None for a built command).
+        shortfall => s.telemetry.map(|t| t.shortfall);
+        /// Under `control.distribution = "contact_qp"`, the binding limits of each leg,
+        /// int array of shape (4,): bits min-vertical 1, friction forward 2, friction
+        /// backward 4, heel 8, toe 16 (0 under "min_norm"; None for a built command).
+        constraints => s.telemetry.map(|t| t.constraints.map(i64::from));
         /// Ladder index of the gait in force after this step (None for a built command).
         gait => s.telemetry.map(|t| t.gait.index());
         /// Name of the gait in force after this step (None for a built command).

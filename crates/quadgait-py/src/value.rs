@@ -53,6 +53,12 @@ impl<const N: usize> ToValue for [f64; N] {
     }
 }
 
+impl<const N: usize> ToValue for [i64; N] {
+    fn to_value<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(read_only(PyArray1::from_slice(py, &self)))
+    }
+}
+
 impl<const N: usize> ToValue for [bool; N] {
     fn to_value<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         Ok(read_only(PyArray1::from_slice(py, &self)))

@@ -124,7 +124,8 @@ fn every_preset_is_the_rule_applied_to_its_mass_and_leg_length() {
         assert_eq!(got.len(), want.len(), "{name}");
         for ((k, a), (k2, b)) in got.iter().zip(&want) {
             assert_eq!(k, k2);
-            let rel = ((a - b) / b).abs();
+            // (A zero, such as control.min_vertical_force, scales to zero.)
+            let rel = if a == b { 0.0 } else { ((a - b) / b).abs() };
             assert!(
                 rel <= 1e-12,
                 "{name}: {k} = {a}, the rule gives {b} (rel {rel:e})"
