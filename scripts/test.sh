@@ -72,6 +72,11 @@ echo "== no_std build of quadgait-core for thumbv7em-none-eabihf"
 cargo build --release -p quadgait-core --no-default-features --target thumbv7em-none-eabihf
 cargo build --release -p quadgait-core --no-default-features --features serde --target thumbv7em-none-eabihf
 
+# And it runs there: the example firmware (firmware/cortex-m, a workspace of its own) on
+# QEMU's Cortex-M3, M4F and M7 boards must print the host's walk-to-trot run bit for bit.
+# The script adds the thumbv7m target and installs qemu-system-arm (apt-get) when missing.
+bash scripts/test-firmware.sh
+
 # Every crate must package for crates.io (metadata complete, every file it embeds inside
 # the crate, the packaged copy builds): quadgait-core for a Rust robotics stack, the CLI for
 # `cargo install quadgait-cli`. Packaged together, in dependency order (core, scenario,
