@@ -50,8 +50,14 @@ pub struct Outcome {
 /// Runs the walk-to-trot step from the steady walk at 1 m/s with the default parameters,
 /// calling `mark` at its three [`Mark`]s.
 pub fn run(mut mark: impl FnMut(Mark)) -> Outcome {
-    let model = Model::new(Params::default()).expect("the default parameters are valid");
-    let mut data = Data::new(&model, 0, WALK_SPEED).expect("the steady walk at 1 m/s");
+    // No `expect`: its message would print the error's Debug text, which links the float
+    // formatting code (about 20 KB) into the firmware.
+    let Ok(model) = Model::new(Params::default()) else {
+        panic!("the default parameters are invalid")
+    };
+    let Ok(mut data) = Data::new(&model, 0, WALK_SPEED) else {
+        panic!("no steady walk at 1 m/s")
+    };
     let mut report = StepReport::default();
     let mut first_switch = None;
     let mut switches = 0;
