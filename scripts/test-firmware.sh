@@ -54,6 +54,9 @@ fi
 # are firmware/cortex-m/.cargo/config.toml's); the Cortex-M4F is the same thumbv7em target
 # with another CPU, so it builds in a target directory of its own.
 HOST=$(rustc -vV | sed -n 's/^host: //p')
+# RUSTFLAGS from the environment would replace the config's target-cpu (cargo takes one
+# source of flags), and the "M7" would quietly do f64 in software.
+unset RUSTFLAGS CARGO_ENCODED_RUSTFLAGS
 echo "== cargo build firmware/cortex-m (host reference, thumbv7m, thumbv7em + cortex-m7)"
 (cd $FW && cargo build --release --locked --quiet \
   --target "$HOST" --target thumbv7m-none-eabi --target thumbv7em-none-eabihf)
