@@ -55,7 +55,9 @@ def test_every_plot_function_shows_one_image(executed, tmp_path: Path) -> None:
         png = base64.b64decode(images[0].data["image/png"])
         assert png.startswith(PNG) and len(png) > 5_000, c.source
         called |= set(re.findall(r"plot\.(\w+)\(", c.source))
-    functions = {n for n in plot.__all__ if callable(getattr(plot, n))}
+    # animate shows a player (HTML), not a PNG: docs/tutorial.ipynb shows it
+    # (tests/test_tutorial.py).
+    functions = {n for n in plot.__all__ if callable(getattr(plot, n))} - {"animate"}
     assert called == functions, functions - called
     # The figure of the first plot cell, for a look (kept by pytest under its basetemp).
     first = base64.b64decode(

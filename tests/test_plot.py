@@ -106,3 +106,159 @@ def test_the_palettes_are_the_rust_ones(tmp_path: Path) -> None:
     assert set(plot.GAIT_COLORS[:3]) <= strokes("energy_speed.svg")
     assert set(plot._POINT_COLORS[:2]) <= strokes("gait_map.svg")
     assert plot._POINT_COLORS[2] not in strokes("gait_map.svg")  # two points
+
+
+# -- plot.animate and RunResult's notebook view -------------------------------------------
+
+FALL = qg.Params(k_y=500.0, b_y=70.0, enabled=False)  # as tests/test_animate.py's falls.toml
+
+
+@pytest.fixture(scope="module")
+def fallen():
+    r = qg.Simulator(FALL, gait="gallop", speed=9.0).run(20.0)
+    assert r.fell
+    return r
+
+
+def animation(result, **kwargs):
+    """plot.animate, its first frame drawn as a player would (matplotlib warns when an
+    animation that never drew is collected)."""
+    anim = plot.animate(result, **kwargs)
+    anim._init_draw()
+    return anim
+
+
+def drawn(anim, k: int) -> dict:
+    """Frame k drawn; the side view's artists by their gid."""
+    anim._draw_frame(k)
+    side = anim.figure.axes[0]
+    return {a.get_gid(): a for a in side.get_children() if a.get_gid()}
+
+
+def test_animate_draws_each_frames_trace_row(result) -> None:
+    from matplotlib.animation import FuncAnimation
+
+    anim = animation(result, fps=10.0)
+    assert isinstance(anim, FuncAnimation)
+    times, rows = anim.frame_times, anim.frame_rows
+    # One frame per 0.1 s of model time from the start to the end of the run, each the last
+    # trace row at or before its time.
+    np.testing.assert_allclose(np.diff(times), 0.1, rtol=0, atol=1e-12)
+    assert times[0] == result.time[0] and times[-1] == result.time[-1] and len(times) == 51
+    t = result.time
+    assert np.all(t[rows] <= times + 1e-9)
+    assert np.all((rows == len(t) - 1) | (t[np.minimum(rows + 1, len(t) - 1)] > times + 1e-9))
+    touch = {i: [(e.time, e.foot_x) for e in result.events
+                 if e.kind == "touch_down" and e.leg == i] for i in range(4)}
+    offsets = result.params.body.hip_offset
+    seen_stance = seen_swing = 0
+    for k in range(0, len(times), 3):
+        art = drawn(anim, k)
+        j = rows[k]
+        for i, name in enumerate(qg.LEG_NAMES):
+            leg = art[f"leg-{name}"]
+            (hx, fx), (hy, fy) = leg.get_data()
+            # The hip on the trunk axis at its offset.
+            assert hx == pytest.approx(result.x[j] + offsets[i] * np.sin(result.psi[j]), abs=1e-12)
+            assert hy == pytest.approx(result.y[j] - offsets[i] * np.cos(result.psi[j]), abs=1e-12)
+            assert np.hypot(fx - hx, fy - hy) == pytest.approx(result.length[j, i], rel=1e-12)
+            arrow = art[f"force-{name}"]
+            if result.contact[j, i]:
+                seen_stance += 1
+                # A stance foot stays where the core put it down, on the ground.
+                down = [x for (te, x) in touch[i] if te <= t[j] + 1e-9]
+                if down:
+                    assert fx == pytest.approx(down[-1], abs=1e-9)
+                assert fy == pytest.approx(0.0, abs=1e-9)
+                assert leg.get_linewidth() > 3 and leg.get_markerfacecolor() != "white"
+                # The ground reaction pushes up, FORCE_SCALE m per body weight.
+                (ax0, ay0), (ax1, ay1) = arrow._posA_posB
+                w = result.params.body.mass * result.params.body.gravity
+                assert (ax0, ay0) == (pytest.approx(fx), pytest.approx(fy))
+                fy_drawn = np.nan_to_num(result.force_y[j, i])  # none in the start row
+                assert ay1 - ay0 == pytest.approx(plot.FORCE_SCALE * fy_drawn / w, abs=1e-12)
+                assert ay1 > ay0 or not arrow.get_visible()
+            else:
+                seen_swing += 1
+                assert leg.get_linewidth() < 2 and leg.get_markerfacecolor() == "white"
+                assert not arrow.get_visible()
+        title = anim.figure.axes[0].get_title(loc="left")
+        assert f"t = {times[k]:7.2f} s" in title
+        assert result.gait_names[result.gait[j]] in title
+        assert f"speed {result.xdot[j]:5.2f} m/s" in title
+        # The camera on the trunk, the footfall window around the time drawn.
+        lo, hi = anim.figure.axes[0].get_xlim()
+        assert lo < result.x[j] < hi
+        flo, fhi = anim.figure.axes[1].get_xlim()
+        assert flo <= times[k] <= fhi
+        assert art["banner"].get_visible() is False
+    assert seen_stance > 20 and seen_swing > 10
+
+
+def test_animate_thins_a_long_run_and_refuses_bad_arguments(result) -> None:
+    anim = animation(result, fps=50.0, max_frames=40)
+    assert len(anim.frame_times) == 40
+    assert anim.frame_times[-1] == result.time[-1]
+    anim = animation(result, start=1.0, end=2.0, fps=10.0)
+    np.testing.assert_allclose(anim.frame_times, np.linspace(1.0, 2.0, 11), atol=1e-12)
+    for bad in ({"fps": 0.0}, {"speed": -1.0}, {"fps": float("nan")}, {"max_frames": 1},
+                {"start": 4.0, "end": 3.0}):
+        with pytest.raises(ValueError):
+            plot.animate(result, **bad)
+
+
+def test_a_fallen_run_animates_to_its_fall_and_says_so(fallen) -> None:
+    anim = animation(fallen, fps=25.0)
+    assert anim.frame_times[-1] == fallen.time[-1] == pytest.approx(fallen.summary["duration"])
+    assert anim.frame_rows[-1] == len(fallen) - 1
+    art = drawn(anim, len(anim.frame_times) - 1)
+    assert art["banner"].get_visible()
+    assert art["banner"].get_text() == (
+        f"fell at t = {fallen.time[-1]:.3f} s: fall: the trunk reached the ground")
+    assert not drawn(anim, 0)["banner"].get_visible()
+
+
+def test_an_animation_saves_as_gif_and_mp4_where_ffmpeg_is(result, tmp_path: Path) -> None:
+    from matplotlib import animation as mpl_animation
+    from PIL import Image  # matplotlib's own dependency
+
+    anim = animation(result, fps=5.0, end=2.0)
+    assert len(anim.frame_times) == 11
+    anim.save(tmp_path / "run.gif", writer="pillow")
+    with Image.open(tmp_path / "run.gif") as gif:
+        assert gif.format == "GIF" and gif.n_frames == 11
+        first = np.asarray(gif.convert("RGB"))
+        gif.seek(10)
+        last = np.asarray(gif.convert("RGB"))
+    assert (first != last).any(), "the animal moved"
+    if mpl_animation.writers.is_available("ffmpeg"):
+        anim.save(tmp_path / "run.mp4", writer="ffmpeg")
+        assert (tmp_path / "run.mp4").stat().st_size > 1000
+
+
+def test_an_animation_shows_in_a_notebook_as_its_player(result) -> None:
+    import matplotlib.pyplot as plt
+
+    anim = animation(result, fps=4.0, end=1.0)
+    fig = anim.figure
+    html = anim._repr_html_()
+    # matplotlib's JavaScript player with every frame inline, nothing fetched.
+    assert "<script" in html and html.count("data:image/png;base64") == len(anim.frame_times)
+    assert "src=\"http" not in html
+    assert not plt.fignum_exists(fig.number), "closed: no still copy under the player"
+
+
+def test_a_run_result_shows_its_numbers_in_a_notebook(result, fallen) -> None:
+    html = result._repr_html_()
+    (sw,) = result.summary["switches"]
+    for text in (f"{len(result)}", "walk → trot", f"{sw['time']:.3f}", f"{sw['speed']:.3f}",
+                 f"{sw['predicted_speed']:.3f}", f"{result.summary['mean_speed']:.3f} m/s",
+                 "<svg", "</svg>", "</table>"):
+        assert text in html, text
+    # The strip's gait bands in the figures' palette, one per stretch of a gait.
+    assert html.count("<rect") == 2
+    assert plot.GAIT_COLORS[0] in html and plot.GAIT_COLORS[1] in html
+    assert "fell" not in html
+    html = fallen._repr_html_()
+    assert f"fell at t = {fallen.time[-1]:.3f} s: fall: the trunk reached the ground" in html
+    assert "no gait switch" in html

@@ -165,6 +165,12 @@ class RunResult:
             f"halted={self.halted!r})"
         )
 
+    def _repr_html_(self) -> str:
+        """A notebook's view of the run: its numbers, its switches beside their
+        closed-form speeds, a strip of the measured and commanded speed over the gait
+        bands (the palette of the figures), and a banner when it fell."""
+        return _run_html(self)
+
     @property
     def trace(self) -> npt.NDArray[Any]:
         """The whole trace as one (n, len(columns)) float64 array, columns in the order of
@@ -477,6 +483,102 @@ class RunResult:
         import pandas as pd  # type: ignore[import-untyped, unused-ignore]
 
         return pd.DataFrame([e.to_dict() for e in self.events])
+
+
+def _run_html(r: RunResult) -> str:
+    from html import escape
+
+    s = r.summary
+    names = r.gait_names
+
+    def num(v: Any, fmt: str = ".3f") -> str:
+        return "n/a" if v is None or not np.isfinite(v) else format(float(v), fmt)
+
+    rows = [
+        ("rows", f"{len(r)}"),
+        ("duration", f"{num(s.get('duration'))} s ({s.get('steps')} steps from "
+                     f"t = {num(s.get('start_time'))} s)"),
+        ("gait", f"{escape(str(s.get('initial_gait')))} → {escape(str(s.get('final_gait')))}"),
+        ("distance", f"{num(s.get('distance'))} m"),
+        ("mean speed", f"{num(s.get('mean_speed'))} m/s (last quarter "
+                       f"{num(s.get('mean_speed_last_quarter'))} m/s)"),
+    ]
+    e = s.get("energy") or {}
+    if e:
+        rows.append(("energy per metre", f"measured {num(e.get('measured_per_m'), '.1f')} J/m, "
+                     f"eq (1) {num(e.get('model_per_m'), '.1f')} J/m, cost of transport "
+                     f"{num(e.get('cost_of_transport'))}"))
+    out = ['<div class="quadgait-run" style="font-family: sans-serif; font-size: 13px">']
+    h = s.get("halted")
+    if h is not None:
+        out.append('<div style="color: #b00000; font-weight: bold">'
+                   f"{'fell' if h.get('fall') else 'halted'} at t = {num(r.time[-1])} s: "
+                   f"{escape(str(h.get('reason')))}</div>")
+    out.append(f"<b>RunResult</b>{_speed_strip(r)}<table>")
+    out += [f'<tr><th style="text-align: left">{k}</th><td style="text-align: left">{v}'
+            "</td></tr>" for k, v in rows]
+    out.append("</table>")
+    sw = s.get("switches") or []
+    if sw:
+        out.append('<table><tr><th>switch</th><th>time [s]</th><th>speed [m/s]</th>'
+                   "<th>predicted [m/s]</th><th>command [m/s]</th></tr>")
+        for w in sw:
+            out.append(
+                f"<tr><td>{escape(str(w.get('from_name')))} → {escape(str(w.get('to_name')))}"
+                f"</td><td>{num(w.get('time'))}</td><td>{num(w.get('speed'))}</td>"
+                f"<td>{num(w.get('predicted_speed'))}</td>"
+                f"<td>{num(w.get('speed_command'))}</td></tr>")
+        out.append("</table>")
+    else:
+        out.append("<div>no gait switch</div>")
+    legend = " ".join(
+        f'<span style="background: {_core.GAIT_COLORS[i % len(_core.GAIT_COLORS)]}40; '
+        f'padding: 0 4px">{escape(n)}</span>' for i, n in enumerate(names))
+    out.append(f"<div>gaits: {legend}; black: measured speed, grey dashed: command</div>")
+    out.append("</div>")
+    return "\n".join(out)
+
+
+def _speed_strip(r: RunResult, width: int = 480, height: int = 90) -> str:
+    """An inline SVG of the measured (black) and commanded (grey, dashed) speed over the
+    gait bands, at most `width` points per line."""
+    t = r.time
+    if len(t) < 2 or not t[-1] > t[0]:
+        return ""
+    v = r.xdot
+    c = r.speed_command
+    top = float(np.nanmax(np.concatenate([v[np.isfinite(v)], c[np.isfinite(c)], [1e-9]])))
+    top *= 1.1
+    t0, span = float(t[0]), float(t[-1] - t[0])
+
+    def px(tt: npt.NDArray[Any], vv: npt.NDArray[Any]) -> str:
+        keep = np.isfinite(vv)
+        xs = (tt[keep] - t0) / span * width
+        ys = height - np.clip(vv[keep], 0.0, top) / top * height
+        return " ".join(f"{a:.1f},{b:.1f}" for a, b in zip(xs, ys))
+
+    pick = np.unique(np.linspace(0, len(t) - 1, min(len(t), 2 * width)).astype(int))
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
+             f'style="display: block; margin: 4px 0; border: 1px solid #ccc">']
+    g = r.gait
+    change = np.flatnonzero(np.diff(g)) + 1
+    starts = np.concatenate([[0], change])
+    ends = np.concatenate([change, [len(g) - 1]])
+    for a, b in zip(starts, ends):
+        x0 = (t[a] - t0) / span * width
+        x1 = (t[b] - t0) / span * width
+        col = _core.GAIT_COLORS[int(g[a]) % len(_core.GAIT_COLORS)]
+        parts.append(f'<rect x="{x0:.1f}" y="0" width="{max(x1 - x0, 0.5):.1f}" '
+                     f'height="{height}" fill="{col}" fill-opacity="0.18"/>')
+    parts.append(f'<polyline fill="none" stroke="#777" stroke-dasharray="4 3" '
+                 f'points="{px(t[pick], c[pick])}"/>')
+    parts.append(f'<polyline fill="none" stroke="#000" stroke-width="1.5" '
+                 f'points="{px(t[pick], v[pick])}"/>')
+    parts.append(f'<text x="4" y="{height - 4}" font-size="11">speed 0 to {top / 1.1:.2f} '
+                 f"m/s, t = {t0:.2f} s</text>")
+    parts.append(f'<text x="{width - 4}" y="{height - 4}" font-size="11" '
+                 f'text-anchor="end">{float(t[-1]):.2f} s</text></svg>')
+    return "".join(parts)
 
 
 def _raise_if_fell(result: RunResult) -> None:

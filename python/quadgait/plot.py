@@ -20,6 +20,9 @@ matplotlib is imported when a function is called, so ``import quadgait`` and
   grid point (a ``quadgait.sweep`` transition map).
 - ``energy_speed(sweep_result)``: energy per distance against speed per gait, measured
   (markers) beside eq (1) (lines), for one grid point of a cost table.
+- ``animate(result)``: a matplotlib animation of the run, the side view of
+  ``quadgait animate``'s page above a scrolling footfall diagram; shown inline in a
+  notebook, ``.save("run.gif")`` through pillow (``.mp4`` where ffmpeg exists).
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ from . import _core
 from ._core import LEG_NAMES, Model, Params
 
 if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.animation import FuncAnimation
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
@@ -40,7 +44,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ._sweep import SweepResult
 
 __all__ = ["hip_angles", "speed", "footfall", "energy_curves", "transition", "gait_bands",
-           "gait_map", "energy_speed", "GAIT_COLORS"]
+           "gait_map", "energy_speed", "animate", "GAIT_COLORS"]
 
 GAIT_COLORS: Tuple[str, ...] = tuple(_core.GAIT_COLORS)
 """Colours by ladder index, cycling (walk blue, trot green, gallop red, ...): the palette
@@ -370,3 +374,227 @@ def energy_speed(result: "SweepResult", ax: Optional["Axes"] = None, point: int 
                  fontsize="small")
     ax.legend(loc="upper right", fontsize="x-small", ncol=2)
     return ax
+
+
+# -- animation ------------------------------------------------------------------------
+
+FORCE_SCALE = 0.5
+"""Length of the arrow of a ground-reaction force of one body weight, m of the side view
+(the value of ``quadgait animate``'s page)."""
+
+OVERHANG = 0.2
+"""How far the drawn trunk reaches beyond the hindmost and foremost hips, m (as the page)."""
+
+
+def _side_view(result: "RunResult", rows: Optional[npt.NDArray[np.int64]] = None
+              ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64],
+                         npt.NDArray[np.float64]]:
+    """Hips, feet and trunk ends of trace rows ``rows`` (all by default), in m, in the
+    convention of docs/MODEL.md section 1 (X forward, Y up, the ground at Y = 0; psi from
+    the downward vertical, pi/2 level; theta positive with the foot behind the hip):
+    hip ``H_i = (X + l_i sin psi, Y - l_i cos psi)``, foot ``H_i + r_i (-sin theta_i,
+    -cos theta_i)``, the ends on the trunk axis ``OVERHANG`` m beyond the outer hips.
+    Returns ``(hips, feet, ends)`` of shapes (n, 4, 2), (n, 4, 2) and (n, 2, 2): the
+    points the Rust ``figures::geometry`` computes for ``quadgait animate``."""
+    idx = np.arange(len(result)) if rows is None else np.asarray(rows)
+    x, y, psi = result.x[idx], result.y[idx], result.psi[idx]
+    theta, r = result.theta[idx], result.length[idx]
+    offsets = np.asarray(result.params.body.hip_offset, dtype=float)
+    s, c = np.sin(psi)[:, None], np.cos(psi)[:, None]
+    hips = np.stack([x[:, None] + offsets * s, y[:, None] - offsets * c], axis=-1)
+    feet = np.stack([hips[..., 0] - r * np.sin(theta), hips[..., 1] - r * np.cos(theta)],
+                    axis=-1)
+    reach = np.array([min(0.0, offsets.min()) - OVERHANG, max(0.0, offsets.max()) + OVERHANG])
+    ends = np.stack([x[:, None] + reach * s, y[:, None] - reach * c], axis=-1)
+    return hips, feet, ends
+
+
+def _frame_rows(time: npt.NDArray[np.float64], t0: float, t1: float, step: float
+                ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    """Frame times t0, t0 + step, ... up to t1 (t1 itself the last), and for each the last
+    trace row at or before it."""
+    n = int(np.floor((t1 - t0) / step + 1e-9)) + 1
+    times = np.asarray(t0 + step * np.arange(n), dtype=np.float64)
+    if times[-1] < t1 - 1e-9:
+        times = np.asarray(np.append(times, t1), dtype=np.float64)
+    rows = np.searchsorted(time, times + 1e-9, side="right") - 1
+    return times, np.clip(rows, 0, len(time) - 1).astype(np.int64)
+
+
+_ANIMATION_CLASS: Any = None
+
+
+def _animation_class() -> Any:
+    """FuncAnimation with a notebook representation: shown inline as matplotlib's
+    JavaScript player (``to_jshtml``) whatever ``rcParams["animation.html"]`` says, unless
+    it names a format (``"html5"``: a video through ffmpeg); the figure is closed once
+    shown, so the inline backend does not add its first frame as a still picture."""
+    global _ANIMATION_CLASS
+    if _ANIMATION_CLASS is None:
+        import matplotlib as mpl
+        from matplotlib.animation import FuncAnimation as _FA
+
+        class RunAnimation(_FA):  # type: ignore[misc, unused-ignore]
+            figure: "Figure"
+            frame_times: npt.NDArray[np.float64]
+            frame_rows: npt.NDArray[np.int64]
+
+            def _repr_html_(self) -> str:
+                fmt = mpl.rcParams["animation.html"]
+                html = self.to_html5_video() if fmt == "html5" else self.to_jshtml()
+                _pyplot().close(self.figure)
+                return str(html)
+
+        _ANIMATION_CLASS = RunAnimation
+    return _ANIMATION_CLASS
+
+
+def animate(
+    result: "RunResult",
+    fps: float = 20.0,
+    speed: float = 1.0,
+    start: Optional[float] = None,
+    end: Optional[float] = None,
+    max_frames: int = 400,
+    window: float = 3.0,
+    figsize: Tuple[float, float] = (8.0, 5.0),
+    dpi: float = 72.0,
+) -> "FuncAnimation":
+    """A matplotlib animation of ``result``: the side view of ``quadgait animate``'s page
+    (the trunk, the legs from the hips to the feet, stance legs thick with a filled foot,
+    swing legs thin with an open one, left legs solid and right legs dashed in the leg
+    colours; the ground-reaction force on each foot as an arrow ``FORCE_SCALE`` m long per
+    body weight; the ground with a mark every metre; the camera on the trunk) above a
+    footfall diagram scrolling in step (``window`` s wide, a line at the time drawn), with
+    the time, gait and speed as text. A run that fell plays to its fall and says so.
+
+    One frame every ``speed / fps`` s of model time from ``start`` (the first row) to
+    ``end`` (the last), each the last trace row at or before its time (trace a run with
+    ``every`` at most ``1 / fps`` s of steps for every frame to be a new row); more than
+    ``max_frames`` frames are thinned to ``max_frames`` over the same span, which then
+    plays faster. ``.frame_times`` and ``.frame_rows`` say what each frame draws, ``.figure``
+    is the Figure it draws on.
+
+    Returns a ``FuncAnimation`` (interval ``1000 / fps`` ms): a notebook shows it inline
+    (matplotlib's JavaScript player, or a video with ``rcParams["animation.html"] =
+    "html5"``); ``anim.save("run.gif", writer="pillow")`` writes a GIF, ``.mp4`` needs
+    ffmpeg. Keep a reference to it while a window shows it (``plt.show()``)."""
+    if len(result) == 0:
+        raise ValueError("animate needs a result with at least one trace row")
+    if not (fps > 0 and np.isfinite(fps)) or not (speed > 0 and np.isfinite(speed)):
+        raise ValueError(f"fps and speed must be positive, got fps={fps}, speed={speed}")
+    if max_frames < 2:
+        raise ValueError(f"max_frames must be at least 2, got {max_frames}")
+    plt = _pyplot()
+    from matplotlib.patches import FancyArrowPatch
+    from matplotlib.ticker import MultipleLocator
+
+    time = result.time
+    t0 = float(time[0]) if start is None else max(float(start), float(time[0]))
+    t1 = float(time[-1]) if end is None else min(float(end), float(time[-1]))
+    if not t1 >= t0:
+        raise ValueError(f"start {t0} s lies after end {t1} s")
+    step = speed / fps
+    if (t1 - t0) / step + 1 > max_frames:
+        step = (t1 - t0) / (max_frames - 1)
+    times, rows = _frame_rows(time, t0, t1, step)
+    hips, feet, ends = _side_view(result, rows)
+    weight = float(result.params.body.mass) * float(result.params.body.gravity)
+    force = np.stack([result.force_x[rows], result.force_y[rows]], axis=-1) / weight
+    force = np.where(np.isfinite(force), force, 0.0)
+    contact = result.contact[rows]
+    names = result.gait_names
+    gaits = result.gait[rows]
+    xdot = result.xdot[rows]
+    command = result.speed_command[rows]
+    h = result.summary.get("halted")
+    fall_text = None
+    if h is not None:
+        fall_text = (f"{'fell' if h.get('fall') else 'halted'} at t = {float(time[-1]):.3f} s"
+                     f": {h.get('reason')}")
+
+    fig = plt.figure(figsize=figsize, dpi=dpi, layout="constrained")
+    side, foot_ax = fig.subplots(2, 1, height_ratios=[3, 1])
+    top = max(float(np.nanmax(hips[..., 1])), float(np.nanmax(ends[..., 1]))) + 0.4
+    half = max(2.0, 0.5 * (top + 0.3) * figsize[0] / (figsize[1] * 0.75))
+    side.set_ylim(-0.3, top)
+    side.set_aspect("equal", adjustable="box")
+    side.xaxis.set_major_locator(MultipleLocator(1.0))
+    side.set_xlabel("X [m], a mark every metre; left legs solid, right legs dashed, "
+                    "thick in stance")
+    side.set_yticks([])
+    for spine in ("left", "right", "top"):
+        side.spines[spine].set_visible(False)
+    x_all = result.x[rows]
+    lo, hi = float(np.nanmin(x_all)) - half - 1.0, float(np.nanmax(x_all)) + half + 1.0
+    side.axhspan(-0.3, 0.0, color="0.85", lw=0)
+    side.plot([lo, hi], [0.0, 0.0], color="0.3", lw=1.2)
+    marks = np.arange(np.floor(lo), np.ceil(hi) + 1.0)
+    side.vlines(marks, -0.12, 0.0, color="0.3", lw=1.0)
+    trunk, = side.plot([], [], color="0.15", lw=7, solid_capstyle="round", zorder=3,
+                     gid="trunk")
+    legs = []
+    for i in range(4):
+        # Right legs dashed (the far side): under the trunk; left legs over it.
+        leg, = side.plot([], [], _LEG_STYLES[i], color=_LEG_COLORS[i], marker="o",
+                         markevery=[1], zorder=2 if i % 2 else 4, gid=f"leg-{LEG_NAMES[i]}")
+        legs.append(leg)
+    arrows = []
+    for i in range(4):
+        a = FancyArrowPatch((0, 0), (0, 0), arrowstyle="-|>", mutation_scale=12,
+                            color="0.25", lw=1.5, zorder=5, gid=f"force-{LEG_NAMES[i]}")
+        side.add_patch(a)
+        arrows.append(a)
+    label = side.set_title(" ", loc="left", family="monospace", fontsize="medium")
+    banner = side.text(0.5, 0.5, "", transform=side.transAxes, ha="center", va="center",
+                       color="#b00000", fontsize="large", weight="bold",
+                       bbox={"facecolor": "white", "edgecolor": "#b00000"}, zorder=6,
+                       gid="banner")
+
+    footfall(result, foot_ax)
+    foot_ax.set_title("")
+    foot_ax.set_xlabel("time [s]")
+    for tick, color in zip(foot_ax.get_yticklabels(), _LEG_COLORS):
+        tick.set_color(color)
+    cursor = foot_ax.axvline(t0, color="#b00000", lw=1.2, gid="cursor")
+    span = min(window, max(t1 - float(time[0]), 1e-3))
+
+    def draw(k: int) -> list[Any]:
+        xc = float(hips[k, :, 0].mean())
+        side.set_xlim(xc - half, xc + half)
+        trunk.set_data(ends[k, :, 0], ends[k, :, 1])
+        for i in range(4):
+            stance = bool(contact[k, i])
+            leg = legs[i]
+            leg.set_data([hips[k, i, 0], feet[k, i, 0]], [hips[k, i, 1], feet[k, i, 1]])
+            leg.set_linewidth(3.5 if stance else 1.5)
+            leg.set_markersize(8 if stance else 6)
+            leg.set_markerfacecolor(_LEG_COLORS[i] if stance else "white")
+            fx, fy = force[k, i] * FORCE_SCALE
+            p = (float(feet[k, i, 0]), float(feet[k, i, 1]))
+            arrows[i].set_positions(p, (p[0] + fx, p[1] + fy))
+            arrows[i].set_visible(stance and (fx * fx + fy * fy) > 1e-6)
+        g = int(gaits[k])
+        name = names[g] if 0 <= g < len(names) else f"gait {g}"
+        cmd = "" if not np.isfinite(command[k]) else f"  command {command[k]:5.2f} m/s"
+        label.set_text(f"t = {times[k]:7.2f} s  {name:<7}  speed {xdot[k]:5.2f} m/s{cmd}")
+        label.set_color(GAIT_COLORS[g % len(GAIT_COLORS)])
+        banner.set_text(fall_text if fall_text and k == len(times) - 1 else "")
+        banner.set_visible(bool(fall_text) and k == len(times) - 1)
+        lo_t = min(max(times[k] - span / 2, float(time[0])), float(time[-1]) - span)
+        foot_ax.set_xlim(lo_t, lo_t + span)
+        cursor.set_xdata([times[k], times[k]])
+        return [trunk, *legs, *arrows, label, banner, cursor]
+
+    draw(0)
+    # Lay the figure out once: every frame has the same limits' extent and text lengths,
+    # and constrained layout on each of them would be most of a frame's time.
+    fig.canvas.draw()
+    fig.set_layout_engine("none")
+    cls = _animation_class()
+    anim = cls(fig, draw, frames=len(times), interval=1000.0 / fps, blit=False,
+               cache_frame_data=False)
+    anim.figure = fig
+    anim.frame_times = times
+    anim.frame_rows = rows
+    return cast("FuncAnimation", anim)
