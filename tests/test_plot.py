@@ -262,3 +262,16 @@ def test_a_run_result_shows_its_numbers_in_a_notebook(result, fallen) -> None:
     html = fallen._repr_html_()
     assert f"fell at t = {fallen.time[-1]:.3f} s: fall: the trunk reached the ground" in html
     assert "no gait switch" in html
+
+
+def test_a_long_run_is_thinned_to_max_frames() -> None:
+    # 100 s traced every step: 100,001 rows, 2001 frames at 20 per second, thinned to the
+    # 400 of max_frames over the same span; each still the row at or before its time.
+    long = qg.Simulator(gait="trot", speed=3.0).run(100.0)
+    assert len(long) == 100_001
+    anim = animation(long)
+    times, rows = anim.frame_times, anim.frame_rows
+    assert len(times) == 400 and times[0] == 0.0 and times[-1] == long.time[-1]
+    np.testing.assert_allclose(np.diff(times), 100.0 / 399, rtol=1e-9)
+    assert np.all(np.diff(rows) > 0) and rows[-1] == len(long) - 1
+    assert np.all(long.time[rows] <= times + 1e-9) and np.all(long.time[rows] > times - 1e-3)
