@@ -88,7 +88,17 @@ def test_the_palettes_are_the_rust_ones(tmp_path: Path) -> None:
     assert plot.GAIT_COLORS == qg._core.GAIT_COLORS
     assert plot._POINT_COLORS == qg._core.POINT_COLORS
     assert plot._LEG_COLORS == qg._core.LEG_COLORS
-    assert plot._LEG_COLORS == ("#dc1e1e", "#285ac8", "#289628", "#963caa")
+    assert plot._SWITCH_COLOR == qg._core.SWITCH_COLOR
+
+    def rgb(h: str) -> np.ndarray:
+        return np.array([int(h[k:k + 2], 16) for k in (1, 3, 5)], dtype=float)
+
+    # Legs and switches are drawn over the gait bands: no leg or switch in a colour of walk,
+    # trot or gallop (at least 80 apart in RGB), the switches grey.
+    for c in (*plot._LEG_COLORS, plot._SWITCH_COLOR):
+        for g in plot.GAIT_COLORS[:3]:
+            assert np.linalg.norm(rgb(c) - rgb(g)) >= 80, (c, g)
+    assert len(set(qg._core.SWITCH_COLOR[1:].lower()[k:k + 2] for k in (0, 2, 4))) == 1
     # The paper's figures: walk blue, trot green, gallop red.
     assert plot.GAIT_COLORS[:3] == ("#1f64b4", "#1e9632", "#d22828")
     res = qg.sweep({"name": "palette", "grid": {"switching.ratio": [1.2, 1.3]},

@@ -47,6 +47,7 @@ __all__ = [
     "ParamError",
     "Params",
     "Plant",
+    "SWITCH_COLOR",
     "ScenarioError",
     "SimulationError",
     "Simulator",
@@ -81,6 +82,7 @@ GAIT_COLORS: Tuple[str, ...]
 POINT_COLORS: Tuple[str, ...]
 INVALID_COLOR: str
 LEG_COLORS: Tuple[str, ...]
+SWITCH_COLOR: str
 
 _Leg4 = Tuple[float, float, float, float]
 _ArrayLike = Union[float, Sequence[float], npt.NDArray[np.float64]]

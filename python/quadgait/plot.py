@@ -53,6 +53,8 @@ of the Rust figures and sweep plots, read from the extension."""
 # Left legs solid, right legs dashed; the colours are the Rust figures' (from the extension).
 _LEG_STYLES = ("-", "--", "-", "--")
 _LEG_COLORS: Tuple[str, ...] = tuple(_core.LEG_COLORS)
+# The gait switches: the Rust figures' neutral grey (from the extension).
+_SWITCH_COLOR: str = _core.SWITCH_COLOR
 
 
 def _pyplot() -> Any:
@@ -135,7 +137,7 @@ def speed(result: "RunResult", ax: Optional["Axes"] = None, bands: bool = True) 
     ax.plot(result.time, result.speed_command, color="0.4", lw=1.0, ls=":",
             label="command")
     for e in result.switches:
-        ax.axvline(e.time, color="0.3", lw=0.6, ls="--")
+        ax.axvline(e.time, color=_SWITCH_COLOR, lw=1.0, ls="--")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("speed [m/s]")
     ax.legend(loc="best", fontsize="small")
@@ -556,7 +558,7 @@ def animate(
     foot_ax.set_xlabel("time [s]")
     for tick, color in zip(foot_ax.get_yticklabels(), _LEG_COLORS):
         tick.set_color(color)
-    cursor = foot_ax.axvline(t0, color="#b00000", lw=1.2, gid="cursor")
+    cursor = foot_ax.axvline(t0, color="k", lw=1.2, gid="cursor")
     span = min(window, max(t1 - float(time[0]), 1e-3))
 
     def draw(k: int) -> list[Any]:

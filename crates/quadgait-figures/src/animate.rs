@@ -176,9 +176,10 @@ fn data_json(run: &RunData, frames: &[Frame], fps: f64) -> String {
     let dashed: Vec<bool> = (0..NUM_LEGS).map(palette::leg_dashed).collect();
     let _ = write!(
         o,
-        "\"legColors\":{},\"legDashed\":{},",
+        "\"legColors\":{},\"legDashed\":{},\"switchColor\":\"{}\",",
         serde_json::to_string(&colors).unwrap_or_default(),
-        serde_json::to_string(&dashed).unwrap_or_default()
+        serde_json::to_string(&dashed).unwrap_or_default(),
+        palette::hex(palette::SWITCH_COLOR)
     );
     o.push_str("\"gaits\":[");
     for (g, name) in info.gait_names.iter().enumerate() {

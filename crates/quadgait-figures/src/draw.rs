@@ -13,8 +13,9 @@ use std::ops::Range;
 
 /// What a renderer returns: the SVG text, or plotters' error.
 pub(crate) type DrawResult<T = ()> = Result<T, Box<dyn std::error::Error + Send + Sync>>;
-type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
-type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+pub(crate) type Chart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Axis label: forward speed.
 pub const SPEED: &str = "speed v (m/s)";
@@ -38,12 +39,36 @@ pub const LEG: &str = "leg (bar = stance)";
 pub const GAIT: &str = "gait";
 
 const FONT: &str = "sans-serif";
+
+/// plotters' SVG backend writes a font of size `s` as `font-size = s / 1.24`: sizes are
+/// asked for times this, so that every size given here is the px an SVG viewer draws.
+const PX: f64 = 1.24;
+
+/// The smallest text of every figure, px as written in the SVG (ticks, legends, notes,
+/// annotations).
+pub(crate) const TEXT_PX: f64 = 13.0;
+
+/// A font of `px` px as the SVG writes it.
+fn font(px: f64) -> FontDesc<'static> {
+    (FONT, px * PX).into_font()
+}
 const V_MAX: f64 = 12.0;
-const GREY: RGBColor = RGBColor(110, 110, 110);
+pub(crate) const GREY: RGBColor = RGBColor(110, 110, 110);
 const BAR: RGBColor = RGBColor(40, 40, 40);
 
+/// Colour of the gait switches ([`crate::palette::SWITCH_COLOR`]).
+pub(crate) const SWITCH: RGBColor = {
+    let [r, g, b] = crate::palette::SWITCH_COLOR;
+    RGBColor(r, g, b)
+};
+
 /// Colour of ladder gait `i` ([`crate::palette::GAIT_COLORS`], cycling).
-fn gait_color(i: usize) -> RGBColor {
+/// A palette colour for plotters.
+pub(crate) fn rgb([r, g, b]: crate::palette::Rgb) -> RGBColor {
+    RGBColor(r, g, b)
+}
+
+pub(crate) fn gait_color(i: usize) -> RGBColor {
     let [r, g, b] = crate::palette::gait_color(i);
     RGBColor(r, g, b)
 }
@@ -58,62 +83,219 @@ fn leg_style(i: usize) -> (RGBColor, bool) {
 fn text_style(size: f64, color: RGBColor) -> TextStyle<'static> {
     TextStyle {
         color: color.to_backend_color(),
-        ..TextStyle::from((FONT, size).into_font())
+        ..TextStyle::from(font(size))
     }
 }
 
-fn anchored(size: f64, color: RGBColor, h: HPos, v: VPos) -> TextStyle<'static> {
+pub(crate) fn anchored(size: f64, color: RGBColor, h: HPos, v: VPos) -> TextStyle<'static> {
     text_style(size, color).pos(Pos::new(h, v))
 }
 
 /// Renders into a `w` x `h` px SVG string.
-fn svg(size: (u32, u32), f: impl for<'a> FnOnce(&Area<'a>) -> DrawResult) -> DrawResult<String> {
-    let mut s = String::new();
-    {
-        let root = SVGBackend::with_string(&mut s, size).into_drawing_area();
-        root.fill(&WHITE)?;
-        f(&root)?;
-        root.present()?;
+///
+/// Drawn twice when the figure has legends inside its charts ([`legend`]): the first
+/// drawing says where the data lie, the second puts each legend where it covers none (the
+/// first free position of the figure's preferred one, then the corners, the middles of
+/// the edges and the centre), or, if every position covers some, the one covering least.
+pub(crate) fn svg(
+    size: (u32, u32),
+    f: impl for<'a> Fn(&Area<'a>) -> DrawResult,
+) -> DrawResult<String> {
+    let render = |f: &dyn for<'a> Fn(&Area<'a>) -> DrawResult| -> DrawResult<String> {
+        let mut s = String::new();
+        {
+            let root = SVGBackend::with_string(&mut s, size).into_drawing_area();
+            root.fill(&WHITE)?;
+            f(&root)?;
+            root.present()?;
+        }
+        Ok(s)
+    };
+    LEGENDS.with(|l| *l.borrow_mut() = LegendPass::default());
+    let first = render(&f);
+    let charts = LEGENDS.with(|l| std::mem::take(&mut l.borrow_mut().charts));
+    let first = first?;
+    if charts.is_empty() {
+        return Ok(first);
     }
-    Ok(s)
+    let chosen = place_legends(&first, &charts);
+    LEGENDS.with(|l| {
+        *l.borrow_mut() = LegendPass {
+            chosen: Some(chosen),
+            ..LegendPass::default()
+        }
+    });
+    let second = render(&f);
+    LEGENDS.with(|l| *l.borrow_mut() = LegendPass::default());
+    second
+}
+
+/// A chart's legend as the first drawing saw it: the plotting area (root px) and the
+/// position the figure asked for.
+#[derive(Clone)]
+struct LegendChart {
+    area: (i32, i32, u32, u32),
+    preferred: SeriesLabelPosition,
+}
+
+#[derive(Default)]
+struct LegendPass {
+    /// Charts with a legend, in drawing order (first drawing).
+    charts: Vec<LegendChart>,
+    /// Where each legend goes (second drawing), in the same order.
+    chosen: Option<Vec<SeriesLabelPosition>>,
+    /// Legends drawn so far in this drawing.
+    next: usize,
+}
+
+thread_local! {
+    static LEGENDS: std::cell::RefCell<LegendPass> = std::cell::RefCell::new(LegendPass::default());
+}
+
+/// plotters' placement of a `w` x `h` legend at `pos` in an area of `aw` x `ah` px.
+fn legend_origin(pos: SeriesLabelPosition, (w, h): (i32, i32), (aw, ah): (i32, i32)) -> (i32, i32) {
+    use SeriesLabelPosition::*;
+    let x = match pos {
+        UpperLeft | MiddleLeft | LowerLeft => 5,
+        UpperMiddle | MiddleMiddle | LowerMiddle => (aw - w) / 2,
+        UpperRight | MiddleRight | LowerRight => aw - w - 5,
+        Coordinate(x, _) => x,
+    };
+    let y = match pos {
+        UpperLeft | UpperMiddle | UpperRight => 5,
+        MiddleLeft | MiddleMiddle | MiddleRight => (ah - h) / 2,
+        LowerLeft | LowerMiddle | LowerRight => ah - h - 5,
+        Coordinate(_, y) => y,
+    };
+    (x, y)
+}
+
+/// For each legend of the first drawing `svg` (found by its background,
+/// [`crate::svg_check::LEGEND_OPACITY`]), the position covering the fewest data points
+/// drawn before it in its chart.
+fn place_legends(svg: &str, charts: &[LegendChart]) -> Vec<SeriesLabelPosition> {
+    use crate::svg_check::{data_before, elements, inside, is_legend_box, rect_box};
+    use SeriesLabelPosition::*;
+    let elems = elements(svg);
+    let boxes: Vec<(usize, (f64, f64, f64, f64))> = elems
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| is_legend_box(e))
+        .filter_map(|(i, e)| rect_box(e).map(|b| (i, b)))
+        .collect();
+    charts
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let Some(&(at, b)) = boxes.get(k) else {
+                return c.preferred.clone();
+            };
+            let (x0, y0, w, h) = c.area;
+            let area = (
+                x0 as f64,
+                y0 as f64,
+                (x0 + w as i32) as f64,
+                (y0 + h as i32) as f64,
+            );
+            let data = data_before(&elems, at, area);
+            let size = ((b.2 - b.0).round() as i32, (b.3 - b.1).round() as i32);
+            let mut best = (usize::MAX, c.preferred.clone());
+            for pos in [
+                c.preferred.clone(),
+                UpperRight,
+                UpperLeft,
+                LowerRight,
+                LowerLeft,
+                UpperMiddle,
+                LowerMiddle,
+                MiddleRight,
+                MiddleLeft,
+                MiddleMiddle,
+            ] {
+                let (lx, ly) = legend_origin(pos.clone(), size, (w as i32, h as i32));
+                let bx = (
+                    (x0 + lx) as f64,
+                    (y0 + ly) as f64,
+                    (x0 + lx + size.0) as f64,
+                    (y0 + ly + size.1) as f64,
+                );
+                let hits = data.iter().filter(|&&p| inside(p, bx, 3.0)).count();
+                if hits < best.0 {
+                    best = (hits, pos);
+                }
+                if hits == 0 {
+                    break;
+                }
+            }
+            best.1
+        })
+        .collect()
 }
 
 /// Title at the top, a footnote at the bottom; returns the area between.
-fn frame<'a>(root: &Area<'a>, title: &str, note: &str) -> DrawResult<Area<'a>> {
+pub(crate) fn frame<'a>(root: &Area<'a>, title: &str, note: &str) -> DrawResult<Area<'a>> {
     let (w, h) = root.dim_in_pixel();
     root.draw(&Text::new(
         title.to_string(),
         (w as i32 / 2, 8),
-        anchored(22.0, BLACK, HPos::Center, VPos::Top),
+        anchored(20.0, BLACK, HPos::Center, VPos::Top),
     ))?;
-    let lines: Vec<&str> = note.lines().filter(|l| !l.is_empty()).collect();
+    let width = (w as f64 - 20.0) / (CHAR_EM * TEXT_PX);
+    let lines: Vec<String> = note
+        .lines()
+        .filter(|l| !l.is_empty())
+        .flat_map(|l| wrap(l, width as usize))
+        .collect();
     for (k, l) in lines.iter().rev().enumerate() {
         root.draw(&Text::new(
-            l.to_string(),
-            (10, h as i32 - 6 - 17 * k as i32),
-            anchored(13.0, GREY, HPos::Left, VPos::Bottom),
+            l.clone(),
+            (10, h as i32 - 6 - 18 * k as i32),
+            anchored(TEXT_PX, GREY, HPos::Left, VPos::Bottom),
         ))?;
     }
-    Ok(root.margin(38, 4 + 17 * lines.len() as u32, 6, 14))
+    Ok(root.margin(42, 6 + 18 * lines.len() as u32, 6, 14))
+}
+
+/// Width of an average character of the sans-serif font, in em (DejaVu Sans, the widest
+/// common one: 0.55 em on average for this project's texts; 0.6 to be safe).
+pub(crate) const CHAR_EM: f64 = 0.6;
+
+/// `line` broken at spaces into lines of at most `width` characters (a longer word alone).
+pub(crate) fn wrap(line: &str, width: usize) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    for word in line.split(' ') {
+        if !cur.is_empty() && cur.chars().count() + 1 + word.chars().count() > width {
+            out.push(std::mem::take(&mut cur));
+        }
+        if !cur.is_empty() {
+            cur.push(' ');
+        }
+        cur.push_str(word);
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    out
 }
 
 /// How to build one chart.
-struct Axes<'f> {
-    x: Range<f64>,
-    y: Range<f64>,
-    x_desc: &'f str,
-    y_desc: &'f str,
-    caption: Option<&'f str>,
-    x_fmt: Option<&'f dyn Fn(&f64) -> String>,
-    y_fmt: Option<&'f dyn Fn(&f64) -> String>,
-    x_labels: usize,
-    y_labels: usize,
-    y_area: u32,
-    right: u32,
+pub(crate) struct Axes<'f> {
+    pub(crate) x: Range<f64>,
+    pub(crate) y: Range<f64>,
+    pub(crate) x_desc: &'f str,
+    pub(crate) y_desc: &'f str,
+    pub(crate) caption: Option<&'f str>,
+    pub(crate) x_fmt: Option<&'f dyn Fn(&f64) -> String>,
+    pub(crate) y_fmt: Option<&'f dyn Fn(&f64) -> String>,
+    pub(crate) x_labels: usize,
+    pub(crate) y_labels: usize,
+    pub(crate) y_area: u32,
+    pub(crate) right: u32,
 }
 
 impl<'f> Axes<'f> {
-    fn new(x: Range<f64>, y: Range<f64>, x_desc: &'f str, y_desc: &'f str) -> Self {
+    pub(crate) fn new(x: Range<f64>, y: Range<f64>, x_desc: &'f str, y_desc: &'f str) -> Self {
         Self {
             x,
             y,
@@ -130,14 +312,14 @@ impl<'f> Axes<'f> {
     }
 }
 
-fn build<'a, 'b>(area: &'a Area<'b>, ax: &Axes) -> DrawResult<Chart<'a, 'b>> {
+pub(crate) fn build<'a, 'b>(area: &'a Area<'b>, ax: &Axes) -> DrawResult<Chart<'a, 'b>> {
     let mut b = ChartBuilder::on(area);
     b.margin(8)
         .margin_right(ax.right)
         .x_label_area_size(48)
         .y_label_area_size(ax.y_area);
     if let Some(c) = ax.caption {
-        b.caption(c, (FONT, 17));
+        b.caption(c, font(15.0));
     }
     let mut ch = b.build_cartesian_2d(ax.x.clone(), ax.y.clone())?;
     let default_fmt = |v: &f64| trim(*v);
@@ -146,8 +328,8 @@ fn build<'a, 'b>(area: &'a Area<'b>, ax: &Axes) -> DrawResult<Chart<'a, 'b>> {
         .y_desc(ax.y_desc)
         .x_labels(ax.x_labels)
         .y_labels(ax.y_labels)
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 16))
+        .label_style(font(TEXT_PX))
+        .axis_desc_style(font(14.0))
         .max_light_lines(4)
         .light_line_style(RGBColor(240, 240, 240))
         .bold_line_style(RGBColor(215, 215, 215))
@@ -158,7 +340,7 @@ fn build<'a, 'b>(area: &'a Area<'b>, ax: &Axes) -> DrawResult<Chart<'a, 'b>> {
 }
 
 /// A tick number without float noise: `2`, `0.5`, `1500`.
-fn trim(v: f64) -> String {
+pub(crate) fn trim(v: f64) -> String {
     let s = format!("{:.3}", v);
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" {
@@ -292,7 +474,7 @@ fn speed_curves<'a, 'b: 'a>(ch: &mut Chart<'a, 'b>, tr: &Trace, idx: &[usize]) -
 }
 
 /// Draws a polyline clipped to the chart, with an optional legend entry.
-fn line<'a, 'b: 'a>(
+pub(crate) fn line<'a, 'b: 'a>(
     ch: &mut Chart<'a, 'b>,
     points: &[(f64, f64)],
     style: ShapeStyle,
@@ -342,20 +524,122 @@ fn marker<'a, 'b: 'a>(
     };
     let e = EmptyElement::at(at)
         + Circle::new((0, 0), 5, style)
-        + Text::new(text, offset, anchored(14.0, color, h, VPos::Center));
+        + Text::new(text, offset, anchored(TEXT_PX, color, h, VPos::Center));
     ch.draw_series(std::iter::once(e))?;
     Ok(())
 }
 
+/// The chart's legend (its series' labels), inside the chart at `pos` unless that covers
+/// data: then where it covers none ([`svg`] draws the figure twice to know).
 fn legend<'a, 'b: 'a>(ch: &mut Chart<'a, 'b>, pos: SeriesLabelPosition) -> DrawResult {
+    let (x0, y0) = ch.plotting_area().get_base_pixel();
+    let (w, h) = ch.plotting_area().dim_in_pixel();
+    let pos = LEGENDS.with(|l| {
+        let mut l = l.borrow_mut();
+        let k = l.next;
+        l.next += 1;
+        match &l.chosen {
+            Some(chosen) => chosen.get(k).cloned().unwrap_or(pos),
+            None => {
+                l.charts.push(LegendChart {
+                    area: (x0, y0, w, h),
+                    preferred: pos.clone(),
+                });
+                pos
+            }
+        }
+    });
     ch.configure_series_labels()
         .position(pos)
         .margin(10)
-        .label_font((FONT, 14))
+        .label_font(font(TEXT_PX))
         .background_style(WHITE.mix(0.88))
         .border_style(RGBColor(160, 160, 160))
         .draw()?;
     Ok(())
+}
+
+/// What a legend entry of [`side_legend`] shows beside its text.
+#[derive(Clone, Copy)]
+pub(crate) enum Swatch {
+    /// A line: colour, width, dashed.
+    Line(RGBColor, u32, bool),
+    /// A round marker: colour, filled.
+    Dot(RGBColor, bool),
+    /// A diagonal cross (x).
+    Cross(RGBColor),
+    /// An upright cross (+).
+    Plus(RGBColor),
+    /// A filled square.
+    Square(RGBColor),
+    /// A shaded band, as the charts shade a range.
+    Band(RGBColor),
+}
+
+/// Width, px, of a legend column beside a chart ([`side_legend`]).
+pub(crate) const KEY_W: u32 = 300;
+
+/// A legend drawn beside a chart instead of over it: one entry per line from `(x, y)` of
+/// `area` down, each a 26 px swatch and its text, wrapped to the area's right edge.
+/// Returns the y below the last entry.
+pub(crate) fn side_legend(
+    area: &Area,
+    x: i32,
+    y: i32,
+    entries: &[(Swatch, String)],
+) -> DrawResult<i32> {
+    let (w, _) = area.dim_in_pixel();
+    let chars = ((w as f64 - x as f64 - 40.0) / (CHAR_EM * TEXT_PX)).max(8.0) as usize;
+    let mut y = y;
+    for (swatch, text) in entries {
+        match *swatch {
+            Swatch::Line(c, width, dashed) => {
+                area.draw(&legend_line(c.stroke_width(width), dashed)((x, y)))?;
+            }
+            Swatch::Dot(c, filled) => {
+                let st = if filled {
+                    c.filled()
+                } else {
+                    c.stroke_width(2)
+                };
+                area.draw(&Circle::new((x + 13, y), 5, st))?;
+            }
+            Swatch::Cross(c) => area.draw(&Cross::new((x + 13, y), 5, c.stroke_width(2)))?,
+            Swatch::Square(c) => {
+                area.draw(&Rectangle::new(
+                    [(x + 8, y - 5), (x + 18, y + 5)],
+                    c.filled(),
+                ))?;
+            }
+            Swatch::Band(c) => {
+                area.draw(&Rectangle::new(
+                    [(x, y - 6), (x + 26, y + 6)],
+                    c.mix(0.35).filled(),
+                ))?;
+            }
+            Swatch::Plus(c) => {
+                area.draw(&PathElement::new(
+                    vec![(x + 7, y), (x + 19, y)],
+                    c.stroke_width(2),
+                ))?;
+                area.draw(&PathElement::new(
+                    vec![(x + 13, y - 6), (x + 13, y + 6)],
+                    c.stroke_width(2),
+                ))?;
+            }
+        }
+        let lines = wrap(text, chars);
+        let n = lines.len().max(1) as i32;
+        for (k, l) in lines.into_iter().enumerate() {
+            area.draw(&Text::new(
+                l,
+                (x + 32, y + 17 * k as i32),
+                anchored(TEXT_PX, BLACK, HPos::Left, VPos::Center),
+            ))?;
+        }
+        y += 17 * (n - 1) + 24;
+    }
+    Ok(y)
 }
 
 /// Right margin, px, that [`leg_key`] needs.
@@ -373,7 +657,7 @@ fn leg_key(area: &Area) -> DrawResult {
         area.draw(&Text::new(
             *name,
             (x + 30, y),
-            anchored(14.0, BLACK, HPos::Left, VPos::Center),
+            anchored(TEXT_PX, BLACK, HPos::Left, VPos::Center),
         ))?;
     }
     Ok(())
@@ -466,7 +750,7 @@ pub fn fig03(model: &Model) -> DrawResult<String> {
                 d.min_energy
             ),
             (0.3, 0.12 * y_max),
-            anchored(14.0, BLACK, HPos::Left, VPos::Center),
+            anchored(TEXT_PX, BLACK, HPos::Left, VPos::Center),
         )))?;
         legend(&mut ch, SeriesLabelPosition::UpperRight)
     })
@@ -479,13 +763,25 @@ pub fn fig04(model: &Model, steps: &[(StepSpec, Trace)]) -> DrawResult<String> {
     let note = params_note(model);
     let names: Vec<String> = d.curves.curves.iter().map(|c| c.name.clone()).collect();
     let n = names.len();
-    svg((960, 900), |root| {
+    svg((1240, 900), |root| {
         let area = frame(
             root,
             "Fig. 4  Speeds of equal energy: curve crossings and switch speeds (E = E_sw)",
             &note,
         )?;
         let (top, bottom) = area.split_vertically(530);
+        // Each panel's legend beside it: inside, it would cover the curves (every corner
+        // of panel (a) holds some).
+        let (w, _) = top.dim_in_pixel();
+        let (top, top_key) = top.split_horizontally(w - KEY_W);
+        let (bottom, bottom_key) = bottom.split_horizontally(w - KEY_W);
+        let mut key: Vec<(Swatch, String)> = d
+            .curves
+            .curves
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (Swatch::Line(gait_color(i), 3, false), gait_label(c)))
+            .collect();
         let e_min = d.curves.min_energy;
         let e_sw = d.curves.switch_energy;
         let mut ax = Axes::new(0.0..V_MAX, 0.95 * e_min..1.5 * e_min, SPEED, ENERGY);
@@ -497,7 +793,7 @@ pub fn fig04(model: &Model, steps: &[(StepSpec, Trace)]) -> DrawResult<String> {
                 &c.points,
                 gait_color(i).stroke_width(3),
                 false,
-                Some(gait_label(c)),
+                None,
             )?;
         }
         line(
@@ -505,23 +801,28 @@ pub fn fig04(model: &Model, steps: &[(StepSpec, Trace)]) -> DrawResult<String> {
             &[(0.0, e_sw), (V_MAX, e_sw)],
             BLACK.stroke_width(1),
             true,
-            Some(format!("E_sw = {:.0} J/m", e_sw)),
+            None,
         )?;
+        key.push((
+            Swatch::Line(BLACK, 1, true),
+            format!("E_sw = {:.0} J/m", e_sw),
+        ));
         for c in &d.crossings {
             let e = EmptyElement::at((c.speed, c.energy))
-                + Rectangle::new([(-5, -5), (5, 5)], BLACK.filled())
-                + Text::new(
-                    format!("{:.3}", c.speed),
-                    (0, 46),
-                    anchored(14.0, BLACK, HPos::Center, VPos::Center),
-                );
+                + Rectangle::new([(-5, -5), (5, 5)], BLACK.filled());
             ch.draw_series(std::iter::once(e))?;
+            // The speed at the foot of the chart, below the crossing: the switch speeds'
+            // drop lines pass beside the square, not there.
+            ch.draw_series(std::iter::once(Text::new(
+                format!("{:.3}", c.speed),
+                (c.speed, 0.975 * e_min),
+                anchored(TEXT_PX, BLACK, HPos::Center, VPos::Center),
+            )))?;
         }
-        ch.draw_series(std::iter::once(
-            EmptyElement::at((0.0, 0.0)) + Rectangle::new([(0, 0), (0, 0)], BLACK.filled()),
-        ))?
-        .label("adjacent curves cross: equal energy at v = √(v0_a v0_b)")
-        .legend(|(x, y)| Rectangle::new([(x + 8, y - 5), (x + 18, y + 5)], BLACK.filled()));
+        key.push((
+            Swatch::Square(BLACK),
+            "adjacent curves cross: equal energy at v = √(v0_a v0_b)".into(),
+        ));
         let gaits = model.params().gaits.gaits();
         for b in &d.bands {
             let col = gait_color(b.gait);
@@ -564,20 +865,23 @@ pub fn fig04(model: &Model, steps: &[(StepSpec, Trace)]) -> DrawResult<String> {
                 )?;
             }
         }
-        let origin = (0.0, 0.0);
-        ch.draw_series(std::iter::once(Circle::new(origin, 0, BLACK.filled())))?
-            .label("E = E_sw above v0 (Θ > Θ0): switch to the next faster gait")
-            .legend(|(x, y)| Circle::new((x + 13, y), 5, BLACK.filled()));
-        ch.draw_series(std::iter::once(Circle::new(origin, 0, BLACK.filled())))?
-            .label("E = E_sw below v0 (Θ < Θ0): switch to the next slower gait")
-            .legend(|(x, y)| Circle::new((x + 13, y), 5, BLACK.stroke_width(2)));
-        ch.draw_series(std::iter::once(Circle::new(origin, 0, BLACK.filled())))?
-            .label("drop to the new gait's energy at the switch speed")
-            .legend(legend_line(GREY.stroke_width(2), true));
-        legend(&mut ch, SeriesLabelPosition::UpperRight)?;
+        key.push((
+            Swatch::Dot(BLACK, true),
+            "E = E_sw above v0 (Θ > Θ0): switch to the next faster gait".into(),
+        ));
+        key.push((
+            Swatch::Dot(BLACK, false),
+            "E = E_sw below v0 (Θ < Θ0): switch to the next slower gait".into(),
+        ));
+        key.push((
+            Swatch::Line(GREY, 2, true),
+            "drop to the new gait's energy at the switch speed".into(),
+        ));
+        side_legend(&top_key, 8, 40, &key)?;
 
         // (b): the speed range of each gait, rows top to bottom in ladder order.
         let row = |g: usize| (n - 1 - g) as f64;
+        let names = &names;
         let fmt = move |y: &f64| {
             let r = y.round();
             if (y - r).abs() < 1e-6 && r >= 0.0 && (r as usize) < n {
@@ -592,13 +896,13 @@ pub fn fig04(model: &Model, steps: &[(StepSpec, Trace)]) -> DrawResult<String> {
         ax.y_fmt = Some(&fmt);
         ax.y_labels = n + 1;
         let mut ch = build(&bottom, &ax)?;
-        for (k, c) in d.crossings.iter().enumerate() {
+        for c in &d.crossings {
             line(
                 &mut ch,
                 &[(c.speed, -0.6), (c.speed, n as f64 - 0.4)],
                 BLACK.stroke_width(1),
                 true,
-                (k == 0).then(|| "equal-energy speeds (panel a, squares)".to_string()),
+                None,
             )?;
         }
         for b in &d.bands {
@@ -615,44 +919,49 @@ pub fn fig04(model: &Model, steps: &[(StepSpec, Trace)]) -> DrawResult<String> {
                     + Text::new(
                         format!("v0 = {}", trim(b.optimal_speed)),
                         (0, -20),
-                        anchored(13.0, BLACK, HPos::Center, VPos::Center),
+                        anchored(TEXT_PX, BLACK, HPos::Center, VPos::Center),
                     ),
             ))?;
+            // Each end's speed under the bar, outside it (left of a lower end, right of an
+            // upper one), clear of the equal-energy lines inside the hysteresis.
             if b.has_slower {
                 ch.draw_series(std::iter::once(Text::new(
                     format!("{:.3}", b.down_speed),
-                    (lo, y - 0.42),
-                    anchored(13.0, BLACK, HPos::Center, VPos::Center),
+                    (lo, y - 0.45),
+                    anchored(TEXT_PX, BLACK, HPos::Right, VPos::Center),
                 )))?;
             }
             if b.has_faster {
                 ch.draw_series(std::iter::once(Text::new(
                     format!("{:.3}", b.up_speed),
-                    (hi, y - 0.42),
-                    anchored(13.0, BLACK, HPos::Center, VPos::Center),
+                    (hi, y - 0.45),
+                    anchored(TEXT_PX, BLACK, HPos::Left, VPos::Center),
                 )))?;
             }
         }
-        let mut first = true;
         for (_, tr) in steps {
             for s in &tr.switches {
                 let e = EmptyElement::at((s.speed, row(s.from)))
                     + Cross::new((0, 0), 7, BLACK.stroke_width(3));
-                let a = ch.draw_series(std::iter::once(e))?;
-                if first {
-                    a.label("simulated switch, measured speed (Figs. 10-13)")
-                        .legend(|(x, y)| Cross::new((x + 13, y), 6, BLACK.stroke_width(3)));
-                    first = false;
-                }
+                ch.draw_series(std::iter::once(e))?;
             }
         }
-        ch.draw_series(std::iter::once(Rectangle::new(
-            [(0.0, 0.0), (0.0, 0.0)],
-            GREY.mix(0.35).filled(),
-        )))?
-        .label("kept: no switch while E ≤ E_sw (bars overlap = hysteresis)")
-        .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 26, y + 6)], GREY.mix(0.35).filled()));
-        legend(&mut ch, SeriesLabelPosition::UpperRight)
+        let key = [
+            (
+                Swatch::Line(BLACK, 1, true),
+                "equal-energy speeds (panel a, squares)".to_string(),
+            ),
+            (
+                Swatch::Cross(BLACK),
+                "simulated switch, measured speed (Figs. 10-13)".to_string(),
+            ),
+            (
+                Swatch::Band(GREY),
+                "kept: no switch while E ≤ E_sw (bars overlap = hysteresis)".to_string(),
+            ),
+        ];
+        side_legend(&bottom_key, 8, 40, &key)?;
+        Ok(())
     })
 }
 
@@ -797,7 +1106,7 @@ pub fn fig06(model: &Model) -> DrawResult<String> {
             )?;
             ch.draw_series(std::iter::once(
                 EmptyElement::at((t, y * e0))
-                    + Text::new(txt, (dx, 0), anchored(14.0, BLACK, h, VPos::Center)),
+                    + Text::new(txt, (dx, 0), anchored(TEXT_PX, BLACK, h, VPos::Center)),
             ))?;
         }
         marker(
@@ -917,12 +1226,49 @@ fn gait_bands<'a, 'b: 'a>(
                     + Text::new(
                         tr.gait_names[g].clone(),
                         (8, 12),
-                        anchored(16.0, gait_color(g), HPos::Left, VPos::Center),
+                        anchored(14.0, gait_color(g), HPos::Left, VPos::Center),
                     ),
             ))?;
         }
     }
     Ok(())
+}
+
+/// Largest difference, deg, between two legs' hip angles for the curves to be drawn on
+/// top of each other (0.05 deg: under a pixel at every figure's scale).
+pub(crate) const COINCIDE_DEG: f64 = 0.05;
+
+/// The pairs of legs `(a, b)`, `a < b`, whose hip angles stay within [`COINCIDE_DEG`] of
+/// each other over `[t0, t1]`: curves drawn on top of each other, which a figure says.
+pub(crate) fn coinciding_legs(tr: &Trace, t0: f64, t1: f64) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    for a in 0..NUM_LEGS {
+        for b in a + 1..NUM_LEGS {
+            let mut any = false;
+            let close = (0..tr.time.len())
+                .filter(|&k| tr.time[k] >= t0 && tr.time[k] <= t1)
+                .all(|k| {
+                    any = true;
+                    (tr.theta_deg[k][a] - tr.theta_deg[k][b]).abs() <= COINCIDE_DEG
+                });
+            if any && close {
+                out.push((a, b));
+            }
+        }
+    }
+    out
+}
+
+/// `"; LF and RH coincide, RF and LH coincide"` for the pairs, or nothing.
+fn coinciding_text(pairs: &[(usize, usize)]) -> String {
+    if pairs.is_empty() {
+        return String::new();
+    }
+    let said: Vec<String> = pairs
+        .iter()
+        .map(|&(a, b)| format!("{} and {}", LEG_NAMES[a], LEG_NAMES[b]))
+        .collect();
+    format!("; curves coincide: {}", said.join(", "))
 }
 
 /// Fig. 9: hip angles in the three steady gaits, one panel each.
@@ -937,12 +1283,13 @@ pub fn fig09(steady: &[(SteadySpec, Trace)]) -> DrawResult<String> {
         let panels = area.split_evenly((rows, 1));
         for (k, (spec, tr)) in steady.iter().enumerate() {
             let cap = format!(
-                "({}) {} at {} m/s, {} cycles after {} s",
+                "({}) {} at {} m/s, {} cycles after {} s{}",
                 (b'a' + k as u8) as char,
                 spec.gait,
                 trim(spec.speed),
                 trim(crate::runs::STEADY_CYCLES),
-                trim(tr.window_start)
+                trim(tr.window_start),
+                coinciding_text(&coinciding_legs(tr, tr.window_start, tr.window_end))
             );
             let yr = trace_angle_range(tr, tr.window_start, tr.window_end);
             let mut ax = Axes::new(tr.window_start..tr.window_end, yr, TIME, HIP);
@@ -981,15 +1328,33 @@ pub fn fig_step(model: &Model, spec: &StepSpec, tr: &Trace) -> DrawResult<String
     if spec.figure == 13 {
         note.push_str("\nThe paper's caption of Fig. 13 says \"trot to gallop\"; its text (and the physics) say trot to walk: a misprint (docs/MODEL.md section 11, item 6).");
     }
-    svg((1000, 820), |root| {
+    svg((1220, 820), |root| {
         let area = frame(root, &title, &note)?;
+        // The keys beside the charts: inside, a key would cover a curve or a gait's name.
+        let (w, _) = area.dim_in_pixel();
+        let (area, key_area) = area.split_horizontally(w - KEY_W);
         let (top, bottom) = area.split_vertically(340);
+        let (top_key, bottom_key) = key_area.split_vertically(340);
+        let mut key = vec![
+            (
+                Swatch::Line(RGBColor(90, 90, 90), 2, true),
+                "commanded Xdot_d".to_string(),
+            ),
+            (Swatch::Line(BLACK, 2, false), "measured Xdot".to_string()),
+        ];
         let (t0, t1) = (tr.window_start, tr.window_end);
         let v_top = 1.25 * spec.from_speed.max(spec.to_speed);
         let yr = 0.0..v_top;
+        // The switch is said in the caption, above the chart, where no curve can cross
+        // it; in the chart only its line and dot.
+        let said: Vec<String> = tr.switches.iter().map(|s| switch_text(tr, s)).collect();
+        let caption = if said.is_empty() {
+            "speed: measured Xdot and commanded Xdot_d".to_string()
+        } else {
+            format!("speed; switch (line and dot): {}", said.join("; "))
+        };
         let mut ax = Axes::new(t0..t1, yr.clone(), TIME, SPEED);
-        ax.caption = Some("speed: measured Xdot and commanded Xdot_d");
-        ax.right = OUTSIDE_LEGEND;
+        ax.caption = Some(&caption);
         let mut ch = build(&top, &ax)?;
         gait_bands(&mut ch, tr, &yr, true)?;
         let idx = window_indices(tr, t0, t1, 2500);
@@ -1004,39 +1369,37 @@ pub fn fig_step(model: &Model, spec: &StepSpec, tr: &Trace) -> DrawResult<String
                 &[(t0, predicted), (t1, predicted)],
                 gait_color(s.to).stroke_width(1),
                 true,
-                Some(format!(
+                None,
+            )?;
+            key.push((
+                Swatch::Line(gait_color(s.to), 1, true),
+                format!(
                     "predicted switch speed {:.3} m/s (MODEL.md section 8)",
                     predicted
-                )),
-            )?;
+                ),
+            ));
             line(
                 &mut ch,
                 &[(s.time, 0.0), (s.time, v_top)],
-                RED.stroke_width(2),
+                SWITCH.stroke_width(2),
                 false,
                 None,
             )?;
-            marker(
-                &mut ch,
+            ch.draw_series(std::iter::once(Circle::new(
                 (s.time, s.speed),
-                RED,
-                true,
-                switch_text(tr, s),
-                (10, if s.to > s.from { -16 } else { 16 }),
-                HPos::Left,
-            )?;
+                5,
+                SWITCH.filled(),
+            )))?;
         }
-        let pos = if spec.to_speed < spec.from_speed {
-            SeriesLabelPosition::UpperRight
-        } else {
-            SeriesLabelPosition::LowerRight
-        };
-        legend(&mut ch, pos)?;
+        key.push((
+            Swatch::Line(SWITCH, 2, false),
+            "the switch (and a dot at its speed)".to_string(),
+        ));
+        side_legend(&top_key, 8, 60, &key)?;
 
         let yr = trace_angle_range(tr, t0, t1);
         let mut ax = Axes::new(t0..t1, yr.clone(), TIME, HIP);
         ax.caption = Some("hip angles θ of the four legs");
-        ax.right = OUTSIDE_LEGEND;
         let mut ch = build(&bottom, &ax)?;
         gait_bands(&mut ch, tr, &yr, false)?;
         hip_lines(&mut ch, tr, t0, t1)?;
@@ -1044,17 +1407,26 @@ pub fn fig_step(model: &Model, spec: &StepSpec, tr: &Trace) -> DrawResult<String
             line(
                 &mut ch,
                 &[(s.time, yr.start), (s.time, yr.end)],
-                RED.stroke_width(2),
+                SWITCH.stroke_width(2),
                 false,
                 None,
             )?;
         }
-        leg_key(&bottom)
+        let legs: Vec<(Swatch, String)> = LEG_NAMES
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                let (c, dashed) = leg_style(i);
+                (Swatch::Line(c, 2, dashed), name.to_string())
+            })
+            .collect();
+        side_legend(&bottom_key, 8, 60, &legs)?;
+        Ok(())
     })
 }
 
 /// A footfall (Hildebrand) diagram of `tr` over `[t0, t1]` s: one row per leg (LF top),
-/// stance as filled bars; switches as red lines; gait bands shaded.
+/// stance as filled bars; switches as grey lines; gait bands shaded.
 pub fn footfall(
     title: &str,
     tr: &Trace,
@@ -1074,7 +1446,7 @@ pub fn footfall(
     let note = if with_fractions {
         "Bars: stance (foot on the ground); caption: measured stance fraction of each leg over the window (the duty factor β)."
     } else {
-        "Bars: stance (foot on the ground); shaded: gait in force; red line: the switch."
+        "Bars: stance (foot on the ground); shaded: gait in force; grey line: the switch."
     };
     let fractions = with_fractions.then(|| {
         let parts: Vec<String> = (0..NUM_LEGS)
@@ -1112,7 +1484,7 @@ pub fn footfall(
                 line(
                     &mut ch,
                     &[(s.time, yr.start), (s.time, yr.end)],
-                    RED.stroke_width(2),
+                    SWITCH.stroke_width(2),
                     false,
                     None,
                 )?;
@@ -1214,6 +1586,8 @@ pub fn validation_froude(
             };
             let y = row + if up { 0.4 } else { 0.25 };
             let col = if up { gait_color(2) } else { gait_color(0) };
+            // The label on the side of the marker with room for it (the axis ends at 3.6).
+            let right = t.froude > 1.8;
             let e = EmptyElement::at((t.froude, y))
                 + TriangleMarker::new((0, 0), 8, col.filled())
                 + Text::new(
@@ -1221,8 +1595,13 @@ pub fn validation_froude(
                         "{} → {}: {:.3} (closed form {:.3})",
                         t.from, t.to, t.froude, t.froude_predicted
                     ),
-                    (14, 0),
-                    anchored(13.0, col, HPos::Left, VPos::Center),
+                    (if right { -14 } else { 14 }, 0),
+                    anchored(
+                        TEXT_PX,
+                        col,
+                        if right { HPos::Right } else { HPos::Left },
+                        VPos::Center,
+                    ),
                 );
             ch.draw_series(std::iter::once(e))?;
             ch.draw_series(std::iter::once(
@@ -1261,7 +1640,7 @@ pub fn validation_froude(
                             if verified { "" } else { " (unverified)" }
                         ),
                         (dx, 0),
-                        anchored(13.0, OBSERVED, pos, VPos::Center),
+                        anchored(TEXT_PX, OBSERVED, pos, VPos::Center),
                     ),
             ))?;
         }
@@ -1304,7 +1683,7 @@ pub fn validation_energy(
         "{}\nHorses (docs/data/): walk-trot 1.6-2.3 m/s (griffin2004), preferred trot 3.29 ± 0.24 m/s at the least cost (wickler2000), trot-canter 5.0 m/s (wickler2002).",
         params_note(model)
     );
-    svg((960, 620), |root| {
+    svg((1240, 620), |root| {
         let area = frame(
             root,
             "Validation (b)  Energy per distance against speed: model and horses",
@@ -1316,17 +1695,18 @@ pub fn validation_energy(
             SPEED,
             "energy per distance / its minimum",
         );
+        // The legend beside the chart: inside, it would cover the curves.
+        let (w, _) = area.dim_in_pixel();
+        let (area, key_area) = area.split_horizontally(w - KEY_W);
         let mut ch = build(&area, &ax)?;
-        let band = |ch: &mut Chart, lo: f64, hi: f64, col: RGBColor, label: String| {
+        let mut key: Vec<(Swatch, String)> = Vec::new();
+        let mut band = |ch: &mut Chart, lo: f64, hi: f64, col: RGBColor, label: String| {
+            key.push((Swatch::Band(col), label));
             ch.draw_series(std::iter::once(Rectangle::new(
                 [(lo, 0.9), (hi, 2.0)],
                 col.mix(0.18).filled(),
             )))
-            .map(|a| {
-                a.label(label).legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 6), (x + 26, y + 6)], col.mix(0.3).filled())
-                });
-            })
+            .map(|_| ())
         };
         for o in data {
             let (lo, hi) = match (o.low, o.high, o.value) {
@@ -1361,13 +1741,11 @@ pub fn validation_energy(
         }
         for (i, c) in d.curves.curves.iter().enumerate() {
             let pts: Vec<(f64, f64)> = c.points.iter().map(|&(v, e)| (v, e / e_min)).collect();
-            line(
-                &mut ch,
-                &pts,
-                gait_color(i).stroke_width(3),
-                false,
-                Some(format!("model {} (β = {})", c.name, c.beta)),
-            )?;
+            line(&mut ch, &pts, gait_color(i).stroke_width(3), false, None)?;
+            key.push((
+                Swatch::Line(gait_color(i), 3, false),
+                format!("model {} (β = {})", c.name, c.beta),
+            ));
         }
         for c in &d.crossings {
             ch.draw_series(std::iter::once(
@@ -1376,7 +1754,7 @@ pub fn validation_energy(
                     + Text::new(
                         format!("{:.2}", c.speed),
                         (0, 16),
-                        anchored(13.0, BLACK, HPos::Center, VPos::Center),
+                        anchored(TEXT_PX, BLACK, HPos::Center, VPos::Center),
                     ),
             ))?;
         }
@@ -1386,17 +1764,16 @@ pub fn validation_energy(
                 EmptyElement::at((t.speed, e_sw)) + Cross::new((0, 0), 6, BLACK.stroke_width(2)),
             ))?;
         }
-        legend_entry(
-            &mut ch,
+        key.push((
+            Swatch::Square(BLACK),
             "equal energy of adjacent gaits (crossing)".into(),
-            |(x, y)| Rectangle::new([(x + 8, y - 5), (x + 18, y + 5)], BLACK.filled()),
-        )?;
-        legend_entry(
-            &mut ch,
+        ));
+        key.push((
+            Swatch::Cross(BLACK),
             "model switch, simulated (at E_sw)".into(),
-            |(x, y)| Cross::new((x + 13, y), 6, BLACK.stroke_width(2)),
-        )?;
-        legend(&mut ch, SeriesLabelPosition::UpperRight)
+        ));
+        side_legend(&key_area, 8, 30, &key)?;
+        Ok(())
     })
 }
 
@@ -1421,7 +1798,7 @@ pub fn validation_timing(
     svg((960, 1000), |root| {
         let area = frame(
             root,
-            "Validation (c, d)  Duty factor, stride frequency and swing time: model and horses",
+            "Validation (c, d)  Duty factor, stride frequency, swing time: model and horses",
             &note,
         )?;
         let parts = area.split_evenly((3, 1));
@@ -1486,7 +1863,7 @@ pub fn validation_timing(
                             + Text::new(
                                 label.clone(),
                                 (-10, 0),
-                                anchored(12.0, OBSERVED, HPos::Right, VPos::Center),
+                                anchored(TEXT_PX, OBSERVED, HPos::Right, VPos::Center),
                             ),
                     ))?;
                     labelled.push(label);
@@ -1514,15 +1891,9 @@ pub(crate) struct EnergySeries<'a> {
 }
 
 /// The speed panel of a run: gait bands with names, commanded and measured speed, each
-/// switch marked (a red line, its speed and the closed-form prediction).
-fn run_speed_panel(
-    area: &Area,
-    tr: &Trace,
-    predicted: &[f64],
-    t0: f64,
-    t1: f64,
-    caption: &str,
-) -> DrawResult {
+/// switch marked (a grey line, a dot at the speed the rule read, its number; the words in
+/// the figure's note, [`run_note`]).
+fn run_speed_panel(area: &Area, tr: &Trace, t0: f64, t1: f64, caption: &str) -> DrawResult {
     let idx = window_indices(tr, t0, t1, 3000);
     let v_top = idx
         .iter()
@@ -1544,34 +1915,26 @@ fn run_speed_panel(
         line(
             &mut ch,
             &[(s.time, 0.0), (s.time, v_top)],
-            RED.stroke_width(2),
+            SWITCH.stroke_width(2),
             false,
             None,
         )?;
-        let p = predicted.get(k).copied().unwrap_or(f64::NAN);
-        let text = if p.is_finite() {
-            format!("{} (predicted {p:.3})", switch_text(tr, s))
-        } else {
-            switch_text(tr, s)
-        };
-        let left = s.time > t0 + 0.6 * (t1 - t0);
-        marker(
-            &mut ch,
-            (s.time, s.speed),
-            RED,
-            true,
-            text,
-            (
-                if left { -10 } else { 10 },
-                if k % 2 == 0 { -16 } else { 16 },
-            ),
-            if left { HPos::Right } else { HPos::Left },
-        )?;
+        // The dot, and the switch's number at the foot of its line (where the speed, above
+        // 1.5 m/s at every switch of the ladder, leaves room); the words are in the note.
+        let e = EmptyElement::at((s.time, s.speed)) + Circle::new((0, 0), 5, SWITCH.filled());
+        ch.draw_series(std::iter::once(e))?;
+        let e = EmptyElement::at((s.time, 0.0))
+            + Text::new(
+                format!("{}", k + 1),
+                (-5, -11),
+                anchored(TEXT_PX, SWITCH, HPos::Right, VPos::Center),
+            );
+        ch.draw_series(std::iter::once(e))?;
     }
     legend(&mut ch, SeriesLabelPosition::LowerMiddle)
 }
 
-/// The hip-angle panel of a run, switches as red lines.
+/// The hip-angle panel of a run, switches as grey lines.
 fn run_hip_panel(area: &Area, tr: &Trace, t0: f64, t1: f64, caption: &str) -> DrawResult {
     let yr = trace_angle_range(tr, t0, t1);
     let mut ax = Axes::new(t0..t1, yr.clone(), TIME, HIP);
@@ -1584,7 +1947,7 @@ fn run_hip_panel(area: &Area, tr: &Trace, t0: f64, t1: f64, caption: &str) -> Dr
         line(
             &mut ch,
             &[(s.time, yr.start), (s.time, yr.end)],
-            RED.stroke_width(2),
+            SWITCH.stroke_width(2),
             false,
             None,
         )?;
@@ -1627,7 +1990,7 @@ fn run_footfall_panel(area: &Area, tr: &Trace, t0: f64, t1: f64, caption: &str) 
         line(
             &mut ch,
             &[(s.time, yr.start), (s.time, yr.end)],
-            RED.stroke_width(2),
+            SWITCH.stroke_width(2),
             false,
             None,
         )?;
@@ -1635,16 +1998,43 @@ fn run_footfall_panel(area: &Area, tr: &Trace, t0: f64, t1: f64, caption: &str) 
     Ok(())
 }
 
-const RUN_NOTE: &str = "Shaded: gait in force. Red: a gait switch (the speed the rule read). θ from the downward vertical, positive with the foot behind the hip; left legs solid, right legs dashed.";
+const RUN_NOTE: &str = "Shaded: gait in force. Grey line and dot: a gait switch (the speed the rule read). θ from the downward vertical, positive with the foot behind the hip; left legs solid, right legs dashed.";
+
+/// The note of a run's figure with its switches in `[t0, t1]` listed by number: `1:
+/// walk → trot at t = 6.547 s, v = 1.863 m/s (predicted 1.863); ...`.
+fn run_note(tr: &Trace, predicted: &[f64], t0: f64, t1: f64) -> String {
+    let listed: Vec<String> = tr
+        .switches
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.time >= t0 && s.time <= t1)
+        .map(|(k, s)| {
+            let p = predicted.get(k).copied().unwrap_or(f64::NAN);
+            if p.is_finite() {
+                format!("{}: {} (predicted {p:.3})", k + 1, switch_text(tr, s))
+            } else {
+                format!("{}: {}", k + 1, switch_text(tr, s))
+            }
+        })
+        .collect();
+    if listed.is_empty() {
+        RUN_NOTE.to_string()
+    } else {
+        format!(
+            "Switches (numbered at the foot of their lines): {}.\n{RUN_NOTE}",
+            listed.join("; ")
+        )
+    }
+}
 
 /// A run's speed: commanded and measured, gait bands, switches with their predictions.
 pub(crate) fn run_speed(title: &str, tr: &Trace, predicted: &[f64]) -> DrawResult<String> {
-    svg((1000, 460), |root| {
-        let area = frame(root, title, RUN_NOTE)?;
+    let note = run_note(tr, predicted, tr.window_start, tr.window_end);
+    svg((1000, 500), |root| {
+        let area = frame(root, title, &note)?;
         run_speed_panel(
             &area,
             tr,
-            predicted,
             tr.window_start,
             tr.window_end,
             "speed: measured Xdot and commanded Xdot_d",
@@ -1748,7 +2138,7 @@ pub(crate) fn run_energy(title: &str, tr: &Trace, e: &EnergySeries) -> DrawResul
             line(
                 &mut ch,
                 &[(s.time, lo), (s.time, hi)],
-                RED.stroke_width(2),
+                SWITCH.stroke_width(2),
                 false,
                 None,
             )?;
@@ -1765,11 +2155,12 @@ pub(crate) fn run_switch(
     t0: f64,
     t1: f64,
 ) -> DrawResult<String> {
+    let note = run_note(tr, predicted, t0, t1);
     svg((1000, 1000), |root| {
-        let area = frame(root, title, RUN_NOTE)?;
+        let area = frame(root, title, &note)?;
         let (top, rest) = area.split_vertically(360);
         let (mid, bottom) = rest.split_vertically(340);
-        run_speed_panel(&top, tr, predicted, t0, t1, "speed")?;
+        run_speed_panel(&top, tr, t0, t1, "speed")?;
         run_hip_panel(&mid, tr, t0, t1, "hip angles θ")?;
         run_footfall_panel(&bottom, tr, t0, t1, "stance of each leg")
     })

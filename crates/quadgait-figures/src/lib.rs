@@ -42,6 +42,7 @@ pub mod palette;
 pub mod run_folder;
 pub mod run_plots;
 pub mod runs;
+pub mod svg_check;
 pub mod sweep_plots;
 pub mod validation;
 

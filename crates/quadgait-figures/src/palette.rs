@@ -46,8 +46,15 @@ pub fn point_color(k: usize) -> Rgb {
     POINT_COLORS[k % POINT_COLORS.len()]
 }
 
-/// Colours of the legs LF, RF, LH, RH (left legs drawn solid, right legs dashed).
-pub const LEG_COLORS: [Rgb; 4] = [[220, 30, 30], [40, 90, 200], [40, 150, 40], [150, 60, 170]];
+/// Colours of the legs LF, RF, LH, RH (left legs drawn solid, right legs dashed): near
+/// black, orange, magenta and sky blue, none of them a colour of walk, trot or gallop
+/// (legs are drawn over the gait bands; the earlier red, blue, green and purple read as
+/// gallop, walk, trot and the fourth gait).
+pub const LEG_COLORS: [Rgb; 4] = [[25, 25, 25], [235, 140, 0], [190, 60, 170], [0, 170, 210]];
+
+/// Colour of the gait switches (lines and markers) in every figure and in the animation:
+/// a neutral dark grey, neither a gait's colour (red read as "gallop") nor a leg's.
+pub const SWITCH_COLOR: Rgb = [100, 100, 100];
 
 /// Whether leg `i` (LF, RF, LH, RH) is drawn dashed: the right legs.
 pub fn leg_dashed(i: usize) -> bool {
@@ -77,6 +84,42 @@ mod tests {
         assert_eq!(gait_color(2), [210, 40, 40]);
         assert_eq!(gait_color(6), gait_color(0));
         assert_eq!(gait_color(13), gait_color(1));
+    }
+
+    /// Distance in RGB space (0 to 441).
+    fn distance(a: Rgb, b: Rgb) -> f64 {
+        (0..3)
+            .map(|k| (a[k] as f64 - b[k] as f64).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    #[test]
+    fn leg_and_switch_colours_are_no_gait_colour() {
+        // Legs and switches are drawn over the bands of walk, trot and gallop: each leg at
+        // least 80 apart from those three (the closest pair is 82: RH's sky blue against
+        // walk's blue, the one told apart by lightness), from the switches and from the
+        // other legs (at least 150).
+        for (i, &leg) in LEG_COLORS.iter().enumerate() {
+            for &gait in &GAIT_COLORS[..3] {
+                assert!(
+                    distance(leg, gait) >= 80.0,
+                    "leg {i} {leg:?} vs gait {gait:?}"
+                );
+            }
+            assert!(distance(leg, SWITCH_COLOR) >= 80.0, "leg {i}");
+            for &other in &LEG_COLORS[i + 1..] {
+                assert!(
+                    distance(leg, other) >= 150.0,
+                    "leg {i} {leg:?} vs {other:?}"
+                );
+            }
+        }
+        // The switch colour is a grey (no hue to mistake for a gait).
+        assert!(SWITCH_COLOR[0] == SWITCH_COLOR[1] && SWITCH_COLOR[1] == SWITCH_COLOR[2]);
+        for &gait in &GAIT_COLORS {
+            assert!(distance(SWITCH_COLOR, gait) >= 80.0, "{gait:?}");
+        }
     }
 
     #[test]

@@ -26,11 +26,19 @@ fn both_plots_are_written_as_complete_svg() {
     let expect = [
         (
             GAIT_MAP_FILE,
-            ["Gait map", "switching.ratio=1.3", "forward speed (m/s)"],
+            [
+                "Gait map",
+                "switching.ratio = 1.3",
+                "measured speed v (m/s)",
+            ],
         ),
         (
             ENERGY_FILE,
-            ["Energy per distance", "trot (beta 0.5)", "E_sw"],
+            [
+                "Energy per distance",
+                "trot (β = 0.5): eq (1)",
+                "E_sw = 1200 J/m",
+            ],
         ),
     ];
     for (file, texts) in expect {
@@ -125,7 +133,7 @@ fn rows_outside_the_models_validity_are_drawn_hollow_or_grey_with_a_legend() {
     assert!(energy.contains(&hollow), "no hollow walk marker");
     assert!(energy.contains(&valid_walk), "no filled walk marker");
     for t in [
-        "measured, valid",
+        "walk: measured",
         "invalid: friction ratio &gt; 1",
         "fell or slipped",
     ] {
@@ -151,4 +159,124 @@ fn rows_outside_the_models_validity_are_drawn_hollow_or_grey_with_a_legend() {
         !energy.contains(&valid_walk),
         "no walk row is valid at 0.001"
     );
+}
+
+#[test]
+fn points_whose_curves_coincide_are_drawn_once_and_named_by_their_values() {
+    use quadgait_figures::palette::{hex, POINT_COLORS};
+    // The mass enters only the controller, not eq (1) nor the rule: the map of mass 400 and
+    // 500 at one ratio switch at the same speeds (checked here on the data, to well under
+    // a pixel), so the two are one line, named by both values; another ratio is another.
+    let text = format!(
+        "name = \"m\"\n[grid]\n\"switching.ratio\" = [1.2, 1.5]\n\"body.mass\" = [400.0, 500.0]\n{MAP}"
+    );
+    let r = run(&Sweep::from_toml_str(&text).unwrap(), 2, || {}).unwrap();
+    let speeds = |k: usize| -> Vec<f64> {
+        r.transitions[k]
+            .1
+            .rungs
+            .iter()
+            .flat_map(|g| [g.up_speed, g.down_speed])
+            .collect()
+    };
+    let label = |k: usize| format!("{:?}", r.points[r.transitions[k].0]);
+    for a in 0..4 {
+        for b in a + 1..4 {
+            let same_ratio = r.points[r.transitions[a].0][1] == r.points[r.transitions[b].0][1];
+            let close = speeds(a)
+                .iter()
+                .zip(speeds(b))
+                .all(|(x, y)| (x - y).abs() < 1e-3);
+            assert_eq!(same_ratio, close, "{} vs {}", label(a), label(b));
+        }
+    }
+    let figs = sweep_plots::render(&r).unwrap();
+    let map = &figs[0].svg;
+    // The legend wraps long entries over lines (one text element each): read it as words.
+    let words = quadgait_figures::svg_check::words(map);
+    for t in [
+        "body.mass = 400, 500; switching.ratio = 1.2 (2 points, same curves)",
+        "body.mass = 400, 500; switching.ratio = 1.5 (2 points, same curves)",
+        "predicted up-switch",
+        "predicted down-switch",
+    ] {
+        assert!(words.contains(t), "the map lacks {t:?}: {words}");
+    }
+    assert!(
+        !map.contains("400.0") && !map.contains("=400"),
+        "values as written by a reader"
+    );
+    let stroke = |k: usize| format!("stroke=\"{}\"", hex(POINT_COLORS[k]).to_uppercase());
+    assert!(map.contains(&stroke(0)) && map.contains(&stroke(1)));
+    assert!(!map.contains(&stroke(2)), "two lines, two colours");
+}
+
+#[test]
+fn the_predicted_switch_speeds_are_marked_where_the_closed_form_puts_them() {
+    // The map's x axis maps v_min..v_max onto the chart; each predicted speed of the
+    // closed form (x_up v0, v0 / x_up with x_up + 1/x_up = 2 ratio; v0 = 1, 3, 9 m/s) has a
+    // marker (two crossing strokes, as plotters draws a cross) at its pixel, found in the
+    // SVG: the pixel computed from the axis' own tick labels.
+    let r = sweep(MAP);
+    let map = &sweep_plots::render(&r).unwrap()[0].svg;
+    let els = quadgait_figures::svg_check::elements(map);
+    // Two ticks of the x axis: their labels' x positions give the axis scale.
+    let tick = |v: &str| -> f64 {
+        els.iter()
+            .filter(|e| e.tag == "text" && e.text == v && e.attr("text-anchor") == Some("middle"))
+            .map(|e| e.num("x").unwrap())
+            .next()
+            .unwrap_or_else(|| panic!("no tick {v}"))
+    };
+    let (x2, x10) = (tick("2"), tick("10"));
+    let px = |v: f64| x2 + (v - 2.0) / 8.0 * (x10 - x2);
+    // An x marker is two diagonal strokes (`line` elements) crossing at its pixel; a +
+    // marker a 12 px horizontal stroke (a two-point polyline) centred on it.
+    let crosses = |v: f64| {
+        els.iter()
+            .filter(|e| e.tag == "line")
+            .filter(|e| {
+                let (x1, y1, x2, y2) = (
+                    e.num("x1").unwrap(),
+                    e.num("y1").unwrap(),
+                    e.num("x2").unwrap(),
+                    e.num("y2").unwrap(),
+                );
+                (x2 - x1).abs() > 0.0
+                    && ((x2 - x1).abs() - (y2 - y1).abs()).abs() < 0.5
+                    && ((x1 + x2) / 2.0 - px(v)).abs() <= 1.5
+            })
+            .count()
+    };
+    let pluses = |v: f64| {
+        els.iter()
+            .filter(|e| e.tag == "polyline")
+            .filter(|e| {
+                let p = e.points();
+                p.len() == 2
+                    && p[0].1 == p[1].1
+                    && (p[1].0 - p[0].0).abs() == 12.0
+                    && ((p[0].0 + p[1].0) / 2.0 - px(v)).abs() <= 1.5
+            })
+            .count()
+    };
+    for ratio in [1.2_f64, 1.3] {
+        let x_up = ratio + (ratio * ratio - 1.0).sqrt();
+        for v0 in [1.0, 3.0] {
+            let up = x_up * v0;
+            assert!(
+                crosses(up) >= 2,
+                "no x at the predicted up-switch {up:.3} m/s (ratio {ratio})"
+            );
+        }
+        for v0 in [3.0, 9.0] {
+            let down = v0 / x_up;
+            assert!(
+                pluses(down) >= 1,
+                "no + at the predicted down-switch {down:.3} m/s (ratio {ratio})"
+            );
+        }
+    }
+    // Nowhere else: no x where nothing is predicted.
+    assert_eq!(crosses(8.0), 0);
 }

@@ -133,7 +133,9 @@ fn the_figures_show_the_model_and_the_animals() {
         "walk-trot transition",
         "model trot",
     ] {
-        assert!(figs[1].svg.contains(text), "energy lacks {text:?}");
+        // Read as words: the legend beside the chart wraps long entries over lines.
+        let words = quadgait_figures::svg_check::words(&figs[1].svg);
+        assert!(words.contains(text), "energy lacks {text:?}");
     }
     for text in [
         "horses_trot_df2006",

@@ -149,5 +149,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "INVALID_COLOR",
         quadgait_figures::palette::hex(quadgait_figures::palette::INVALID_COLOR),
     )?;
+    m.add(
+        "SWITCH_COLOR",
+        quadgait_figures::palette::hex(quadgait_figures::palette::SWITCH_COLOR),
+    )?;
     Ok(())
 }
