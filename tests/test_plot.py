@@ -285,3 +285,81 @@ def test_a_long_run_is_thinned_to_max_frames() -> None:
     np.testing.assert_allclose(np.diff(times), 100.0 / 399, rtol=1e-9)
     assert np.all(np.diff(rows) > 0) and rows[-1] == len(long) - 1
     assert np.all(long.time[rows] <= times + 1e-9) and np.all(long.time[rows] > times - 1e-3)
+
+
+# -- one standard: legends off the data, titles inside the figure ---------------------------
+
+
+def legend_covers(ax) -> int:
+    """Data points of ax's lines (display coordinates) inside its legend's box."""
+    fig = ax.figure
+    fig.canvas.draw()
+    leg = ax.get_legend()
+    assert leg is not None
+    box = leg.get_window_extent()
+    page = fig.bbox
+    assert page.x0 <= box.x0 and box.x1 <= page.x1 + 0.5 and page.y0 <= box.y0 \
+        and box.y1 <= page.y1 + 0.5, ("the legend leaves the figure", box, page)
+    n = 0
+    for line in ax.lines:
+        xy = np.column_stack(line.get_data()).astype(float)
+        xy = xy[np.all(np.isfinite(xy), axis=1)]
+        if len(xy) == 0:
+            continue
+        d = line.get_transform().transform(xy)
+        n += int(np.sum((d[:, 0] >= box.x0) & (d[:, 0] <= box.x1)
+                        & (d[:, 1] >= box.y0) & (d[:, 1] <= box.y1)))
+    return n
+
+
+def test_no_legend_covers_data_and_no_title_is_cut(result) -> None:
+    ramp = qg.run_scenario("default-ramp")
+    axes = [plot.hip_angles(result), plot.speed(result), plot.energy_curves(),
+            plot.hip_angles(ramp), plot.speed(ramp)]
+    for ax in axes:
+        assert legend_covers(ax) == 0, ax.get_ylabel()
+    # The ramp's four switches in the title of its transition figure: inside the figure.
+    fig = plot.transition(ramp)
+    fig.canvas.draw()
+    title = fig._suptitle
+    assert title.get_text().count("→") == 4
+    box, page = title.get_window_extent(), fig.bbox
+    assert page.x0 <= box.x0 and box.x1 <= page.x1 and box.y1 <= page.y1, (box, page)
+    for ax in fig.axes[:2]:
+        assert legend_covers(ax) == 0
+
+
+@pytest.fixture(scope="module")
+def mass_grid():
+    return qg.sweep({"name": "mass", "grid": {"switching.ratio": [1.2, 1.5],
+                                             "body.mass": [400.0, 500.0]},
+                     "transition_map": {"v_min": 0.5, "v_max": 11.0, "ramp_time": 20.0,
+                                        "hold": 2.0},
+                     "cost_table": {"speeds": [1.0, 3.0, 9.0], "duration": 2.0,
+                                    "measure": 1.0}},
+                    jobs=1, progress=False)
+
+
+def test_a_gait_map_draws_coinciding_points_once_named_by_their_values(mass_grid) -> None:
+    # The mass does not move the switches (checked on the table: under 1e-3 m/s apart at
+    # one ratio), so four points are two lines, each named by both masses.
+    tm = mass_grid.transition_map
+    up = np.asarray(tm["up_speed"]).reshape(4, 2)
+    ratio = [p["switching.ratio"] for p in mass_grid.points]
+    for a in range(4):
+        for b in range(a + 1, 4):
+            assert (ratio[a] == ratio[b]) == bool(np.all(np.abs(up[a] - up[b]) < 1e-3))
+    ax = plot.gait_map(mass_grid)
+    labels = [ln.get_label().replace("\n", " ") for ln in ax.lines
+              if not ln.get_label().startswith("_")]
+    assert labels[:2] == [
+        "switching.ratio = 1.2; body.mass = 400, 500 (2 points, same curves)",
+        "switching.ratio = 1.5; body.mass = 400, 500 (2 points, same curves)",
+    ] or labels[:2] == [
+        "body.mass = 400, 500; switching.ratio = 1.2 (2 points, same curves)",
+        "body.mass = 400, 500; switching.ratio = 1.5 (2 points, same curves)",
+    ], labels
+    assert "predicted up-switch, x_up v0" in labels
+    assert not any("400.0" in lab for lab in labels)
+    assert legend_covers(ax) == 0
+    assert legend_covers(plot.energy_speed(mass_grid)) == 0

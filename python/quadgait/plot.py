@@ -75,6 +75,13 @@ def _axes(ax: Optional["Axes"], figsize: Tuple[float, float] = (8.0, 3.5)) -> "A
     return cast("Axes", axes)
 
 
+def _legend_beside(ax: "Axes", **kwargs: Any) -> None:
+    """The legend to the right of the Axes, outside it: never over the data (constrained
+    layout makes room for it)."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
+              fontsize="small", **kwargs)
+
+
 def _gait_runs(gait: npt.NDArray[Any]) -> list[tuple[int, int, int]]:
     """(start index, end index exclusive, gait) of each run of equal gait values."""
     if len(gait) == 0:
@@ -123,7 +130,7 @@ def hip_angles(
         gait_bands(ax, result, labels=False)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("hip angle θ [deg]" if degrees else "hip angle θ [rad]")
-    ax.legend(loc="upper right", ncol=4, fontsize="small")
+    _legend_beside(ax)
     return ax
 
 
@@ -140,7 +147,7 @@ def speed(result: "RunResult", ax: Optional["Axes"] = None, bands: bool = True) 
         ax.axvline(e.time, color=_SWITCH_COLOR, lw=1.0, ls="--")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("speed [m/s]")
-    ax.legend(loc="best", fontsize="small")
+    _legend_beside(ax)
     return ax
 
 
@@ -197,7 +204,7 @@ def energy_curves(
     ax.set_xlim(0.0, float(v.max()))
     ax.set_xlabel("speed v [m/s]")
     ax.set_ylabel("energy per distance E [J/m]")
-    ax.legend(loc="upper right", fontsize="small")
+    _legend_beside(ax)
     return ax
 
 
@@ -219,7 +226,12 @@ def transition(result: "RunResult", fig: Optional["Figure"] = None,
             f"{e.from_name} → {e.to_name} at {e.time:.3f} s, {e.speed:.3f} m/s" for e in sw
         )
     if title:
-        fig.suptitle(title, fontsize="medium")
+        # Wrapped to the figure's width (about 10 characters an inch at this size): a
+        # ramp's four switches on one line ran off both edges.
+        import textwrap
+
+        width = max(30, int(fig.get_figwidth() * 10))
+        fig.suptitle(textwrap.fill(title, width), fontsize="medium")
     return fig
 
 
@@ -230,9 +242,38 @@ _INVALID_COLOR: str = _core.INVALID_COLOR
 """Colour of what lies outside the model's validity in a sweep's plots (Rust's too)."""
 
 
+def _value_text(v: Any) -> str:
+    """A grid value as a reader writes it: 400, 1.2 (not 400.0), a string as it is."""
+    if isinstance(v, float):
+        return f"{v:g}" if float(f"{v:g}") == v else repr(v)
+    return str(v)
+
+
 def _point_label(result: "SweepResult", point: int) -> str:
     vals = result.points[point]
-    return ", ".join(f"{k} = {v}" for k, v in vals.items()) if vals else "base"
+    return ", ".join(f"{k} = {_value_text(v)}" for k, v in vals.items()) if vals else "base"
+
+
+SAME_CURVE = 0.005
+"""Two grid points' gait maps are drawn as one when their switch speeds differ by at most
+this, m/s (as in the Rust gait_map.svg)."""
+
+
+def _group_label(result: "SweepResult", group: Sequence[int]) -> str:
+    """The points of one drawn line: each key with its values when the points are every
+    combination of them, else the points one after the other."""
+    if len(group) == 1:
+        return _point_label(result, group[0])
+    keys = list(result.points[group[0]].keys())
+    per_key: List[List[str]] = [[] for _ in keys]
+    for p in group:
+        for j, k in enumerate(keys):
+            t = _value_text(result.points[p][k])
+            if t not in per_key[j]:
+                per_key[j].append(t)
+    if int(np.prod([len(v) for v in per_key])) == len(group):
+        return "; ".join(f"{k} = {', '.join(v)}" for k, v in zip(keys, per_key))
+    return " | ".join(_point_label(result, p) for p in group)
 
 
 def _branches(up: Sequence[float], down: Sequence[float], lower: Sequence[int],
@@ -272,23 +313,47 @@ def gait_map(result: "SweepResult", ax: Optional["Axes"] = None, predicted: bool
     tm = result.transition_map
     if tm is None:
         raise ValueError("gait_map needs a sweep with a [transition_map]")
-    ax = _axes(ax, (8.0, 4.0))
+    ax = _axes(ax, (9.0, 4.0))
     names = result.gait_names
     index = {n: i for i, n in enumerate(names)}
     defn = result.definition["transition_map"]
     v_min, v_max = float(defn["v_min"]), float(defn["v_max"])
     pts = np.asarray(tm["point"])
-    chosen = range(len(result.points)) if points is None else points
-    for j, p in enumerate(chosen):
+    chosen = [p for p in (range(len(result.points)) if points is None else points)
+              if np.any(pts == p)]
+    valid_col = np.asarray(tm["valid"])
+
+    def speeds(p: int) -> npt.NDArray[np.float64]:
         rows = np.flatnonzero(pts == p)
-        if len(rows) == 0:
-            continue
+        return np.concatenate([np.asarray(tm["up_speed"])[rows],
+                               np.asarray(tm["down_speed"])[rows]]).astype(float)
+
+    # Points whose curves coincide (switch speeds within SAME_CURVE, both valid or both
+    # not) are one line, named together: a grid over a parameter that does not move the
+    # switches (the mass) would otherwise hide lines under each other.
+    groups: List[List[int]] = []
+    for p in chosen:
+        for g in groups:
+            a, b = speeds(g[0]), speeds(p)
+            same = (a.shape == b.shape and bool(valid_col[pts == g[0]][0]) ==
+                    bool(valid_col[pts == p][0]) and bool(np.all(
+                        (np.isnan(a) & np.isnan(b)) | (np.abs(a - b) <= SAME_CURVE))))
+            if same:
+                g.append(p)
+                break
+        else:
+            groups.append([p])
+    for j, group in enumerate(groups):
+        p = group[0]
+        rows = np.flatnonzero(pts == p)
         lower = [index[tm["lower"][k]] for k in rows]
         (ux, uy), (dx, dy) = _branches(tm["up_speed"][rows], tm["down_speed"][rows], lower,
                                        v_min, v_max)
         color = _POINT_COLORS[j % len(_POINT_COLORS)]
-        label = _point_label(result, p)
-        valid = bool(np.asarray(tm["valid"])[rows[0]])
+        label = _group_label(result, group)
+        if len(group) > 1:
+            label += f" ({len(group)} points, same curves)"
+        valid = bool(valid_col[rows[0]])
         if not valid:
             # Outside the model's validity (halted, or more friction than the threshold):
             # grey, with the reason, as in the Rust gait_map.svg.
@@ -298,21 +363,26 @@ def gait_map(result: "SweepResult", ax: Optional["Axes"] = None, predicted: bool
                 f"friction {float(np.asarray(tm['peak_friction'])[rows[0]]):.2f} > "
                 f"{result.sweep.friction_threshold:g}")
             label = f"{label} (invalid: {why})"
+        # Wrapped: a legend beside the chart must fit the figure's width.
+        import textwrap
+
+        label = textwrap.fill(label, 36)
         ax.plot(ux, np.asarray(uy) + 0.04, "-", color=color, lw=1.6, label=label)
         ax.plot(dx, np.asarray(dy) - 0.04, "--", color=color, lw=1.6)
         if predicted:
             ax.plot(tm["predicted_up"][rows], np.asarray(lower) + 0.5, "x", color=color, ms=6)
             ax.plot(tm["predicted_down"][rows], np.asarray(lower) + 0.5, "+", color=color,
                     ms=7)
+    if predicted:
+        ax.plot([], [], "x", color="k", ms=6, label="predicted up-switch, x_up v0")
+        ax.plot([], [], "+", color="k", ms=7, label="predicted down-switch, v0 / x_up")
     ax.set_yticks(range(len(names)), names)
     ax.set_ylim(-0.5, len(names) - 0.5)
     ax.set_xlim(v_min, v_max)
     ax.set_xlabel("measured speed [m/s]")
     ax.set_ylabel("gait")
-    ax.set_title("gait map: ramp up (solid), ramp down (dashed)"
-                 + (", MODEL.md section 8 prediction (x up, + down)" if predicted else ""),
-                 fontsize="small")
-    ax.legend(loc="lower right", fontsize="small")
+    ax.set_title("gait map: ramp up (solid), ramp down (dashed)", fontsize="small")
+    _legend_beside(ax)
     return ax
 
 
@@ -374,7 +444,7 @@ def energy_speed(result: "SweepResult", ax: Optional["Axes"] = None, point: int 
     ax.set_ylabel("energy per distance [J/m]")
     ax.set_title(f"measured (markers) and eq (1) (lines): {_point_label(result, point)}",
                  fontsize="small")
-    ax.legend(loc="upper right", fontsize="x-small", ncol=2)
+    _legend_beside(ax)
     return ax
 
 
