@@ -102,6 +102,7 @@ pub(crate) fn svg(
     f: impl for<'a> Fn(&Area<'a>) -> DrawResult,
 ) -> DrawResult<String> {
     let render = |f: &dyn for<'a> Fn(&Area<'a>) -> DrawResult| -> DrawResult<String> {
+        RAW.with(|r| r.borrow_mut().clear());
         let mut s = String::new();
         {
             let root = SVGBackend::with_string(&mut s, size).into_drawing_area();
@@ -109,7 +110,7 @@ pub(crate) fn svg(
             f(&root)?;
             root.present()?;
         }
-        Ok(s)
+        Ok(substitute_raw(s))
     };
     LEGENDS.with(|l| *l.borrow_mut() = LegendPass::default());
     let first = render(&f);
@@ -481,30 +482,97 @@ pub(crate) fn line<'a, 'b: 'a>(
     dashed: bool,
     label: Option<String>,
 ) -> DrawResult {
-    let pieces = clip_polyline(points, &ch.x_range(), &ch.y_range());
-    let mut labelled = false;
+    let (xr, yr) = (ch.x_range(), ch.y_range());
+    let pieces = clip_polyline(points, &xr, &yr);
+    // Drawn at fractional pixels: plotters rounds every point to a whole pixel, which
+    // makes a smooth curve a staircase at publication size. The chart's mapping, as
+    // plotters sets it up: x from the area's left to its right - 1, y from its bottom - 1
+    // up to its top.
+    let (px, py) = ch.plotting_area().get_pixel_range();
+    let (x0, x1) = (px.start as f64, (px.end - 1) as f64);
+    let (y_bottom, y_top) = ((py.end - 1) as f64, py.start as f64);
+    let to_px = |(x, y): (f64, f64)| {
+        (
+            x0 + (x - xr.start) / (xr.end - xr.start) * (x1 - x0),
+            y_bottom - (y - yr.start) / (yr.end - yr.start) * (y_bottom - y_top),
+        )
+    };
     for piece in pieces {
-        let anno = if dashed {
-            ch.draw_series(DashedLineSeries::new(piece, 6, 4, style))?
-        } else {
-            ch.draw_series(LineSeries::new(piece, style))?
-        };
-        if !labelled {
-            if let Some(l) = &label {
-                anno.label(l.clone()).legend(legend_line(style, dashed));
-                labelled = true;
-            }
-        }
+        let pts: Vec<(f64, f64)> = piece.into_iter().map(to_px).collect();
+        let at = raw_polyline(&pts, style, dashed);
+        ch.plotting_area()
+            .strip_coord_spec()
+            .draw(&Text::new(at, (0, 0), font(TEXT_PX)))?;
     }
-    if !labelled {
-        if let Some(l) = label {
-            let corner = (ch.x_range().start, ch.y_range().start);
-            ch.draw_series(LineSeries::new(vec![corner], style))?
-                .label(l)
-                .legend(legend_line(style, dashed));
-        }
+    if let Some(l) = label {
+        ch.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
+            .label(l)
+            .legend(legend_line(style, dashed));
     }
     Ok(())
+}
+
+thread_local! {
+    /// The polylines of the drawing under way, drawn by [`line`] as placeholders that
+    /// [`svg`] replaces with them.
+    static RAW: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Placeholder text of raw polyline `k`.
+fn raw_key(k: usize) -> String {
+    format!("@@quadgait-polyline-{k}@@")
+}
+
+/// Registers a polyline of pixel points (two decimals) in plotters' SVG form, with
+/// `stroke-dasharray` for a dashed one; returns its placeholder text.
+fn raw_polyline(points: &[(f64, f64)], style: ShapeStyle, dashed: bool) -> String {
+    use std::fmt::Write as _;
+    let c = style.color;
+    let mut e = format!(
+        "<polyline fill=\"none\" opacity=\"{}\" stroke=\"#{:02X}{:02X}{:02X}\" stroke-width=\"{}\"",
+        c.3, c.0, c.1, c.2, style.stroke_width
+    );
+    if dashed {
+        e.push_str(" stroke-dasharray=\"6 4\"");
+    }
+    e.push_str(" points=\"");
+    for &(x, y) in points {
+        let _ = write!(e, "{x:.2},{y:.2} ");
+    }
+    e.push_str("\"/>");
+    RAW.with(|r| {
+        let mut r = r.borrow_mut();
+        r.push(e);
+        raw_key(r.len() - 1)
+    })
+}
+
+/// `svg` with each placeholder text element of [`line`] replaced by its polyline.
+fn substitute_raw(svg: String) -> String {
+    let raw = RAW.with(|r| std::mem::take(&mut *r.borrow_mut()));
+    if raw.is_empty() {
+        return svg;
+    }
+    let mut out = String::with_capacity(svg.len() + raw.iter().map(String::len).sum::<usize>());
+    let mut rest = svg.as_str();
+    while let Some(at) = rest.find("@@quadgait-polyline-") {
+        // The placeholder's element: from its `<text` to its `</text>`.
+        let start = rest[..at].rfind("<text").unwrap_or(at);
+        let key_end = rest[at + 2..].find("@@").map_or(at, |e| at + 2 + e + 2);
+        let k: usize = rest[at + "@@quadgait-polyline-".len()..key_end - 2]
+            .parse()
+            .unwrap_or(usize::MAX);
+        let end = rest[key_end..]
+            .find("</text>")
+            .map_or(key_end, |e| key_end + e + "</text>".len());
+        out.push_str(&rest[..start]);
+        if let Some(e) = raw.get(k) {
+            out.push_str(e);
+        }
+        rest = &rest[end..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// A marker with a text beside it (offset in px).

@@ -214,3 +214,34 @@ fn fig9_says_which_legs_curves_coincide() {
     }
     assert_eq!(words.matches("curves coincide").count(), 2);
 }
+
+#[test]
+fn curves_are_drawn_at_fractional_pixels() {
+    // plotters rounds every point to a whole pixel: a smooth curve became a staircase of
+    // 1 px steps at publication size. Each curve (a polyline of 50 points or more) now
+    // keeps hundredths of a pixel: most of its points off the whole-pixel grid.
+    let mut curves = 0;
+    for f in every_figure() {
+        for e in svg_check::elements(&f.svg)
+            .iter()
+            .filter(|e| e.tag == "polyline")
+        {
+            let p = e.points();
+            if p.len() < 50 {
+                continue;
+            }
+            curves += 1;
+            let off = p
+                .iter()
+                .filter(|q| q.0.fract() != 0.0 || q.1.fract() != 0.0)
+                .count();
+            assert!(
+                off * 2 > p.len(),
+                "{}: {off} of {} points fractional",
+                f.file,
+                p.len()
+            );
+        }
+    }
+    assert!(curves > 50, "{curves} curves");
+}
