@@ -662,7 +662,10 @@ def animate(
     # Lay the figure out once: every frame has the same limits' extent and text lengths,
     # and constrained layout on each of them would be most of a frame's time.
     fig.canvas.draw()
-    fig.set_layout_engine("none")
+    if hasattr(fig, "set_layout_engine"):  # matplotlib >= 3.6
+        fig.set_layout_engine("none")
+    else:  # pragma: no cover - matplotlib 3.5
+        fig.set_constrained_layout(False)
     cls = _animation_class()
     anim = cls(fig, draw, frames=len(times), interval=1000.0 / fps, blit=False,
                cache_frame_data=False)
