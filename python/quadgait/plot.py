@@ -325,8 +325,11 @@ def gait_map(result: "SweepResult", ax: Optional["Axes"] = None, predicted: bool
 
     def speeds(p: int) -> npt.NDArray[np.float64]:
         rows = np.flatnonzero(pts == p)
-        return np.concatenate([np.asarray(tm["up_speed"])[rows],
-                               np.asarray(tm["down_speed"])[rows]]).astype(float)
+        # Typed through the variable: numpy 1.x's stubs make concatenate's result Any.
+        out: npt.NDArray[np.float64] = np.concatenate(
+            [np.asarray(tm["up_speed"])[rows], np.asarray(tm["down_speed"])[rows]]
+        ).astype(float)
+        return out
 
     # Points whose curves coincide (switch speeds within SAME_CURVE, both valid or both
     # not) are one line, named together: a grid over a parameter that does not move the
