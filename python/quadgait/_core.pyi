@@ -712,10 +712,13 @@ class Command:
         (gravity excluded; None for a built command)."""
     @property
     def shortfall(self) -> Optional[npt.NDArray[np.float64]]:
-        """What the legs did not produce of the PD wrench plus gravity, shape (3,)."""
+        """What the legs did not produce of the PD wrench plus gravity compensation,
+        shape (3,): N, N, N m (None for a built command)."""
     @property
     def constraints(self) -> Optional[npt.NDArray[np.int64]]:
-        """The binding contact limits of each leg under "contact_qp", bits, shape (4,)."""
+        """Under `control.distribution = "contact_qp"`, the binding limits of each leg,
+        int array of shape (4,): bits min-vertical 1, friction forward 2, friction
+        backward 4, heel 8, toe 16 (0 under "min_norm"; None for a built command)."""
     @property
     def gait(self) -> Optional[int]:
         """Ladder index of the gait in force after this step (None for a built command)."""
