@@ -972,6 +972,15 @@ class StepResult:
     def hip_target(self) -> npt.NDArray[np.float64]:
         """Hip targets theta_d after the step, rad, shape (4,)."""
     @property
+    def shortfall(self) -> npt.NDArray[np.float64]:
+        """What the legs did not produce of the PD wrench plus gravity compensation,
+        shape (3,): N, N, N m."""
+    @property
+    def constraints(self) -> npt.NDArray[np.int64]:
+        """Under `control.distribution = "contact_qp"`, the binding limits of each leg,
+        int array of shape (4,): bits min-vertical 1, friction forward 2, friction
+        backward 4, heel 8, toe 16 (0 under "min_norm")."""
+    @property
     def events(self) -> List[Event]:
         """The events of the step (`Event` list)."""
     @property

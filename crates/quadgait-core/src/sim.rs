@@ -181,6 +181,9 @@ pub struct LegDiagnostics {
     pub theta: f64,
     /// Leg length r after the step, m.
     pub length: f64,
+    /// Under `control.distribution = "contact_qp"`, the leg's binding limits (bits of
+    /// [`crate::contact_qp::ActiveConstraint`]); 0 under "min_norm".
+    pub constraints: u8,
 }
 
 /// What one step reports.
@@ -199,6 +202,9 @@ pub struct Diagnostics {
     pub amplitude: f64,
     /// Ladder index of the gait after the step.
     pub gait: GaitIndex,
+    /// What the legs did not produce of the PD wrench plus gravity compensation, N, N, N m
+    /// (the controller's telemetry `shortfall`).
+    pub shortfall: [f64; 3],
     /// Legs LF, RF, LH, RH.
     pub legs: [LegDiagnostics; NUM_LEGS],
 }
@@ -374,6 +380,7 @@ fn step_inner(
     d.energy = tel.energy;
     d.amplitude = tel.amplitude;
     d.gait = tel.gait;
+    d.shortfall = tel.shortfall;
     for i in 0..NUM_LEGS {
         let f = tel.force[i];
         d.legs[i] = LegDiagnostics {
@@ -389,6 +396,7 @@ fn step_inner(
             hip_target: cmd.hip_target[i],
             theta: data.plant.legs[i].theta,
             length: data.plant.legs[i].length,
+            constraints: tel.constraints[i],
         };
     }
 

@@ -89,6 +89,7 @@ fn poisoned_report() -> quadgait_core::StepReport {
         hip_target: 777.0,
         theta: 777.0,
         length: 777.0,
+        constraints: 0xe0, // bits no limit has
     };
     let mut r = StepReport {
         diagnostics: Diagnostics {
@@ -98,6 +99,7 @@ fn poisoned_report() -> quadgait_core::StepReport {
             energy: -4.0,
             amplitude: -5.0,
             gait: GaitIndex::new(3).unwrap(),
+            shortfall: [777.0; 3],
             legs: [leg; 4],
         },
         ..StepReport::default()

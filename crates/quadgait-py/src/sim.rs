@@ -205,6 +205,13 @@ value_class! {
         friction_ratio => s.d().legs.map(|l| l.friction_ratio);
         /// Hip targets theta_d after the step, rad, shape (4,).
         hip_target => s.d().legs.map(|l| l.hip_target);
+        /// What the legs did not produce of the PD wrench plus gravity compensation,
+        /// shape (3,): N, N, N m.
+        shortfall => s.d().shortfall;
+        /// Under `control.distribution = "contact_qp"`, the binding limits of each leg,
+        /// int array of shape (4,): bits min-vertical 1, friction forward 2, friction
+        /// backward 4, heel 8, toe 16 (0 under "min_norm").
+        constraints => s.d().legs.map(|l| i64::from(l.constraints));
         /// The events of the step (`Event` list).
         events => s.event_objects();
         /// The gait switch of the step as an `Event`, or None.
@@ -252,6 +259,8 @@ value_class! {
                 "force",
                 "friction_ratio",
                 "hip_target",
+                "shortfall",
+                "constraints",
             ] {
                 let v = slf.getattr(name)?;
                 let v = if v.hasattr("tolist")? && v.hasattr("ndim")? {

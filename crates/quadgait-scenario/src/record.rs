@@ -340,6 +340,12 @@ pub struct RunSummary {
     /// 1 no real ground holds the foot: the run is outside the model's validity
     /// (docs/MODEL.md section 12).
     pub peak_friction: f64,
+    /// Largest shortfall of a step with a leg on the ground, over body weight: the norm of
+    /// what the legs could not produce of the trunk controller's wrench, `(F_X, F_Y,
+    /// M / l_max)` with `l_max` the largest |hip offset| (docs/MODEL.md section 6). About
+    /// 1e-16 under the paper's law unless its active set drops legs; under "contact_qp"
+    /// what real feet could not deliver.
+    pub peak_shortfall: f64,
     /// Energies per distance over this run.
     pub energy: EnergySummary,
     /// The ladder with each gait's speed of least energy.
@@ -398,6 +404,7 @@ pub struct Recorder {
     milestones: Vec<EventRecord>,
     halted: bool,
     peak_friction: f64,
+    peak_shortfall: f64,
 }
 
 impl Recorder {
@@ -425,6 +432,7 @@ impl Recorder {
             milestones: Vec::new(),
             halted: false,
             peak_friction: 0.0,
+            peak_shortfall: 0.0,
         }
     }
 
@@ -444,8 +452,18 @@ impl Recorder {
             }
             self.events.push(record);
         }
-        for l in &report.diagnostics.legs {
+        let d = &report.diagnostics;
+        let mut standing = false;
+        for l in &d.legs {
             self.peak_friction = self.peak_friction.max(l.friction_ratio);
+            standing |= l.contact;
+        }
+        if standing {
+            let b = &model.params().body;
+            let s = d.shortfall;
+            let m = s[2] / model.moment_scale();
+            let norm = (s[0] * s[0] + s[1] * s[1] + m * m).sqrt() / (b.mass * b.gravity);
+            self.peak_shortfall = self.peak_shortfall.max(norm);
         }
         let taken = data.steps - self.start.steps;
         if let Some(every) = self.every {
@@ -537,6 +555,7 @@ impl Recorder {
             mean_speed_last_quarter,
             distance: e.distance,
             peak_friction: self.peak_friction,
+            peak_shortfall: self.peak_shortfall,
             energy: EnergySummary::new(model, &e),
             gaits,
             predicted_switch_speeds: predicted,
