@@ -105,8 +105,6 @@ pub struct Outcome {
     pub halt: Option<HaltReason>,
     /// True if the member switched gait during the step.
     pub switched: bool,
-    /// True if the member was reset at the end of this step (after a halt).
-    pub reset: bool,
 }
 
 impl Member {

@@ -252,7 +252,6 @@ impl PyVecSimulator {
             if autoreset && o.halt.is_some() {
                 m.reset();
                 m.observe(&mut o.obs, 0.0, 0.0);
-                o.reset = true;
             }
         });
     }
