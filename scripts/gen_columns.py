@@ -51,7 +51,7 @@ def _unit(c: Dict[str, Any]) -> str:
 def _first_row(c: Dict[str, Any]) -> str:
     if not c["of_step"]:
         return "The state at ``time``."
-    none = "False" if c["kind"] == "bool" else "NaN"
+    none = {"bool": "False", "int": "0"}.get(c["kind"], "NaN")
     return f"Of the step that ends at ``time``: {none} in the first row."
 
 

@@ -57,17 +57,19 @@ def test_the_table_expands_to_the_trace_columns_and_names_every_attribute() -> N
         assert doc.startswith(c.description + ". Unit: "), c.name
         unit = {"1": "1 (dimensionless)", "": "none"}.get(c.unit, c.unit)
         assert f". Unit: {unit}. " in doc, (c.name, doc)
-    assert expanded == qg.TRACE_COLUMNS and len(expanded) == len(set(expanded)) == 66
+    assert expanded == qg.TRACE_COLUMNS and len(expanded) == len(set(expanded)) == 73
     names = [c.name for c in qg.COLUMNS]
     assert names == [
         "time", "x", "y", "psi", "xdot", "ydot", "psidot", "speed_command", "gait", "beta",
         "d1", "d2", "phase", "theta", "length", "contact", "active", "tau_hip", "tau_knee",
-        "tau_ankle", "force_x", "force_y", "friction", "hip_target", "energy_model",
-        "amplitude", "muscle_hip_per_m", "muscle_theta_per_m", "basal_per_m", "cot",
+        "tau_ankle", "force_x", "force_y", "friction", "hip_target", "constraints",
+        "energy_model", "amplitude", "shortfall_x", "shortfall_y", "shortfall_psi",
+        "muscle_hip_per_m", "muscle_theta_per_m", "basal_per_m", "cot",
     ]
     assert [c.name for c in qg.COLUMNS if c.of_step] == [
         "speed_command", "active", "tau_hip", "tau_knee", "tau_ankle", "force_x", "force_y",
-        "friction", "hip_target", "energy_model", "amplitude",
+        "friction", "hip_target", "constraints", "energy_model", "amplitude", "shortfall_x",
+        "shortfall_y", "shortfall_psi",
     ]
 
 
@@ -191,11 +193,11 @@ def test_the_first_row_is_the_state_before_the_run() -> None:
         assert tuple(r.phase[0]) == tuple(s.phase) and tuple(r.theta[0]) == tuple(s.theta)
         assert tuple(r.length[0]) == tuple(s.length)
         assert tuple(r.contact[0]) == tuple(s.contact)
-        # The columns of a step have no value there: NaN, and no leg active.
+        # The columns of a step have no value there: NaN, no leg active, no limit bound.
         for c in qg.COLUMNS:
             if c.of_step and c.kind == "float":
                 assert np.all(np.isnan(getattr(r, c.name)[0])), c.name
-            if c.of_step and c.kind == "bool":
+            if c.of_step and c.kind != "float":
                 assert not getattr(r, c.name)[0].any(), c.name
             if not c.of_step and c.kind == "float" and c.name not in (
                     "muscle_hip_per_m", "muscle_theta_per_m", "basal_per_m", "cot"):

@@ -75,3 +75,46 @@ def test_bad_contact_parameters_name_the_field() -> None:
         with pytest.raises(qg.ParamError) as e:
             qg.Params(**kw)
         assert e.value.field == field, kw
+
+
+def test_the_trace_carries_the_binding_limits_and_the_shortfall_of_each_step() -> None:
+    # A trot stepped from 3 to 4.5 m/s on 0.15 m feet, every step recorded: the feet reach
+    # their ends and the wrench falls short (the test above).
+    p = qg.Params(**REAL_FEET)
+    c, b = p.control, p.body
+    res = qg.Simulator(p, gait="trot", speed=3.0).run(4.0, speed=qg.speed_step(3.0, 4.5, 1.0))
+    bits = res.constraints
+    assert bits.dtype == np.int64 and bits.shape == (len(res), 4)
+    assert not bits[0].any() and np.isnan(res.shortfall_x[0])
+    # Each bit names a limit the step's force sits on: the foot's ends, the cone's sides.
+    fx, fy, ta = res.force_x, res.force_y, res.tau_ankle
+    half, mu = 0.075, 0.8 * (1 - 1e-6)
+    # (A leg at the least vertical force, here 0, sits on every limit at once.)
+    scale = 1e-9 * b.mass * b.gravity
+    for bit, gap in [(1, fy - c.min_vertical_force), (8, ta - half * fy),
+                     (16, ta + half * fy), (2, fx - mu * fy), (4, fx + mu * fy)]:
+        on = (bits & bit) != 0
+        assert on.sum() > 20, bit
+        assert np.abs(gap[on]).max() <= scale, bit
+    # Only legs on the ground at a step's start have limits; no other bits.
+    assert not (bits & ~31).any() and not bits[1:][~res.contact[:-1]].any()
+    # The shortfall columns are the PD wrench of the state the step started from, plus
+    # gravity compensation, less the ground forces the step applied.
+    prev = slice(0, -1)
+    want_x = c.b_x * (res.speed_command[1:] - res.xdot[prev]) - fx[1:].sum(axis=1)
+    want_y = (-c.b_y * res.ydot[prev] + c.k_y * (c.height - res.y[prev])
+              + b.mass * b.gravity - fy[1:].sum(axis=1))
+    assert np.abs(res.shortfall_x[1:] - want_x).max() <= scale
+    assert np.abs(res.shortfall_y[1:] - want_y).max() <= scale
+    # The summary's peak is the largest of them over body weight (moment over the largest
+    # hip offset), on steps that began with a foot down.
+    lever = np.abs(b.hip_offset).max()
+    norm = np.sqrt(res.shortfall_x**2 + res.shortfall_y**2 + (res.shortfall_psi / lever)**2)
+    standing = res.contact[prev].any(axis=1)
+    peak = norm[1:][standing].max() / (b.mass * b.gravity)
+    assert peak > 0.05
+    assert res.summary["peak_shortfall"] == pytest.approx(peak, rel=1e-12)
+    # The paper's law binds nothing and falls short by rounding only.
+    paper = qg.Simulator(gait="trot", speed=3.0).run(1.0)
+    assert not paper.constraints.any()
+    assert np.nanmax(np.abs(paper.shortfall_y)) < 1e-9

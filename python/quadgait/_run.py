@@ -46,7 +46,7 @@ class Column(NamedTuple):
     """A group of four columns, legs LF, RF, LH, RH."""
     of_step: bool
     """True: a value of the step that ends at ``time`` (NaN in a run's first row, False
-    for a flag); False: the state at ``time``."""
+    for a flag, 0 for ``constraints``); False: the state at ``time``."""
     description: str
     """What it is."""
 
@@ -83,14 +83,15 @@ class RunResult:
     else the time it continued from); then one row every ``every`` steps, the last step
     and a halting step, each after its step. Every front end records by this one rule
     (``Simulator.run``, ``run_scenario``, the CLI's trace.csv). Columns of a step
-    (``Column.of_step``: the command, torques, forces, friction, hip targets, eq (1),
-    eq (15)) have no value in the first row: NaN there, and False for ``active``; reduce
-    them over ``[1:]`` or with ``np.nanmax`` and friends.
+    (``Column.of_step``: the command, torques, forces, friction, hip targets, binding
+    limits, eq (1), eq (15), the wrench shortfall) have no value in the first row: NaN
+    there, False for ``active`` and 0 for ``constraints``; reduce them over ``[1:]`` or
+    with ``np.nanmax`` and friends.
 
     One attribute per entry of ``quadgait.COLUMNS`` (the column table; each docstring
     gives the unit): 1-D arrays of shape ``(n,)``, per-leg groups ``(n, 4)`` with columns
-    LF, RF, LH, RH; flags (``contact``, ``active``) as bool, ``gait`` as int64, the rest
-    float64. ``result["force_x_LF"]`` gives any trace column by its trace.csv name (see
+    LF, RF, LH, RH; flags (``contact``, ``active``) as bool, ``gait`` and ``constraints``
+    as int64, the rest float64. ``result["force_x_LF"]`` gives any trace column by its trace.csv name (see
     ``columns``), in its dtype. Arrays are read-only (float ones views of ``trace``).
     """
 
@@ -352,6 +353,16 @@ class RunResult:
         return self._column("hip_target")
 
     @property
+    def constraints(self) -> npt.NDArray[np.int64]:
+        """Under control.distribution = contact_qp, the limits binding on the leg's force in
+        the step, bits: min-vertical 1, friction forward 2, friction backward 4, heel 8, toe
+        16 (0 under min_norm). Unit: none. Shape (n, 4), legs LF, RF, LH, RH (trace columns
+        ``constraints_LF`` ... ``constraints_RH``), int64. Of the step that ends at
+        ``time``: 0 in the first row.
+        """
+        return self._column("constraints")
+
+    @property
     def energy_model(self) -> npt.NDArray[np.float64]:
         """Eq (1) at the speed the switching rule read, in the gait in force. Unit: J/m.
         Shape (n,), float64. Of the step that ends at ``time``: NaN in the first row.
@@ -364,6 +375,29 @@ class RunResult:
         (n,), float64. Of the step that ends at ``time``: NaN in the first row.
         """
         return self._column("amplitude")
+
+    @property
+    def shortfall_x(self) -> npt.NDArray[np.float64]:
+        """Forward force of the PD wrench plus gravity compensation the legs did not produce
+        in the step (what the contact limits or a dropped leg cost). Unit: N. Shape (n,),
+        float64. Of the step that ends at ``time``: NaN in the first row.
+        """
+        return self._column("shortfall_x")
+
+    @property
+    def shortfall_y(self) -> npt.NDArray[np.float64]:
+        """Vertical force of the PD wrench plus gravity compensation the legs did not
+        produce in the step. Unit: N. Shape (n,), float64. Of the step that ends at
+        ``time``: NaN in the first row.
+        """
+        return self._column("shortfall_y")
+
+    @property
+    def shortfall_psi(self) -> npt.NDArray[np.float64]:
+        """Pitch moment of the PD wrench the legs did not produce in the step. Unit: N m.
+        Shape (n,), float64. Of the step that ends at ``time``: NaN in the first row.
+        """
+        return self._column("shortfall_psi")
 
     @property
     def muscle_hip_per_m(self) -> npt.NDArray[np.float64]:
@@ -462,8 +496,8 @@ class RunResult:
 
     def to_pandas(self) -> Any:
         """The trace as a ``pandas.DataFrame`` indexed by ``time`` (s), one column per
-        other trace.csv column: ``contact_*`` and ``active_*`` bool, ``gait`` int64, the
-        rest float64; ``df.attrs["units"]`` maps every column (and ``time``) to its unit.
+        other trace.csv column: ``contact_*`` and ``active_*`` bool, ``gait`` and
+        ``constraints_*`` int64, the rest float64; ``df.attrs["units"]`` maps every column (and ``time``) to its unit.
         Needs pandas: ``pip install quadgait[pandas]``."""
         try:
             import pandas as pd  # type: ignore[import-untyped, unused-ignore]
@@ -636,8 +670,8 @@ class Simulator(_core.Simulator):
         1 + ceil(steps / every)`` unless the run halts (its halting step is then the last
         row). The CLI's trace.csv and ``run_scenario`` follow the same rule. The columns
         of a step (``Column.of_step``: the command, torques, forces, ...) are NaN in the
-        first row (``active`` False): no step of this run ends there. A run continued
-        from another so repeats the other's last state as its first row.
+        first row (``active`` False, ``constraints`` 0): no step of this run ends there. A
+        run continued from another so repeats the other's last state as its first row.
 
         A fall ends the run early: the result says so (``fell``, ``halted``), or, with
         ``strict`` (default: the simulator's), ``SimulationError`` is raised with the

@@ -15,6 +15,18 @@ fn num(x: f64, digits: usize) -> String {
     }
 }
 
+/// `x` in scientific notation with 3 significant digits (`2.35e-1`), `0` for zero and
+/// "-" when not finite: for quantities that span many decades.
+fn sci(x: f64) -> String {
+    if x == 0.0 {
+        "0".to_string()
+    } else if x.is_finite() {
+        format!("{x:.2e}")
+    } else {
+        "-".to_string()
+    }
+}
+
 /// Prints the run's switches (measured and predicted speed), mean speed, falls and
 /// energies per distance, and where the files went.
 pub(crate) fn print_run(
@@ -97,6 +109,12 @@ pub(crate) fn print_run(
         "  {:<22} {} (largest |F_X|/F_Y of a stance leg; above about 1 no ground holds the foot, docs/MODEL.md section 12)",
         "friction needed",
         num(s.run.peak_friction, 3)
+    )?;
+    writeln!(
+        out,
+        "  {:<22} {} (largest |wrench not produced| / body weight of a step with a foot down; about 1e-16 under the paper's law, what real feet could not deliver under contact_qp, docs/MODEL.md section 6)",
+        "wrench shortfall",
+        sci(s.run.peak_shortfall)
     )?;
     let e = &s.run.energy;
     writeln!(

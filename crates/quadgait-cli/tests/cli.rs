@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 const BIN: &str = env!("CARGO_BIN_EXE_quadgait");
 
 /// Number of trace columns of the contract (12 + 4 x 12 + 6).
-const TRACE_COLUMNS: usize = 66;
+const TRACE_COLUMNS: usize = 73;
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -82,8 +82,8 @@ fn table_header() -> Vec<String> {
     names
 }
 
-/// A trace file is complete: the column table's header of 66 names, exactly `rows` rows
-/// of 66 numbers, a final newline, the first row at 0 s (the start) and the last at `end`
+/// A trace file is complete: the column table's header of 73 names, exactly `rows` rows
+/// of 73 numbers, a final newline, the first row at 0 s (the start) and the last at `end`
 /// s (the last step is always recorded).
 fn assert_complete_trace(path: &Path, end: f64, rows: usize) {
     let t = fs::read_to_string(path).unwrap();
@@ -1046,5 +1046,49 @@ fn shipped_scenarios_and_sweeps_can_be_named() {
         "{}",
         text(&bad.stderr)
     );
+    fs::remove_dir_all(&cwd).unwrap();
+}
+
+#[test]
+fn a_run_on_real_feet_prints_and_records_what_its_feet_could_not_deliver() {
+    // The trot stepped from 3 to 4.5 m/s on 0.15 m feet with mu 0.8 under the contact-aware
+    // law: the feet reach their ends (tests/test_contact_qp.py) and the wrench falls short.
+    let cwd = temp("real-feet");
+    let scenario = "name = \"feet\"\nduration = 4.0\n[initial]\ngait = \"trot\"\n\
+        [speed]\nprofile = \"steps\"\ninitial = 3.0\nsteps = [{ time = 1.0, speed = 4.5 }]\n\
+        [control]\ndistribution = \"contact_qp\"\n[body]\nfriction = 0.8\nfoot_length = 0.15\n\
+        [output]\nevery = 1\n";
+    fs::write(cwd.join("s.toml"), scenario).unwrap();
+    let out = quadgait(&cwd, &["run", "s.toml", "-o", "o"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    let peak = summary(&cwd.join("o"))["peak_shortfall"].as_f64().unwrap();
+    assert!(peak > 0.05, "{peak}");
+    // The printed line is the summary's value, to 3 digits.
+    let line = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("wrench shortfall"))
+        .unwrap_or_else(|| panic!("no shortfall line:\n{stdout}"));
+    let printed: f64 = line.split_whitespace().nth(2).unwrap().parse().unwrap();
+    assert!((printed - peak).abs() <= 0.005 * peak, "{line} vs {peak}");
+    // The trace has the columns, and the largest shortfall over body weight is the peak.
+    let trace = fs::read_to_string(cwd.join("o/trace.csv")).unwrap();
+    let mut lines = trace.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (sx, sy, sm) = (at("shortfall_x"), at("shortfall_y"), at("shortfall_psi"));
+    let bits: Vec<usize> = ["LF", "RF", "LH", "RH"]
+        .iter()
+        .map(|l| at(&format!("constraints_{l}")))
+        .collect();
+    let (mut largest, mut heel_or_toe) = (0.0_f64, 0);
+    for row in lines.skip(1) {
+        let v: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        let norm = (v[sx].powi(2) + v[sy].powi(2) + (v[sm] / 0.6).powi(2)).sqrt();
+        largest = largest.max(norm / (500.0 * 9.81));
+        heel_or_toe += bits.iter().filter(|&&b| (v[b] as u32) & (8 | 16) != 0).count();
+    }
+    assert!((largest - peak).abs() <= 1e-12 * peak, "{largest} vs {peak}");
+    assert!(heel_or_toe > 100, "{heel_or_toe}");
     fs::remove_dir_all(&cwd).unwrap();
 }

@@ -100,7 +100,7 @@ fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn a_1000_s_run_traced_every_step_streams_in_bounded_memory() {
-    // 10^6 rows of 66 numbers: held in memory they were 528 MB of values and about 0.8 GB
+    // 10^6 rows of 66 numbers (the trace's width then): held in memory they were 528 MB of values and about 0.8 GB
     // of CSV text; streamed, a few blocks of 4096 rows. Bound: 64 MiB of resident memory.
     let d = temp("rss");
     let f = trot(&d, "long", 1000.0, 1);

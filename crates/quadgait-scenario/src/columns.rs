@@ -10,7 +10,8 @@
 //! start, else at the time the run continues from); then one row every `every` steps, the
 //! last step and a halting step, each after its step. State columns ([`Column::of_step`]
 //! false) hold the state at `time`. The others belong to the step that ends at `time`: no
-//! step ends at a run's first row, so there they hold NaN (`active`, a flag, holds 0).
+//! step ends at a run's first row, so there they hold NaN (`active`, a flag, and
+//! `constraints`, bits, hold 0).
 
 use quadgait_core::LEG_NAMES;
 use serde::Serialize;
@@ -239,6 +240,16 @@ pub const COLUMNS: &[Column] = &[
         "Hip-angle target theta_d of eqs (20), (21) the step drove the leg toward",
     ),
     Column::new(
+        "constraints",
+        "",
+        Int,
+        true,
+        true,
+        "Under control.distribution = contact_qp, the limits binding on the leg's force \
+         in the step, bits: min-vertical 1, friction forward 2, friction backward 4, heel 8, \
+         toe 16 (0 under min_norm)",
+    ),
+    Column::new(
         "energy_model",
         "J/m",
         Float,
@@ -253,6 +264,32 @@ pub const COLUMNS: &[Column] = &[
         false,
         true,
         "Eq (15) amplitude Theta at the speed the switching rule read",
+    ),
+    Column::new(
+        "shortfall_x",
+        "N",
+        Float,
+        false,
+        true,
+        "Forward force of the PD wrench plus gravity compensation the legs did not produce \
+         in the step (what the contact limits or a dropped leg cost)",
+    ),
+    Column::new(
+        "shortfall_y",
+        "N",
+        Float,
+        false,
+        true,
+        "Vertical force of the PD wrench plus gravity compensation the legs did not produce \
+         in the step",
+    ),
+    Column::new(
+        "shortfall_psi",
+        "N m",
+        Float,
+        false,
+        true,
+        "Pitch moment of the PD wrench the legs did not produce in the step",
     ),
     Column::new(
         "muscle_hip_per_m",
@@ -372,8 +409,8 @@ mod tests {
     fn the_table_expands_to_the_trace_header() {
         let c = trace_columns();
         assert_eq!(c.len(), TRACE_COLUMNS);
-        assert_eq!(TRACE_COLUMNS, 66);
-        assert_eq!((LEADING, LEG_GROUPS, TRAILING), (12, 12, 6));
+        assert_eq!(TRACE_COLUMNS, 73);
+        assert_eq!((LEADING, LEG_GROUPS, TRAILING), (12, 13, 9));
         assert_eq!(&c[..3], &["time", "x", "y"]);
         assert_eq!(
             &c[12..16],
@@ -422,7 +459,12 @@ mod tests {
             .collect();
         assert_eq!(
             kinds,
-            [("gait", "int"), ("contact", "bool"), ("active", "bool")]
+            [
+                ("gait", "int"),
+                ("contact", "bool"),
+                ("active", "bool"),
+                ("constraints", "int")
+            ]
         );
         assert_eq!(
             serde_json::to_value(COLUMNS[0]).unwrap()["kind"],

@@ -674,7 +674,7 @@ fn row(model: &Model, data: &Data, report: Option<&StepReport>) -> [f64; TRACE_C
     let mut j = LEADING;
     let b = |x: bool| if x { 1.0 } else { 0.0 };
     // The match below has one arm per group.
-    const _: () = assert!(LEG_GROUPS == 12);
+    const _: () = assert!(LEG_GROUPS == 13);
     for group in 0..LEG_GROUPS {
         for i in 0..LEG_NAMES.len() {
             let leg = report.map(|s| &s.diagnostics.legs[i]);
@@ -691,7 +691,8 @@ fn row(model: &Model, data: &Data, report: Option<&StepReport>) -> [f64; TRACE_C
                 8 => of_step(|l| l.force[0]),          // force_x
                 9 => of_step(|l| l.force[1]),          // force_y
                 10 => of_step(|l| l.friction_ratio),   // friction
-                _ => of_step(|l| l.hip_target),        // hip_target
+                11 => of_step(|l| l.hip_target),       // hip_target
+                _ => leg.map_or(0.0, |l| f64::from(l.constraints)), // constraints
             };
             j += 1;
         }
@@ -701,6 +702,9 @@ fn row(model: &Model, data: &Data, report: Option<&StepReport>) -> [f64; TRACE_C
     let trailing: [f64; TRAILING] = [
         step(|s| s.diagnostics.energy),               // energy_model
         step(|s| s.diagnostics.amplitude),            // amplitude
+        step(|s| s.diagnostics.shortfall[0]),         // shortfall_x
+        step(|s| s.diagnostics.shortfall[1]),         // shortfall_y
+        step(|s| s.diagnostics.shortfall[2]),         // shortfall_psi
         e.muscle_hip_per_distance(),                  // muscle_hip_per_m
         e.muscle_theta_per_distance(),                // muscle_theta_per_m
         e.basal_per_distance(),                       // basal_per_m

@@ -11,7 +11,7 @@ use std::path::Path;
 /// Most simulation steps one scenario may take (1e9: about 11 days of model time at 1 ms).
 pub const MAX_STEPS: u64 = 1_000_000_000;
 
-/// Most trace rows a run keeps in memory ([`crate::run_plan`]; each row holds 66 numbers,
+/// Most trace rows a run keeps in memory ([`crate::run_plan`]; each row holds 73 numbers,
 /// 528 bytes). A run streamed to disk ([`crate::run_to_folder`], `quadgait run`) has no
 /// row limit.
 pub const MAX_TRACE_ROWS: u64 = 1_000_000;

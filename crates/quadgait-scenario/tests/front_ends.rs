@@ -101,6 +101,9 @@ fn step_columns(v: f64, r: Option<&quadgait_core::StepReport>) -> Vec<(String, f
         ("speed_command".into(), d.map_or(nan, |_| v)),
         ("energy_model".into(), d.map_or(nan, |d| d.energy)),
         ("amplitude".into(), d.map_or(nan, |d| d.amplitude)),
+        ("shortfall_x".into(), d.map_or(nan, |d| d.shortfall[0])),
+        ("shortfall_y".into(), d.map_or(nan, |d| d.shortfall[1])),
+        ("shortfall_psi".into(), d.map_or(nan, |d| d.shortfall[2])),
     ];
     for (i, leg) in ["LF", "RF", "LH", "RH"].iter().enumerate() {
         let l = d.map(|d| d.legs[i]);
@@ -116,6 +119,7 @@ fn step_columns(v: f64, r: Option<&quadgait_core::StepReport>) -> Vec<(String, f
             ("force_y", l.map_or(nan, |l| l.force[1])),
             ("friction", l.map_or(nan, |l| l.friction_ratio)),
             ("hip_target", l.map_or(nan, |l| l.hip_target)),
+            ("constraints", l.map_or(0.0, |l| f64::from(l.constraints))),
         ] {
             want.push((format!("{name}_{leg}"), value));
         }
@@ -170,7 +174,7 @@ every = 1
 
     let mut checked = 0;
     let mut check = |k: usize, want: Vec<(String, f64)>| {
-        assert_eq!(want.len(), 66);
+        assert_eq!(want.len(), 73);
         for (name, value) in &want {
             let got = col(name)[k];
             // Energies per metre are ratios the runner forms the same way; the rest are
@@ -194,7 +198,7 @@ every = 1
         want.extend(step_columns(v, Some(&r)));
         check(k + 1, want);
     }
-    assert_eq!(checked, 2501 * 66);
+    assert_eq!(checked, 2501 * 73);
     // A fresh start has moved nowhere: its energies per metre have no value yet.
     assert!(col("cot")[0].is_nan() && col("cot")[2500] > 0.0);
 }
@@ -230,14 +234,14 @@ fn a_recorded_run_continued_in_pieces_equals_one_run_bit_for_bit() {
     let rest = rec.finish(&model, &data);
     assert_eq!(data, one);
     // Each piece starts with the state it continues from: the first piece's last row,
-    // without the values of that row's step (NaN; `active` 0).
+    // without the values of that row's step (NaN; `active` and `constraints` 0).
     let (joint, start) = (first.trace.row(700).unwrap(), rest.trace.row(0).unwrap());
     for (j, c) in quadgait_scenario::trace_columns().iter().enumerate() {
         let col = quadgait_scenario::column_of(c).unwrap();
         let want = match (col.of_step, col.kind) {
             (false, _) => joint[j],
-            (true, quadgait_scenario::ColumnKind::Bool) => 0.0,
-            (true, _) => f64::NAN,
+            (true, quadgait_scenario::ColumnKind::Float) => f64::NAN,
+            (true, _) => 0.0,
         };
         assert_eq!(start[j].to_bits(), want.to_bits(), "{c}");
     }
