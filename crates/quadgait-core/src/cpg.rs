@@ -162,10 +162,26 @@ pub fn advance(
         state.phase[i] = wrap(state.phase[i] + rate[i] * dt);
     }
     // cos(D1 - pi/2) = sin(D1).
-    let d1_rate = g.d1_gain * libm::sin(state.d1);
+    let d1_rate = g.d1_gain * sin_target(state.d1);
     let d2_rate = -k_d * libm::sin(state.d2 - g.d2_target);
     state.d1 = wrap(state.d1 + d1_rate * dt);
     state.d2 = wrap(state.d2 + d2_rate * dt);
+}
+
+/// libm's `sin(pi)` (the f64 nearest pi is 1.2246e-16 short of it), bit for bit: a test
+/// holds it to `libm::sin(PI)`.
+const SIN_PI: f64 = 1.2246467991473532e-16;
+
+/// `libm::sin(d1)`, bit for bit, with D1's fixed point pi (where it sits in every steady
+/// gait with `beta > beta0`) answered without libm's argument reduction near pi (about
+/// 110 instructions a step, the most costly sine of the step).
+#[inline]
+fn sin_target(d1: f64) -> f64 {
+    if d1 == PI {
+        SIN_PI
+    } else {
+        libm::sin(d1)
+    }
 }
 
 /// At a switch to the gait `g`: a target closer than `d_kick` to a fixed point that is
@@ -271,6 +287,33 @@ mod tests {
     /// `wrap` gives the bits of the floor form everywhere: around 0, 2 pi and -2 pi to the
     /// ulp (where x / TAU rounds to a whole number), for -0, far from the CPG's range, and
     /// for non-finite values.
+    #[test]
+    fn the_sine_at_the_d1_fixed_point_is_libms() {
+        assert_eq!(
+            super::SIN_PI.to_bits(),
+            libm::sin(core::f64::consts::PI).to_bits()
+        );
+        for d1 in [
+            0.0,
+            -0.0,
+            1.0,
+            3.0,
+            3.2,
+            6.0,
+            f64::from_bits(core::f64::consts::PI.to_bits() + 1),
+        ] {
+            assert_eq!(
+                super::sin_target(d1).to_bits(),
+                libm::sin(d1).to_bits(),
+                "{d1}"
+            );
+        }
+        assert_eq!(
+            super::sin_target(core::f64::consts::PI).to_bits(),
+            libm::sin(core::f64::consts::PI).to_bits()
+        );
+    }
+
     #[test]
     fn wrap_matches_the_floor_form_bit_for_bit() {
         let mut cases = vec![
