@@ -467,9 +467,52 @@ def test_a_kick_above_v_crit_is_a_fall_reported_and_strict_raises() -> None:
     with pytest.raises(qg.SimulationError):
         s2.step()
     assert s2.state.steps == 1000 + n
+    # advance() stops on the halting step, at the state a run reaches; strict, it raises.
+    s3 = kicked_walk(p, v)
+    s3.advance(steps=5000)
+    assert s3.halted == res.halted and s3.state.steps == 1000 + n
+    assert s3.state.position[1] == res.y[-1]
+    with pytest.raises(qg.SimulationError, match="reset"):
+        s3.advance()
+    s4 = kicked_walk(p, v, strict=True)
+    with pytest.raises(qg.SimulationError) as e:
+        s4.advance(steps=5000)
+    assert e.value.reason == res.halted and s4.state.steps == 1000 + n
 
 
-def test_the_gil_is_released_during_a_run_without_callables() -> None:
+def test_advance_is_stepping_without_the_results() -> None:
+    # The states of as many step() calls, bit for bit: the walk-to-trot step of Fig. 10
+    # (one switch), in pieces of 1, 7 and 2000 steps, and with the last commanded speed.
+    a, b = qg.Simulator(gait="walk", speed=1.0), qg.Simulator(gait="walk", speed=1.0)
+    for _ in range(500):
+        a.step(1.0)
+    a.advance(1.0, steps=500)
+    b.advance(1.0, steps=1000)
+    assert a.get_state().tobytes() == b.get_state().tobytes()
+    for _ in range(3000):
+        a.step(3.0)
+    b.advance(3.0)
+    for _ in range(2):
+        b.advance(steps=7)
+    b.advance(steps=2985)
+    assert a.get_state().tobytes() == b.get_state().tobytes()
+    assert b.gait_name == "trot" and b.speed == 3.0 and b.time == 4.0
+    # Bad arguments name themselves; a refused call changes nothing.
+    before = b.get_state().tobytes()
+    for steps, err in [(0, qg.ParamError), (-3, qg.ParamError), (True, TypeError),
+                       (2.5, TypeError), ("3", TypeError)]:
+        with pytest.raises(err, match="steps"):
+            b.advance(steps=steps)  # type: ignore[arg-type]
+    for speed in [-1.0, float("nan"), 1e9]:
+        with pytest.raises(ValueError, match="speed"):
+            b.advance(speed)
+    with pytest.raises(TypeError, match="speed"):
+        b.advance("fast")  # type: ignore[arg-type]
+    assert b.get_state().tobytes() == before and b.speed == 3.0
+
+
+@pytest.mark.parametrize("call", ["run", "advance"])
+def test_the_gil_is_released_during_a_run_without_callables(call: str) -> None:
     # A probe thread reads `sim.time` in a loop. While `_run` is in progress the simulator
     # is mutably borrowed by it, so the read raises RuntimeError ("Already mutably
     # borrowed"); before and after a run, it succeeds. The probe can only see that error by
@@ -498,7 +541,10 @@ def test_the_gil_is_released_during_a_run_without_callables() -> None:
     try:
         assert ready.wait(60), "the probe thread did not start"
         while not seen and runs < 100:
-            sim.run(30.0, every=1000)
+            if call == "run":
+                sim.run(30.0, every=1000)
+            else:
+                sim.advance(steps=30000)
             runs += 1
     finally:
         stop.set()

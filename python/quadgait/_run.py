@@ -633,6 +633,10 @@ class Simulator(_core.Simulator):
     ``params`` (None: the defaults of docs/MODEL.md section 10).
 
     - ``step(speed=None)`` advances one ``params.dt`` and returns a ``StepResult``.
+    - ``advance(speed=None, steps=1)`` advances ``steps`` steps and returns nothing
+      (MuJoCo's ``mj_step``): the states of as many ``step()`` calls, bit for bit, for
+      loops that read ``time``, ``state`` or ``get_state()`` rather than every step's
+      diagnostics.
     - ``run(duration, speed=None, *, every=1, strict=None)`` runs in Rust and returns a
       ``RunResult`` of numpy arrays.
     - ``get_state()`` is the whole state as a flat float64 vector (slots and units:

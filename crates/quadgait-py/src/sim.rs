@@ -10,12 +10,13 @@ use crate::params::{PyModel, PyParams};
 use crate::profile::PySpeedProfile;
 use crate::state::{check_state, check_vector_state, PyState};
 use crate::value::{value_class, Value};
+use crate::vec::size_arg;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use quadgait_core::{
-    step_with_output_into, ControlOutput, Data, Diagnostics, Event, HaltReason, Model, RunError,
-    StepReport,
+    step_into, step_with_output_into, ControlOutput, Data, Diagnostics, Event, HaltReason, Model,
+    RunError, StepError, StepReport,
 };
 use quadgait_scenario::{EventRecord, Recorder, RunSummary, SpeedProfile, TRACE_COLUMNS};
 use serde::{Deserialize, Serialize};
@@ -32,6 +33,10 @@ pub fn gait_names(model: &Model) -> Vec<String> {
 }
 
 // ---------------------------------------------------------------------------------------
+/// `Simulator.advance` releases the GIL from this many steps on (about 0.3 us each): for
+/// one step the handover would cost more than the step.
+const ADVANCE_DETACH_FROM: usize = 64;
+
 // StepResult
 
 /// What one `Simulator.step` reports: the step's diagnostics, its events and the
@@ -534,6 +539,60 @@ impl PySimulator {
         }
         r.step = self.data.steps;
         Ok(PyStepResult(r))
+    }
+
+    /// Advances `steps` steps of `params.dt` at commanded speed `speed` (m/s; default: the
+    /// last commanded speed) without building a `StepResult` for each: MuJoCo's
+    /// `mj_step(model, data, nstep)`, for loops that read the state (`time`, `state`,
+    /// `get_state()`) rather than every step's diagnostics, and for settling before a
+    /// recorded `run()`. The states are those of as many `step()` calls, bit for bit. A
+    /// step that falls ends the call there (`halted` says why); it raises
+    /// `SimulationError` if the simulator is strict, and stepping a stopped simulator
+    /// always raises it.
+    #[pyo3(signature = (speed = None, steps = None))]
+    fn advance(
+        &mut self,
+        py: Python<'_>,
+        speed: Option<&Bound<'_, PyAny>>,
+        steps: Option<&Bound<'_, PyAny>>,
+    ) -> Result<()> {
+        let v = match speed {
+            None => self.speed,
+            Some(obj) if obj.is_none() => self.speed,
+            Some(obj) => float_arg(obj, "speed")?,
+        };
+        let n = match steps {
+            None => 1,
+            Some(obj) if obj.is_none() => 1,
+            Some(obj) => size_arg(obj, "steps")?,
+        };
+        let (model, data) = (&self.model, &mut self.data);
+        let mut report = StepReport::default();
+        let mut go = || -> std::result::Result<(), StepError> {
+            for _ in 0..n {
+                step_into(model, data, v, &mut report)?;
+                if data.halted.is_some() {
+                    break;
+                }
+            }
+            Ok(())
+        };
+        // Long calls let other Python threads run; one step is cheaper than the handover.
+        if n >= ADVANCE_DETACH_FROM {
+            py.detach(go)?;
+        } else {
+            go()?;
+        }
+        self.speed = v;
+        if self.strict {
+            if let Some(h) = self.data.halted {
+                return Err(Error::Fell {
+                    reason: h,
+                    time: self.data.time,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Runs `duration` seconds (rounded to whole steps) and returns the raw pieces of a
