@@ -1086,9 +1086,15 @@ fn a_run_on_real_feet_prints_and_records_what_its_feet_could_not_deliver() {
         let v: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
         let norm = (v[sx].powi(2) + v[sy].powi(2) + (v[sm] / 0.6).powi(2)).sqrt();
         largest = largest.max(norm / (500.0 * 9.81));
-        heel_or_toe += bits.iter().filter(|&&b| (v[b] as u32) & (8 | 16) != 0).count();
+        heel_or_toe += bits
+            .iter()
+            .filter(|&&b| (v[b] as u32) & (8 | 16) != 0)
+            .count();
     }
-    assert!((largest - peak).abs() <= 1e-12 * peak, "{largest} vs {peak}");
+    assert!(
+        (largest - peak).abs() <= 1e-12 * peak,
+        "{largest} vs {peak}"
+    );
     assert!(heel_or_toe > 100, "{heel_or_toe}");
     fs::remove_dir_all(&cwd).unwrap();
 }
