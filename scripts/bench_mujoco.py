@@ -9,7 +9,8 @@ table for BENCHMARKS.md: the median and best time per step over `--repeat` runs 
 - quadgait's core step, timed inside Rust (`_core._native_run_seconds`: the
   `Simulator::run_for` loop, nothing recorded), in walk, trot and gallop at v0;
 - `Simulator.run()` from Python (every step recorded into the trace array);
-- one `Simulator.step()` call from Python;
+- one `Simulator.step()` call from Python, and one `Simulator.advance()` call (the same
+  step, no `StepResult` built);
 - `mujoco.mj_step(model, data, nstep)` (the loop in C) on the MJCF below: a planar trunk
   (slide x, slide z, pitch hinge) of the default body's mass and inertia, four legs of a
   hip hinge and a knee slide each (11 degrees of freedom), spherical feet in frictional
@@ -121,6 +122,17 @@ def main() -> None:
         t.append(time.perf_counter() - t0)
         sim.reset()
     rows.append(("quadgait `Simulator.step()` call, trot", *per_step(t, steps)))
+
+    advance = sim.advance
+    t = []
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            advance(3.0)
+        t.append(time.perf_counter() - t0)
+        sim.reset()
+    rows.append(("quadgait `Simulator.advance()` call (no result built), trot",
+                 *per_step(t, steps)))
 
     m = mujoco.MjModel.from_xml_string(mjcf())
     d = mujoco.MjData(m)
