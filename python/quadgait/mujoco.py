@@ -67,6 +67,14 @@ FOOT_MODELS: Tuple[str, ...] = ("pinned",)
 LEG_MASS_FRACTION: float = 0.01
 """Default leg mass per leg, as a fraction of ``body.mass`` (1 %)."""
 
+TOUCHDOWN_HEIGHT: float = 0.005
+"""A leg the schedule puts in stance touches down once its foot is this low, m (the
+model's foot is placed on the ground at once; a MuJoCo foot must get there)."""
+
+TOUCHDOWN_REACH: float = 0.02
+"""How far past the ground a swing leg reaches at the end of its swing, m: the servo's
+lag leaves the foot short of its target, and the touch-down waits for the ground."""
+
 COMPENSATIONS: Tuple[str, ...] = ("none", "model", "feedforward")
 """What the loop adds for the legs' mass: nothing (the paper's controller as it is), the
 legs' mass and pitch inertia in the controller's ``Params`` (``model``), or that plus a
@@ -330,6 +338,7 @@ class MujocoBody:
                 self._pin(i, q)
         self.halted: Optional[str] = None
         self.steps = 0
+        self.unloaded_lift_offs = 0
         self.events: List[Event] = []
         self._prev_target: Optional[List[float]] = None
         self._disturbance = [0.0, 0.0, 0.0]
@@ -367,6 +376,13 @@ class MujocoBody:
         th, r = q[3 + 3 * i] - q[2], self._yd + q[4 + 3 * i]
         return hx - r * math.sin(th), hy - r * math.cos(th)
 
+    def _foot_vy(self, i: int, q: List[float], v: List[float]) -> float:
+        """Vertical speed of foot i, m/s."""
+        th, r = q[3 + 3 * i] - q[2], self._yd + q[4 + 3 * i]
+        thd, rd = v[3 + 3 * i] - v[2], v[4 + 3 * i]
+        hyd = v[1] + self._l[i] * math.cos(q[2]) * v[2]
+        return hyd - rd * math.cos(th) + r * thd * math.sin(th)
+
     def _pin(self, i: int, q: List[float]) -> None:
         """Touch-down: the weld of leg i on, its anchor at the foot's current pose (the
         foot's angle about +y is the leg's, theta, minus the ankle's)."""
@@ -376,6 +392,13 @@ class MujocoBody:
         d.mocap_quat[i] = _quat_y(q[3 + 3 * i] - q[2] - q[5 + 3 * i])
         d.eq_active[i] = 1
         self.contact[i] = True
+
+    def _weld_fy(self, i: int) -> float:
+        d = self.data
+        n = d.nefc
+        rows = np.nonzero((d.efc_type[:n] == _mj.mjtConstraint.mjCNSTR_EQUALITY)
+                          & (d.efc_id[:n] == i))[0]
+        return float(d.efc_force[rows[2]]) if len(rows) == 6 else 0.0
 
     def weld_forces(self) -> _F64:
         """The ground's force on each pinned foot in the last step, (F_X, F_Y, M) per leg,
@@ -406,16 +429,21 @@ class MujocoBody:
 
     # --- the loop -----------------------------------------------------------------------
 
-    def _swing_length(self, phase: float, beta: float, hy: float, target: float) -> float:
-        """Length a swing leg servos to: from the lift-off length (the hip height over
-        cos theta_d) down to the swing length over the first 30 % of the swing, and back
-        to the ground length over the last 30 %, on half-cosines."""
+    def _swing_length(self, phase: float, beta: float, hy: float, target: float,
+                      waiting: bool) -> float:
+        """Length a swing leg servos to: from the lift-off length down to the swing
+        length over the first 30 % of the swing, and back over the last 30 % (half-cosines)
+        to the ground length (hip height over cos theta) plus ``TOUCHDOWN_REACH``, so
+        that the foot meets the ground by touch-down; a leg the schedule has put in stance
+        before its foot reached the ground (``waiting``) reaches for it."""
+        ground = hy / max(math.cos(target), 0.2) + TOUCHDOWN_REACH
+        if waiting:
+            return ground
         s = (phase - math.pi * beta) / (2.0 * math.pi * (1.0 - beta))
         s = min(max(s, 0.0), 1.0)
         edge = min(s, 1.0 - s) / 0.3
         if edge >= 1.0:
             return self._r_swing
-        ground = hy / max(math.cos(target), 0.2)
         w = 0.5 * (1.0 + math.cos(math.pi * edge))
         return self._r_swing + (ground - self._r_swing) * w
 
@@ -442,6 +470,7 @@ class MujocoBody:
         phase = self.controller.phase.tolist()
         beta = self._betas[self.controller.gait]
         psidot = v[2]
+        stance_now = cmd.stance.tolist()
         ctrl = [0.0] * 12
         for i in range(4):
             if self.contact[i]:
@@ -452,7 +481,7 @@ class MujocoBody:
             thd = v[3 + 3 * i] - psidot
             ctrl[3 * i] = mh * (ww * (target[i] - th) + w2 * ((target[i] - prev[i]) / dt - thd))
             hy = q[1] + self._l[i] * math.sin(q[2])
-            r_d = self._swing_length(phase[i], beta, hy, target[i])
+            r_d = self._swing_length(phase[i], beta, hy, th, stance_now[i])
             ctrl[3 * i + 1] = mk * (ww * (r_d - r[i]) - w2 * v[4 + 3 * i])
             # Ankle: the foot level (q_ankle -> theta).
             ctrl[3 * i + 2] = ma * (-ww * (q[5 + 3 * i] - th) - w2 * (v[5 + 3 * i] - thd))
@@ -460,7 +489,7 @@ class MujocoBody:
         _mj.mj_step(m, d)
         self.steps += 1
         self.last_observation, self.last_command = obs, cmd
-        q = d.qpos.tolist()
+        q, qv = d.qpos.tolist(), d.qvel.tolist()
         if self.compensation == "feedforward":
             self._observe_disturbance(v[0:3], d.qvel[0:3].tolist(), cmd)
         self.events = []
@@ -469,11 +498,17 @@ class MujocoBody:
         for i in range(4):
             if stance[i] and not self.contact[i]:
                 hy = q[1] + self._l[i] * math.sin(q[2])
-                if hy > 0.0 and math.cos(q[3 + 3 * i] - q[2]) > 0.0:
+                if (hy > 0.0 and math.cos(q[3 + 3 * i] - q[2]) > 0.0
+                        and self._foot(i, q)[1] <= TOUCHDOWN_HEIGHT
+                        and self._foot_vy(i, q, qv) <= 0.0):
                     self._pin(i, q)
                     self.events.append(Event._from_state({"time": self.time, "event": {
                         "touch_down": {"leg": i, "foot_x": self._foot(i, q)[0]}}}))
-            elif not stance[i] and self.contact[i]:
+            elif self.contact[i] and (not stance[i] or self._weld_fy(i) < 0.0):
+                # Lift-off by the schedule, or a foot the weld had to pull (a real foot
+                # would leave the ground): released; it touches down again when the
+                # schedule says stance and it comes down onto the ground.
+                self.unloaded_lift_offs += stance[i]
                 d.eq_active[i] = 0
                 self.contact[i] = False
                 self.events.append(Event._from_state({"time": self.time,
@@ -582,8 +617,9 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
     F_Y < 0), ``muscle_theta_per_m``, ``basal_per_m``, ``measured_per_m`` (their sum,
     J/m, the built-in's ``energy.measured_per_m``), ``cost_of_transport``, ``switches``
     (dicts: time, from_name, to_name, speed), ``final_gait``, ``halted``,
-    ``touchdown_height_max`` (largest |foot Y| at a touch-down, m), ``leg_mass`` (kg per
-    leg), ``compensation``."""
+    ``touchdown_height_min``/``_max`` (foot Y at the touch-downs, m), ``leg_mass`` (kg per
+    leg), ``compensation``, ``unloaded_lift_offs`` (feet released in stance because the
+    weld pulled)."""
     p = Params() if params is None else params
     d = float(duration)
     if not (math.isfinite(d) and d > 0.0):
@@ -597,7 +633,7 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
     b_visc, k2 = p.energy.viscosity, p.energy.basal
     betas = body._betas
     muscle = basal = mech = 0.0
-    td_height = 0.0
+    td_lo, td_hi = math.inf, -math.inf
     steps = 0
     names = list(p.gait_names)
     x_start = float(body.data.qpos[0])
@@ -626,7 +662,8 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
                          + abs(tl[2] * vel[5 + 3 * i])) * p.dt
         for e in body.events:
             if e.kind == "touch_down" and e.leg is not None:
-                td_height = max(td_height, abs(body._foot(e.leg, q)[1]))
+                h = body._foot(e.leg, q)[1]
+                td_lo, td_hi = min(td_lo, h), max(td_hi, h)
         events.extend(body.events)
         if cmd.switch is not None:
             sw = dict(cmd.switch)
@@ -682,9 +719,11 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
                       "speed": e.speed} for e in switches],
         "final_gait": names[body.controller.gait],
         "halted": body.halted,
-        "touchdown_height_max": td_height,
+        "touchdown_height_min": td_lo,
+        "touchdown_height_max": td_hi,
         "leg_mass": body.leg_mass_fraction * p.body.mass,
         "compensation": compensation,
+        "unloaded_lift_offs": body.unloaded_lift_offs,
     }
     return MujocoRun(trace=trace, events=events, summary=summary, halted=body.halted,
                      switches=switches)
@@ -693,3 +732,110 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
 def body_start_contact(params: Params, gait: Union[str, int], speed: float) -> List[bool]:
     """The legs in stance at the start of a run (the built-in plant's starting state)."""
     return [bool(c) for c in _core.Plant(params, gait=gait, speed=speed).contact]
+
+
+def plant_summary(result: Any) -> Dict[str, Any]:
+    """The keys of ``MujocoRun.summary`` that the built-in plant has, from a
+    ``Simulator.run`` result: for the table of one body against the other."""
+    s = result.summary
+    p = result.params
+    weight = p.body.mass * p.body.gravity
+    e = s["energy"]
+    return {
+        "duration": s["duration"], "distance": s["distance"],
+        "mean_speed": s["mean_speed"], "mean_speed_last_quarter": s["mean_speed_last_quarter"],
+        "height_min": float(np.min(result.y)), "height_max": float(np.max(result.y)),
+        "pitch_min": float(np.min(result.psi)), "pitch_max": float(np.max(result.psi)),
+        "peak_force": float(np.max(result.force_y) / weight),
+        "muscle_theta_per_m": e["muscle_theta_per_m"], "basal_per_m": e["basal_per_m"],
+        "measured_per_m": e["measured_per_m"], "cost_of_transport": e["cost_of_transport"],
+        "switches": [{"time": w.time, "from_name": w.from_name, "to_name": w.to_name,
+                      "speed": w.speed} for w in result.switches],
+        "final_gait": s["final_gait"], "halted": s["halted"],
+    }
+
+
+def _gl_error() -> Optional[str]:
+    """None where ``mujoco.Renderer`` can draw, else why not."""
+    try:
+        m = _mj.MjModel.from_xml_string("<mujoco><worldbody><geom size='0.1'/></worldbody>"
+                                        "</mujoco>")
+        r = _mj.Renderer(m, 8, 8)
+        r.close()
+    except Exception as e:  # noqa: BLE001 - any GL failure means "no renderer here"
+        return (f"no OpenGL backend for mujoco.Renderer ({type(e).__name__}: {e}); set "
+                "MUJOCO_GL=egl or MUJOCO_GL=osmesa with the library installed")
+    return None
+
+
+def frames(duration: float, params: Optional[Params] = None, gait: Union[str, int] = "walk",
+           speed: Union[float, SpeedProfile] = 1.0, *, fps: float = 30.0, width: int = 640,
+           height: int = 360, **body: Any) -> npt.NDArray[np.uint8]:
+    """Offscreen frames of a run through ``mujoco.Renderer``: (n, height, width, 3) RGB,
+    ``fps`` frames per second of model time, from the side camera that follows the trunk;
+    ``body`` keyword arguments go to ``MujocoBody``. Raises ``RuntimeError`` naming the
+    cause where no OpenGL backend exists (try ``MUJOCO_GL=egl`` or ``osmesa``)."""
+    why = _gl_error()
+    if why is not None:
+        raise RuntimeError(why)
+    p = Params() if params is None else params
+    b = MujocoBody(p, gait, _speed_at(speed, 0.0), **body)
+    renderer = _mj.Renderer(b.model, height, width)
+    every = max(int(round(1.0 / (fps * p.dt))), 1)
+    out = []
+    try:
+        for k in range(int(round(duration / p.dt))):
+            if k % every == 0:
+                renderer.update_scene(b.data, camera="side")
+                out.append(renderer.render().copy())
+            b.step(_speed_at(speed, k * p.dt))
+            if b.halted is not None:
+                break
+    finally:
+        renderer.close()
+    return np.array(out, dtype=np.uint8)
+
+
+def save_gif(path: str, images: npt.NDArray[np.uint8], fps: float = 30.0) -> None:
+    """Write ``frames(...)`` as an animated GIF (needs pillow, the ``plot`` extra)."""
+    from PIL import Image
+
+    pics = [Image.fromarray(f) for f in images]
+    pics[0].save(path, save_all=True, append_images=pics[1:], loop=0,
+                 duration=int(round(1000.0 / fps)))
+
+
+def view(duration: float = 20.0, params: Optional[Params] = None,
+         gait: Union[str, int] = "walk", speed: Union[float, SpeedProfile] = 1.0,
+         **body: Any) -> None:
+    """Run in MuJoCo's interactive viewer (``mujoco.viewer.launch_passive``) in real time;
+    closing the window ends the run. Needs a display: raises ``RuntimeError`` saying so
+    where none exists (use ``frames`` there)."""
+    import os
+    import time
+
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+            or os.name == "nt" or os.uname().sysname == "Darwin"):
+        raise RuntimeError("quadgait.mujoco.view needs a display (DISPLAY is unset); "
+                           "quadgait.mujoco.frames renders offscreen instead")
+    import mujoco.viewer  # type: ignore[import-not-found, import-untyped, unused-ignore]
+
+    p = Params() if params is None else params
+    b = MujocoBody(p, gait, _speed_at(speed, 0.0), **body)
+    with mujoco.viewer.launch_passive(b.model, b.data) as v:
+        t0 = time.perf_counter()
+        for k in range(int(round(duration / p.dt))):
+            if not v.is_running() or b.halted is not None:
+                break
+            b.step(_speed_at(speed, k * p.dt))
+            v.sync()
+            lag = k * p.dt - (time.perf_counter() - t0)
+            if lag > 0:
+                time.sleep(lag)
+
+
+__all__ = [
+    "COMPENSATIONS", "FOOT_MODELS", "LEG_MASS_FRACTION", "TOUCHDOWN_HEIGHT", "TOUCHDOWN_REACH",
+    "TRACE_COLUMNS", "MujocoBody", "MujocoRun", "frames", "mjcf", "plant_summary", "run",
+    "save_gif", "view",
+]
