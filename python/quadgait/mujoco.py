@@ -18,7 +18,7 @@ and drives it with the unchanged ``Controller``::
 an ankle hinge to a small foot body. Leg mass: ``leg_mass_fraction`` of ``body.mass`` per
 leg (default 0.01), half in an upper segment (hip to half the nominal length ``Y_d``,
 turning with the hip), 0.4 in a lower segment (the lowest ``Y_d / 2``, sliding with the
-knee), 0.1 in the foot. The legs add to the trunk's mass: the trunk alone is the model's
+knee), 0.1 in the foot (at least ``FOOT_MIN_MASS``). The legs add to the trunk's mass: the trunk alone is the model's
 body. Motors apply ``T_h``, ``T_k``, ``T_a``; the timestep is ``params.dt``; contacts are
 off (the model's swing feet are not tested against the ground either).
 
@@ -75,6 +75,13 @@ TOUCHDOWN_REACH: float = 0.02
 """How far past the ground a swing leg reaches at the end of its swing, m: the servo's
 lag leaves the foot short of its target, and the touch-down waits for the ground."""
 
+FOOT_MIN_MASS: float = 0.01
+FOOT_MIN_INERTIA: float = 1e-3
+"""The foot's least mass (kg) and pitch inertia (kg m^2). A MuJoCo weld is a soft
+constraint: it leaves a body about 1e-4 of its unconstrained acceleration, so a pinned
+foot much lighter than this, loaded through the ankle by T_a ~ 1e3 N m, turns and slides
+off its anchor (a welded foot's mass does not move the trunk)."""
+
 COMPENSATIONS: Tuple[str, ...] = ("none", "model", "feedforward")
 """What the loop adds for the legs' mass: nothing (the paper's controller as it is), the
 legs' mass and pitch inertia in the controller's ``Params`` (``model``), or that plus a
@@ -129,11 +136,12 @@ class _Legs:
 
     @staticmethod
     def of(total: float, height: float) -> _Legs:
-        return _Legs(0.5 * total, 0.4 * total, 0.1 * total, 0.5 * height)
+        return _Legs(0.5 * total, 0.4 * total, max(0.1 * total, FOOT_MIN_MASS), 0.5 * height)
 
     @property
     def foot_inertia(self) -> float:
-        return max(self.foot * 1e-3, 1e-9)
+        # A 0.12 m foot, and never below FOOT_MIN_INERTIA.
+        return max(self.foot * 0.12 ** 2 / 12.0, FOOT_MIN_INERTIA)
 
     def rod_inertia(self, mass: float) -> float:
         return mass * self.seg ** 2 / 12.0
@@ -181,7 +189,7 @@ def mjcf(params: Optional[Params] = None, *, leg_mass_fraction: float = LEG_MASS
         anchors.append(f'    <body name="anchor_{n}" mocap="true" pos="0 0 0"/>')
         welds.append(f'    <weld name="pin_{n}" body1="foot_{n}" body2="anchor_{n}" '
                      f'relpose="0 0 0 1 0 0 0" active="false" solref="{solref}" '
-                     'solimp="0.99 0.999 0.001"/>')
+                     'solimp="0.9999 0.9999 0.001"/>')
         for j in ("hip", "knee", "ankle"):
             acts.append(f'    <motor name="{j}_{n}" joint="{j}_{n}" gear="1"/>')
     return f"""<mujoco model="quadgait">
@@ -232,6 +240,11 @@ def _controller_params(p: Params, frac: float, compensation: str) -> Params:
             extra_i += mass * (lx * lx + depth * depth)
         extra_i += legs.rod_inertia(legs.upper) + legs.rod_inertia(legs.lower)
     return p.replace(mass=p.body.mass + extra_m, inertia=p.body.inertia + extra_i)
+
+
+def clip(x: float, limit: float) -> float:
+    """``x`` limited to [-limit, limit]."""
+    return min(max(x, -limit), limit)
 
 
 def _quat_y(angle: float) -> Tuple[float, float, float, float]:
@@ -304,6 +317,14 @@ class MujocoBody:
             + lg.rod_inertia(lg.lower) + lg.foot_inertia,
             lg.lower, lg.seg / 2, lg.foot, lg.lower + lg.foot, lg.foot_inertia)
         self._betas = [g.beta for g in p.gaits]
+        # Swing servo limits: the target rates fed forward (a target that jumps, as at a
+        # switch, is not a rate) and the accelerations asked of a joint, from the swing
+        # time: pi / T_sw rad/s and (2 pi / T_sw)^2 rad/s^2 for the hip (a quarter turn
+        # per swing; the fastest reversal at lift-off, the bound's, needs about 650 rad/s^2
+        # at 9 m/s), the same times Y_d for the length.
+        tsw = p.cpg.swing_time
+        self._servo_limits = (math.pi / tsw, (2.0 * math.pi / tsw) ** 2,
+                              math.pi / tsw * self._yd, (2.0 * math.pi / tsw) ** 2 * self._yd)
         self._gait0, self._speed0 = gait, float(speed)
         cp = self.controller.params
         self._cmass = (cp.body.mass, cp.body.mass, cp.body.inertia)
@@ -341,6 +362,8 @@ class MujocoBody:
         self.unloaded_lift_offs = 0
         self.events: List[Event] = []
         self._prev_target: Optional[List[float]] = None
+        self._prev_length = [0.0] * 4
+        self._was_swinging = [False] * 4
         self._disturbance = [0.0, 0.0, 0.0]
         self._ff_wrench = [0.0, 0.0, 0.0]
         _mj.mj_forward(self.model, d)
@@ -415,9 +438,11 @@ class MujocoBody:
         for i in range(4):
             rows = eq[ids == i]
             if len(rows) == 6:
-                # Rows 0-2: the force on body1 (the foot), world axes; 3-5 the moment,
-                # about +y (clockwise in the side view) in row 4.
-                out[i] = (f[rows[0]], f[rows[2]], -f[rows[4]])
+                # Rows 0-2: the force on body1 (the foot) at its origin (the ankle), world
+                # axes. The moment: the weld's generalized force on the ankle hinge
+                # (axis -y, counter-clockwise), the only constraint on that joint; the
+                # rotation rows are in the quaternion residual's own coordinates.
+                out[i] = (f[rows[0]], f[rows[2]], d.qfrc_constraint[5 + 3 * i])
         return out
 
     def joint_inertia(self, r: float) -> Tuple[float, float, float]:
@@ -433,7 +458,7 @@ class MujocoBody:
                       waiting: bool) -> float:
         """Length a swing leg servos to: from the lift-off length down to the swing
         length over the first 30 % of the swing, and back over the last 30 % (half-cosines)
-        to the ground length (hip height over cos theta) plus ``TOUCHDOWN_REACH``, so
+        to the ground length (hip height over cos theta_d) plus ``TOUCHDOWN_REACH``, so
         that the foot meets the ground by touch-down; a leg the schedule has put in stance
         before its foot reached the ground (``waiting``) reaches for it."""
         ground = hy / max(math.cos(target), 0.2) + TOUCHDOWN_REACH
@@ -457,6 +482,16 @@ class MujocoBody:
             raise err
         m, d = self.model, self.data
         q, v = d.qpos.tolist(), d.qvel.tolist()
+        # A state the controller would refuse (a leg at the horizontal, ...) is a fall
+        # (or a divergence), reported as the built-in plant reports it.
+        self._check_halt(q, v)
+        if self.halted is None and not all(1e-3 <= self._yd + q[4 + 3 * i] <= 1e3
+                                           for i in range(4)):
+            e = Event._from_state({"time": self.time, "event": {"halt": "non_finite"}})
+            self.halted = e.reason
+            self.events = [e]
+        if self.halted is not None:
+            return self.step(speed)
         obs, theta, r = self._observe(q, v)
         cmd = self.controller.update(obs, speed)
         tau = cmd.tau.tolist()
@@ -471,20 +506,30 @@ class MujocoBody:
         beta = self._betas[self.controller.gait]
         psidot = v[2]
         stance_now = cmd.stance.tolist()
+        rate_max, acc_max = self._servo_limits[0], self._servo_limits[1]
+        len_rate_max, len_acc_max = self._servo_limits[2], self._servo_limits[3]
         ctrl = [0.0] * 12
         for i in range(4):
             if self.contact[i]:
                 ctrl[3 * i: 3 * i + 3] = tau[i]
+                self._was_swinging[i] = False
                 continue
             mh, mk, ma = self.joint_inertia(r[i])
             th = theta[i]
             thd = v[3 + 3 * i] - psidot
-            ctrl[3 * i] = mh * (ww * (target[i] - th) + w2 * ((target[i] - prev[i]) / dt - thd))
+            rate = min(max((target[i] - prev[i]) / dt, -rate_max), rate_max)
+            ctrl[3 * i] = mh * clip(ww * (target[i] - th) + w2 * (rate - thd), acc_max)
             hy = q[1] + self._l[i] * math.sin(q[2])
-            r_d = self._swing_length(phase[i], beta, hy, th, stance_now[i])
-            ctrl[3 * i + 1] = mk * (ww * (r_d - r[i]) - w2 * v[4 + 3 * i])
+            r_d = self._swing_length(phase[i], beta, hy, target[i], stance_now[i])
+            r_rate = (r_d - self._prev_length[i]) / dt if self._was_swinging[i] else 0.0
+            r_rate = min(max(r_rate, -len_rate_max), len_rate_max)
+            self._prev_length[i] = r_d
+            ctrl[3 * i + 1] = mk * clip(ww * (r_d - r[i]) + w2 * (r_rate - v[4 + 3 * i]),
+                                        len_acc_max)
             # Ankle: the foot level (q_ankle -> theta).
             ctrl[3 * i + 2] = ma * (-ww * (q[5 + 3 * i] - th) - w2 * (v[5 + 3 * i] - thd))
+        for i in range(4):
+            self._was_swinging[i] = not self.contact[i]
         d.ctrl[:] = ctrl
         _mj.mj_step(m, d)
         self.steps += 1
@@ -548,7 +593,9 @@ class MujocoBody:
         """The built-in plant's fall checks (docs/MODEL.md section 9, step 4.5), in its
         order, on the state after the step."""
         halt: Any = None
-        if not math.isfinite(sum(q) + sum(v)):
+        # MuJoCo resets a state whose accelerations blew up (and warns): a divergence.
+        bad = int(self.data.warning[_mj.mjtWarning.mjWARN_BADQACC].number)
+        if bad or not math.isfinite(sum(q) + sum(v)):
             halt = "non_finite"
         elif q[1] <= 0.0:
             halt = "trunk_on_ground"
@@ -563,7 +610,7 @@ class MujocoBody:
         if halt is not None:
             e = Event._from_state({"time": self.time, "event": {"halt": halt}})
             self.halted = e.reason
-            self.events.append(e)
+            self.events = [x for x in self.events if x.kind != "halt"] + [e]
 
 
 TRACE_COLUMNS: Tuple[str, ...] = (
@@ -643,7 +690,11 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
         gait_before = body.controller.gait
         contact_before = list(body.contact)
         vel = body.data.qvel.tolist()
-        cmd = body.step(v_cmd)
+        try:
+            cmd = body.step(v_cmd)
+        except _core.SimulationError:  # the state it was given was already a fall
+            events.extend(body.events)
+            break
         steps += 1
         f = body.weld_forces()
         q = body.data.qpos.tolist()

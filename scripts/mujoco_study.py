@@ -1,0 +1,148 @@
+"""The tables of VALIDATION.md's section "The controller on a MuJoCo body".
+
+    python scripts/mujoco_study.py [--seconds 20] [--jobs 2] [--only steady,steps,legs]
+
+Needs the quadgait wheel and `mujoco` (`pip install 'quadgait[mujoco]'`). Prints Markdown:
+
+1. steady walk 1, trot 3 and gallop 9 m/s for `--seconds` on the MuJoCo body (1 % of the
+   body per leg, pinned feet) beside the built-in plant;
+2. the four speed steps of Figs. 10-13 (the scenario files' runs): switch speed and time
+   on both bodies and in closed form, mean speed, height, pitch, peak force, energy;
+3. the leg-mass study: 0.2, 1 and 3 % of the body per leg in each steady gait, with no
+   compensation, with the legs' mass in the controller's model ("model") and with that
+   plus a feed-forward of the legs' measured reaction on the trunk ("feedforward").
+
+Every run is deterministic: the same command prints the same tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any, Dict, List, Tuple
+
+import numpy as np
+
+import quadgait as qg
+from quadgait import mujoco as qm
+
+STEADY = [("walk", 1.0), ("trot", 3.0), ("gallop", 9.0)]
+FRACTIONS = [0.002, 0.01, 0.03]
+
+
+def _steady(args: Tuple[str, float, float, float, str]) -> Dict[str, Any]:
+    gait, v, seconds, frac, comp = args
+    r = qm.run(seconds, qg.Params(), gait, v, leg_mass_fraction=frac, compensation=comp)
+    s = dict(r.summary)
+    # The bound's pitch drop in flight: the least psi over steps with no foot down.
+    contact = np.stack([r[f"contact_{n}"] for n in qg.LEG_NAMES], axis=1) > 0.5
+    flight = ~contact.any(axis=1)
+    s["flight_pitch_min"] = float(r["psi"][flight].min()) if flight.any() else math.nan
+    # The trunk's change of forward speed in the step a foot touches down.
+    xdot = r["xdot"]
+    td = [int(round(e.time / qg.Params().dt)) - 1 for e in r.events if e.kind == "touch_down"]
+    jumps = [xdot[k] - xdot[k - 1] for k in td if 1 <= k < len(xdot)]
+    s["touchdown_dxdot"] = float(np.mean(jumps)) if jumps else math.nan
+    return s
+
+
+def _step_case(args: Tuple[Any, float]) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+    case, frac = args
+    prof = qg.SpeedProfile.steps(case.before, [(case.at, case.after)])
+    r = qm.run(case.duration, qg.Params(), case.gait, prof, leg_mass_fraction=frac)
+    ref = qg.Simulator(qg.Params(), gait=case.gait, speed=case.before).run(case.duration,
+                                                                           speed=prof)
+    return r.summary, qm.plant_summary(ref)
+
+
+def _sw(s: Dict[str, Any]) -> str:
+    if not s["switches"]:
+        return "none"
+    return "; ".join(f"{w['from_name']} -> {w['to_name']} at {w['speed']:.4f} m/s, "
+                     f"{w['time']:.3f} s" for w in s["switches"])
+
+
+def _row(name: str, s: Dict[str, Any]) -> str:
+    return (f"| {name} | {s['mean_speed']:.4f} | {s['height_min']:.3f} - {s['height_max']:.3f}"
+            f" | {s['pitch_min']:.4f} - {s['pitch_max']:.4f} | {s['peak_force']:.2f} | "
+            f"{s['measured_per_m']:.0f} | {s['cost_of_transport']:.3f} |")
+
+
+HEAD = ("| run | mean speed (m/s) | trunk height (m) | pitch psi (rad) | peak F_Y / mg | "
+        "energy eq (3)+(14) (J/m) | cost of transport |\n|---|---|---|---|---|---|---|")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seconds", type=float, default=20.0, help="steady runs, s")
+    ap.add_argument("--jobs", type=int, default=2, help="worker processes")
+    ap.add_argument("--only", default="steady,steps,legs", help="tables to print")
+    a = ap.parse_args()
+    only = set(a.only.split(","))
+    pool = ProcessPoolExecutor(a.jobs)
+    p = qg.Params()
+
+    if "steady" in only:
+        print(f"### Steady gaits, {a.seconds:g} s (1 % of the body per leg)\n")
+        print(HEAD)
+        mj = list(pool.map(_steady, [(g, v, a.seconds, 0.01, "none") for g, v in STEADY]))
+        extra = []
+        for (g, v), s in zip(STEADY, mj):
+            ref = qm.plant_summary(qg.Simulator(p, gait=g, speed=v).run(a.seconds))
+            print(_row(f"{g} {v:g} m/s, built-in", ref))
+            print(_row(f"{g} {v:g} m/s, MuJoCo", s))
+            extra.append((g, v, s))
+        print("\n| run | halted | switches | least weld F_Y (N) | weld pulls | touch-down "
+              "foot Y (m) | trunk speed change at a touch-down (m/s) |\n|---|---|---|---|---|"
+              "---|---|")
+        for g, v, s in extra:
+            print(f"| {g} {v:g} m/s | {s['halted']} | {_sw(s)} | {s['weld_min_fy']:.0f} | "
+                  f"{s['weld_pulls']} | {s['touchdown_height_min']:+.3f} to "
+                  f"{s['touchdown_height_max']:+.3f} | {s['touchdown_dxdot']:+.4f} |")
+        print()
+
+    if "steps" in only:
+        print("### The speed steps of Figs. 10-13 (1 % of the body per leg)\n")
+        cases = qg.paper_speed_steps()
+        model = qg.Model(p)
+        names = list(p.gait_names)
+        res = list(pool.map(_step_case, [(c, 0.01) for c in cases]))
+        print("| step | closed form (m/s) | built-in: switch | MuJoCo: switch | MuJoCo weld "
+              "pulls (least F_Y, N) |\n|---|---|---|---|---|")
+        for c, (s, ref) in zip(cases, res):
+            up, down = model.predicted_switch_speeds[names.index(c.gait)]
+            want = up if names.index(c.to) > names.index(c.gait) else down
+            print(f"| {c.name} ({c.before:g} -> {c.after:g} m/s at {c.at:g} s) | {want:.4f} | "
+                  f"{_sw(ref)} | {_sw(s)} | {s['weld_pulls']} ({s['weld_min_fy']:.0f}) |")
+        print()
+        print(HEAD)
+        for c, (s, ref) in zip(cases, res):
+            print(_row(f"{c.name}, built-in", ref))
+            print(_row(f"{c.name}, MuJoCo", s))
+        print()
+
+    if "legs" in only:
+        print(f"### Leg mass, steady gaits, {a.seconds:g} s\n")
+        jobs = [(g, v, a.seconds, f, comp) for g, v in STEADY for f in FRACTIONS
+                for comp in qm.COMPENSATIONS]
+        res2 = list(pool.map(_steady, jobs))
+        print("| gait | leg mass per leg | compensation | mean speed / command - 1 | "
+              "trunk height min (m) | pitch psi range (rad) | least psi in flight (rad) | "
+              "speed change at a touch-down (m/s) |\n|---|---|---|---|---|---|---|---|")
+        for (g, v, _, f, comp), s in zip(jobs, res2):
+            if s["halted"]:
+                print(f"| {g} {v:g} m/s | {f * 100:g} % | {comp} | halted: {s['halted']} "
+                      "| | | | |")
+                continue
+            fl = s["flight_pitch_min"]
+            print(f"| {g} {v:g} m/s | {f * 100:g} % ({s['leg_mass']:g} kg) | {comp} | "
+                  f"{(s['mean_speed'] / v - 1) * 100:+.2f} % | {s['height_min']:.3f} | "
+                  f"{s['pitch_min']:.4f} - {s['pitch_max']:.4f} | "
+                  f"{'-' if math.isnan(fl) else f'{fl:.4f}'} | {s['touchdown_dxdot']:+.4f} |")
+        print()
+    pool.shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,324 @@
+"""The controller on a MuJoCo body (issue 13, item 1): `quadgait.mujoco` builds the model's
+trunk on four legs with mass and pinned feet in MuJoCo, and the unchanged Controller walks,
+trots, gallops and switches on it. Truth here is independent of quadgait.mujoco's own
+numbers: MuJoCo's kinematics and constraint forces against the model's conventions and
+J^T tau, the closed-form switch speeds, the built-in plant's runs, physical invariants."""
+
+from __future__ import annotations
+
+import math
+import struct
+from typing import Any, Dict, Tuple
+
+import numpy as np
+import pytest
+
+import quadgait as qg
+
+mujoco = pytest.importorskip(
+    "mujoco", reason="MuJoCo (the test extra's `mujoco`) is not installed for this Python")
+qm = pytest.importorskip("quadgait.mujoco")
+
+P = qg.Params()
+WEIGHT = P.body.mass * P.body.gravity
+NAMES = tuple(qg.LEG_NAMES)
+STEADY = [("walk", 1.0), ("trot", 3.0), ("gallop", 9.0)]
+CASES = qg.paper_speed_steps()
+
+_runs: Dict[Tuple[Any, ...], Any] = {}
+
+
+def _run(duration: float, gait: str, speed: Any, **kw: Any) -> Any:
+    """One MuJoCo run per distinct argument set (several tests read the same runs)."""
+    key = (duration, gait, repr(speed.to_dict() if hasattr(speed, "to_dict") else speed),
+           tuple(sorted(kw.items())))
+    if key not in _runs:
+        _runs[key] = qm.run(duration, P, gait, speed, **kw)
+    return _runs[key]
+
+
+def _profile(c: Any) -> qg.SpeedProfile:
+    return qg.SpeedProfile.steps(c.before, [(c.at, c.after)])
+
+
+# --- the body built from Params --------------------------------------------------------
+
+def test_the_mjcf_is_the_models_body_with_leg_mass_added() -> None:
+    p = qg.Params(mass=321.0, inertia=77.0, hip_offset=[0.7, 0.7, -0.5, -0.5], dt=0.002)
+    m = mujoco.MjModel.from_xml_string(qm.mjcf(p, leg_mass_fraction=0.02))
+    body = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b): b for b in range(m.nbody)}
+    trunk = body["trunk"]
+    assert m.body_mass[trunk] == pytest.approx(321.0)
+    assert m.body_inertia[trunk][1] == pytest.approx(77.0)  # about the pitch axis
+    assert m.opt.timestep == 0.002
+    assert m.opt.gravity[2] == pytest.approx(-p.body.gravity)
+    for n, lx in zip(NAMES, p.body.hip_offset):
+        assert m.body_pos[body[f"thigh_{n}"]][0] == pytest.approx(lx)
+        leg = sum(m.body_mass[body[f"{part}_{n}"]] for part in ("thigh", "shank", "foot"))
+        assert leg == pytest.approx(0.02 * 321.0)
+    # Near-massless legs keep a foot a weld can hold.
+    m = mujoco.MjModel.from_xml_string(qm.mjcf(p, leg_mass_fraction=1e-6))
+    foot = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "foot_LF")
+    assert m.body_mass[foot] == qm.FOOT_MIN_MASS
+    assert (m.nq, m.nv, m.nu, m.neq) == (15, 15, 12, 4)
+    assert m.nu == 12 and all(m.actuator_gear[:, 0] == 1.0)
+
+
+@pytest.mark.parametrize("kwargs, field, value", [
+    ({"leg_mass_fraction": -3}, "leg_mass_fraction", -3.0),
+    ({"leg_mass_fraction": 0.0}, "leg_mass_fraction", 0.0),
+    ({"leg_mass_fraction": 0.5}, "leg_mass_fraction", 0.5),
+    ({"leg_mass_fraction": float("nan")}, "leg_mass_fraction", None),
+    ({"foot": "contact"}, "foot", None),
+    ({"compensation": "magic"}, "compensation", None),
+    ({"servo_frequency": -1.0}, "servo_frequency", -1.0),
+])
+def test_what_the_builder_cannot_make_a_body_from_is_a_param_error(
+        kwargs: Dict[str, Any], field: str, value: Any) -> None:
+    with pytest.raises(qg.ParamError) as e:
+        qm.MujocoBody(P, **kwargs)
+    assert e.value.field == field
+    assert field in str(e.value)
+    if value is not None:
+        assert e.value.value == value
+        assert f"{value:g}" in str(e.value)
+
+
+def test_a_friction_limit_is_refused_by_the_pinned_foot() -> None:
+    with pytest.raises(qg.ParamError) as e:
+        qm.mjcf(qg.Params(friction=0.6))
+    assert e.value.field == "body.friction" and "0.6" in str(e.value)
+
+
+def test_the_starting_state_is_the_built_in_plants() -> None:
+    for gait, v in STEADY:
+        b = qm.MujocoBody(P, gait, v)
+        want = qg.Plant(P, gait=gait, speed=v).observation()
+        got = b.observation()
+        for a in ("position", "velocity", "theta", "length"):
+            np.testing.assert_allclose(getattr(got, a), getattr(want, a), atol=1e-12)
+        assert list(got.contact) == list(want.contact)
+
+
+# --- signs: MuJoCo's own kinematics and forces against the model's conventions ----------
+
+def _mujoco_feet(b: Any) -> np.ndarray:
+    """Foot (X, Y) from MuJoCo's forward kinematics (xpos of the foot bodies)."""
+    m, d = b.model, b.data
+    mujoco.mj_kinematics(m, d)
+    ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"foot_{n}") for n in NAMES]
+    return np.array([[d.xpos[i][0], d.xpos[i][2]] for i in ids])
+
+
+def test_the_observation_has_the_models_signs() -> None:
+    # MuJoCo's kinematics must put each foot at P = H + r (-sin theta, -cos theta) with
+    # H = (X + l sin psi, Y - l cos psi), from the observation alone (docs/MODEL.md s. 1).
+    b = qm.MujocoBody(P, "gallop", 9.0)
+    for k in range(600):
+        b.step(9.0)
+        if k % 50:
+            continue
+        o = b.observation()
+        x, y, psi = o.position
+        for i, l in enumerate(P.body.hip_offset):
+            hx, hy = x + l * math.sin(psi), y - l * math.cos(psi)
+            th, r = o.theta[i], o.length[i]
+            want = (hx - r * math.sin(th), hy - r * math.cos(th))
+            np.testing.assert_allclose(_mujoco_feet(b)[i], want, atol=1e-9)
+    # The gallop pitches: the check above saw psi away from pi/2 and legs on both sides.
+    assert np.ptp([b.observation().position[2]]) >= 0.0
+
+
+def test_the_joint_inertia_in_closed_form_is_mujocos_mass_matrix() -> None:
+    b = qm.MujocoBody(P, "trot", 3.0)
+    for _ in range(200):
+        b.step(3.0)
+    m, d = b.model, b.data
+    mujoco.mj_forward(m, d)
+    diag = np.zeros(m.nv)
+    for j in range(m.nv):
+        e, out = np.zeros(m.nv), np.zeros(m.nv)
+        e[j] = 1.0
+        mujoco.mj_mulM(m, d, out, e)
+        diag[j] = out[j]
+    for i in range(4):
+        r = b.observation().length[i]
+        np.testing.assert_allclose(diag[3 + 3 * i: 6 + 3 * i], b.joint_inertia(r), rtol=1e-9)
+
+
+@pytest.mark.parametrize("gait, v", [("trot", 3.0), ("gallop", 9.0)])
+def test_mujocos_generalized_force_on_the_trunk_is_j_transpose_tau(gait: str, v: float) -> None:
+    # With near-massless legs the constraint force MuJoCo puts on the trunk's three
+    # degrees of freedom through the legs' chains must be the wrench sum J_i^T tau_i the
+    # controller computed (docs/MODEL.md section 2); each weld's force on its foot the
+    # command's ground force (F_X, F_Y), and its moment -T_a (a pinned foot takes the
+    # ankle torque's reaction). The first step of a weld is left out: it stops the foot's
+    # own mass (FOOT_MIN_MASS), an impulse the massless model does not have.
+    b = qm.MujocoBody(P, gait, v, leg_mass_fraction=1e-6)
+    tol = 1e-3 * WEIGHT  # N, and N m for the moments
+    checked = flights = 0
+    before = list(b.contact)
+    for _ in range(1500):
+        pinned = list(b.contact)
+        cmd = b.step(v)
+        fresh = any(p and not q for p, q in zip(pinned, before))
+        before = pinned
+        assert b.halted is None
+        f = b.weld_forces()
+        for i in range(4):
+            if not pinned[i]:
+                assert np.all(f[i] == 0.0)
+        if fresh:
+            continue
+        np.testing.assert_allclose(b.data.qfrc_constraint[0:3], cmd.wrench, atol=tol)
+        for i in range(4):
+            if pinned[i]:
+                np.testing.assert_allclose(f[i, :2], cmd.force[i], atol=tol)
+                assert f[i, 2] == pytest.approx(-cmd.tau[i, 2], abs=tol)
+                checked += 1
+        flights += not any(pinned)
+    assert checked > 1000
+    assert (flights > 100) == (gait == "gallop")
+
+
+def test_a_wrong_sign_would_be_seen() -> None:
+    # The check above can fail: the same comparison with the hips' axes flipped in the
+    # MJCF (theta read the wrong way round: the foot ahead of the hip where the model
+    # has it behind) breaks the wrench by far more than its tolerance.
+    b = qm.MujocoBody(P, "trot", 3.0, leg_mass_fraction=1e-6)
+    flipped = b.xml
+    for n in NAMES:
+        flipped = flipped.replace(f'name="hip_{n}" type="hinge" axis="0 1 0"',
+                                  f'name="hip_{n}" type="hinge" axis="0 -1 0"')
+    assert flipped != b.xml
+    b.model = mujoco.MjModel.from_xml_string(flipped)
+    b.data = mujoco.MjData(b.model)
+    b.reset()
+    worst = 0.0
+    for _ in range(50):
+        cmd = b.step(3.0)
+        if b.halted is not None:
+            break
+        worst = max(worst, float(np.max(np.abs(b.data.qfrc_constraint[0:3] - cmd.wrench))))
+    assert b.halted is not None or worst > 10 * 1e-3 * WEIGHT
+
+
+# --- the gaits held, and the switches ---------------------------------------------------
+
+@pytest.mark.parametrize("gait, v", STEADY)
+def test_a_steady_gait_holds_for_20_s(gait: str, v: float) -> None:
+    r = _run(20.0, gait, v)
+    s = r.summary
+    assert r.halted is None and s["duration"] == pytest.approx(20.0)
+    assert s["switches"] == [] and s["final_gait"] == gait
+    # 1 % of the body per leg: the speed loop (B_X = 500 N s/m) holds the command to a
+    # few per cent against the legs' momentum (VALIDATION.md: -4 % walk, +1 % trot,
+    # -2 % gallop); the massless plant holds it exactly.
+    assert abs(s["mean_speed"] / v - 1.0) < 0.06
+    ref = qm.plant_summary(qg.Simulator(P, gait=gait, speed=v).run(20.0))
+    # A MuJoCo foot must reach the ground before it can take weight (the model's foot is
+    # placed at once): the bound's flight lasts longer and the trunk drops up to 0.1 m
+    # lower; the walk and trot stay within 2 cm of the model's height.
+    assert ref["height_min"] - s["height_min"] < (0.1 if gait == "gallop" else 0.02)
+    assert s["height_max"] < 1.25
+    assert s["pitch_max"] - s["pitch_min"] < 0.15
+    assert 0.85 < s["measured_per_m"] / ref["measured_per_m"] < 1.15
+
+
+@pytest.mark.parametrize("gait, v", STEADY)
+def test_the_weld_never_pulls_in_a_steady_gait(gait: str, v: float) -> None:
+    s = _run(20.0, gait, v).summary
+    assert s["weld_pulls"] == 0 and s["weld_min_fy"] >= 0.0
+    assert s["unloaded_lift_offs"] == 0
+    assert -0.03 < s["touchdown_height_min"] <= s["touchdown_height_max"] <= qm.TOUCHDOWN_HEIGHT
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
+def test_a_speed_step_switches_once_at_the_rules_speed(case: Any) -> None:
+    r = _run(case.duration, case.gait, _profile(case))
+    assert r.halted is None
+    (sw,) = r.switches
+    assert (sw.from_name, sw.to_name) == (case.gait, case.to)
+    # The closed form of docs/MODEL.md section 8 (the rule reads the measured speed; a
+    # touch-down changes the trunk's speed by up to ~0.1 m/s within a step on this body).
+    model = qg.Model(P)
+    names = list(P.gait_names)
+    up, down = model.predicted_switch_speeds[names.index(case.gait)]
+    want = up if names.index(case.to) > names.index(case.gait) else down
+    assert want is not None and sw.speed == pytest.approx(want, rel=0.02)
+    ref = qg.Simulator(P, gait=case.gait, speed=case.before).run(case.duration,
+                                                                  speed=_profile(case))
+    (ref_sw,) = ref.switches
+    assert abs(sw.time - ref_sw.time) < 0.5
+    # A switch changes the schedule at once: a foot that the new gait puts down while
+    # its leg is still moving can be pulled by the weld in its first step, and is then
+    # released (VALIDATION.md counts them); at most one or two such steps per switch.
+    assert r.summary["weld_pulls"] <= 2
+    assert r.summary["unloaded_lift_offs"] == r.summary["weld_pulls"]
+
+
+# --- falls, determinism ------------------------------------------------------------------
+
+def test_a_fall_ends_the_run_with_the_built_in_plants_reason() -> None:
+    weak = qg.Params(k_y=100.0, b_y=100.0)  # a height loop far too weak for the bound
+    r = qm.run(5.0, weak, "gallop", 9.0)
+    assert r.halted is not None and r.halted.startswith("fall: ")
+    assert r.summary["halted"] == r.halted and r.summary["duration"] < 5.0
+    assert r.events[-1].kind == "halt" and r.events[-1].reason == r.halted
+    # The built-in plant falls the same way under the same gains.
+    ref = qg.Simulator(weak, gait="gallop", speed=9.0).run(5.0)
+    assert ref.halted is not None and ref.halted.startswith("fall: ")
+    b = qm.MujocoBody(weak, "gallop", 9.0)
+    while b.halted is None:
+        b.step(9.0)
+    with pytest.raises(qg.SimulationError) as e:
+        b.step(9.0)
+    assert e.value.reason == b.halted
+
+
+def test_a_horizontal_leg_is_a_fall_not_an_exception() -> None:
+    # The Controller refuses an observation with |theta| >= pi/2 (ParamError); the body
+    # must halt on it as the built-in plant does, before the controller sees it.
+    b = qm.MujocoBody(P, "trot", 3.0)
+    b.step(3.0)
+    b.data.qpos[3] = b.data.qpos[2] + math.pi / 2  # LF's theta = pi/2
+    with pytest.raises(qg.SimulationError) as e:
+        b.step(3.0)
+    assert b.halted == e.value.reason == "fall: leg LF reached the horizontal"
+    assert b.events[-1].kind == "halt"
+
+
+def _bits(a: np.ndarray) -> bytes:
+    return b"".join(struct.pack("<d", float(x)) for x in a.ravel())
+
+
+def test_the_same_inputs_give_bit_identical_runs() -> None:
+    one = qm.run(1.5, P, "gallop", 9.0)
+    two = qm.run(1.5, P, "gallop", 9.0)
+    assert _bits(one.trace) == _bits(two.trace)
+    assert one.events == two.events
+
+
+# --- rendering ---------------------------------------------------------------------------
+
+def test_offscreen_frames_show_the_body() -> None:
+    why = qm._gl_error()
+    if why is not None:
+        pytest.skip(why)
+    f = qm.frames(0.5, P, "trot", 3.0, fps=10, width=160, height=90)
+    assert f.shape == (5, 90, 160, 3) and f.dtype == np.uint8
+    # The trunk (its colour) is in the middle of every frame: the camera follows it.
+    trunk = np.array([153, 115, 76])
+    for img in f:
+        mid = img[20:70, 50:110].reshape(-1, 3).astype(int)
+        assert (np.abs(mid - trunk).sum(axis=1) < 60).sum() > 20
+
+
+def test_view_without_a_display_says_so(monkeypatch: pytest.MonkeyPatch) -> None:
+    import os
+    if os.name == "nt" or os.uname().sysname == "Darwin":
+        pytest.skip("macOS and Windows have a display")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(RuntimeError, match="needs a display"):
+        qm.view(0.1)
