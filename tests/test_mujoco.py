@@ -7,6 +7,7 @@ J^T tau, the closed-form switch speeds, the built-in plant's runs, physical inva
 from __future__ import annotations
 
 import math
+import os
 import struct
 from typing import Any, Dict, Tuple
 
@@ -15,6 +16,8 @@ import pytest
 
 import quadgait as qg
 
+if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen, as quadgait.mujoco does headless
 mujoco = pytest.importorskip(
     "mujoco", reason="MuJoCo (the test extra's `mujoco`) is not installed for this Python")
 qm = pytest.importorskip("quadgait.mujoco")
@@ -211,10 +214,11 @@ def test_a_steady_gait_holds_for_20_s(gait: str, v: float) -> None:
     s = r.summary
     assert r.halted is None and s["duration"] == pytest.approx(20.0)
     assert s["switches"] == [] and s["final_gait"] == gait
-    # 1 % of the body per leg: the speed loop (B_X = 500 N s/m) holds the command to a
-    # few per cent against the legs' momentum (VALIDATION.md: -4 % walk, +1 % trot,
-    # -2 % gallop); the massless plant holds it exactly.
-    assert abs(s["mean_speed"] / v - 1.0) < 0.06
+    # 1 % of the body per leg: the weak speed loop (B_X = 500 N s/m, a 1 s time
+    # constant) holds the command only to a few per cent against the legs' momentum
+    # (VALIDATION.md measures it; the issue's prototype saw 3-7 % below); the massless
+    # plant holds it exactly.
+    assert abs(s["mean_speed"] / v - 1.0) < 0.08
     ref = qm.plant_summary(qg.Simulator(P, gait=gait, speed=v).run(20.0))
     # A MuJoCo foot must reach the ground before it can take weight (the model's foot is
     # placed at once): the bound's flight lasts longer and the trunk drops up to 0.1 m
@@ -315,7 +319,6 @@ def test_offscreen_frames_show_the_body() -> None:
 
 
 def test_view_without_a_display_says_so(monkeypatch: pytest.MonkeyPatch) -> None:
-    import os
     if os.name == "nt" or os.uname().sysname == "Darwin":
         pytest.skip("macOS and Windows have a display")
     monkeypatch.delenv("DISPLAY", raising=False)

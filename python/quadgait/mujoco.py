@@ -54,6 +54,14 @@ import numpy.typing as npt
 from . import _core
 from ._core import Controller, Event, Observation, ParamError, Params, SpeedProfile
 
+import os as _os
+
+# Headless (no display named): render offscreen through EGL unless told otherwise. MuJoCo
+# reads MUJOCO_GL when it is first imported, so this only acts if it was not yet.
+if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")) and _os.name == "posix" \
+        and _os.uname().sysname == "Linux":
+    _os.environ.setdefault("MUJOCO_GL", "egl")
+
 try:  # MuJoCo ships no type stubs.
     import mujoco as _mj  # type: ignore[import-not-found, import-untyped, unused-ignore]
 except ImportError as _e:  # pragma: no cover - exercised only without the extra
@@ -520,8 +528,13 @@ class MujocoBody:
             rate = min(max((target[i] - prev[i]) / dt, -rate_max), rate_max)
             ctrl[3 * i] = mh * clip(ww * (target[i] - th) + w2 * (rate - thd), acc_max)
             hy = q[1] + self._l[i] * math.sin(q[2])
-            r_d = self._swing_length(phase[i], beta, hy, target[i], stance_now[i])
-            r_rate = (r_d - self._prev_length[i]) / dt if self._was_swinging[i] else 0.0
+            # A leg waiting for the ground reaches along its own line (its angle may lag
+            # the stance reference); its target is then state-dependent, so no rate is
+            # fed forward from it.
+            waiting = stance_now[i]
+            r_d = self._swing_length(phase[i], beta, hy, th if waiting else target[i], waiting)
+            r_rate = ((r_d - self._prev_length[i]) / dt
+                      if self._was_swinging[i] and not waiting else 0.0)
             r_rate = min(max(r_rate, -len_rate_max), len_rate_max)
             self._prev_length[i] = r_d
             ctrl[3 * i + 1] = mk * clip(ww * (r_d - r[i]) + w2 * (r_rate - v[4 + 3 * i]),
@@ -797,7 +810,7 @@ def plant_summary(result: Any) -> Dict[str, Any]:
         "mean_speed": s["mean_speed"], "mean_speed_last_quarter": s["mean_speed_last_quarter"],
         "height_min": float(np.min(result.y)), "height_max": float(np.max(result.y)),
         "pitch_min": float(np.min(result.psi)), "pitch_max": float(np.max(result.psi)),
-        "peak_force": float(np.max(result.force_y) / weight),
+        "peak_force": float(np.nanmax(result.force_y) / weight),  # NaN: legs in swing
         "muscle_theta_per_m": e["muscle_theta_per_m"], "basal_per_m": e["basal_per_m"],
         "measured_per_m": e["measured_per_m"], "cost_of_transport": e["cost_of_transport"],
         "switches": [{"time": w.time, "from_name": w.from_name, "to_name": w.to_name,
