@@ -44,6 +44,12 @@ def _steady(args: Tuple[str, float, float, float, str]) -> Dict[str, Any]:
     td = [int(round(e.time / qg.Params().dt)) - 1 for e in r.events if e.kind == "touch_down"]
     jumps = [xdot[k] - xdot[k - 1] for k in td if 1 <= k < len(xdot)]
     s["touchdown_dxdot"] = float(np.mean(jumps)) if jumps else math.nan
+    # In a periodic steady state the mean external force is zero, and the controller's
+    # mean forward force is B_X (v_d - mean v): the speed lost is the mean of (commanded
+    # minus weld) F_X over B_X. The legs' share of the trunk's forward force, per step.
+    fx_w = sum(r[f"weld_fx_{n}"] for n in qg.LEG_NAMES)
+    fx_c = sum(r[f"force_x_{n}"] * r[f"contact_{n}"] for n in qg.LEG_NAMES)
+    s["deficit_from_forces"] = float(np.mean(fx_c - fx_w)) / qg.Params().control.b_x
     return s
 
 
@@ -128,16 +134,18 @@ def main() -> None:
                 for comp in qm.COMPENSATIONS]
         res2 = list(pool.map(_steady, jobs))
         print("| gait | leg mass per leg | compensation | mean speed / command - 1 | "
+              "mean (commanded - weld) F_X / B_X | "
               "trunk height min (m) | pitch psi range (rad) | least psi in flight (rad) | "
-              "speed change at a touch-down (m/s) |\n|---|---|---|---|---|---|---|---|")
+              "speed change at a touch-down (m/s) |\n|---|---|---|---|---|---|---|---|---|")
         for (g, v, _, f, comp), s in zip(jobs, res2):
             if s["halted"]:
                 print(f"| {g} {v:g} m/s | {f * 100:g} % | {comp} | halted: {s['halted']} "
-                      "| | | | |")
+                      "| | | | | |")
                 continue
             fl = s["flight_pitch_min"]
             print(f"| {g} {v:g} m/s | {f * 100:g} % ({s['leg_mass']:g} kg) | {comp} | "
-                  f"{(s['mean_speed'] / v - 1) * 100:+.2f} % | {s['height_min']:.3f} | "
+                  f"{(s['mean_speed'] / v - 1) * 100:+.2f} % | "
+                  f"{-s['deficit_from_forces'] / v * 100:+.2f} % | {s['height_min']:.3f} | "
                   f"{s['pitch_min']:.4f} - {s['pitch_max']:.4f} | "
                   f"{'-' if math.isnan(fl) else f'{fl:.4f}'} | {s['touchdown_dxdot']:+.4f} |")
         print()

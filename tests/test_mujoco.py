@@ -325,3 +325,42 @@ def test_view_without_a_display_says_so(monkeypatch: pytest.MonkeyPatch) -> None
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     with pytest.raises(RuntimeError, match="needs a display"):
         qm.view(0.1)
+
+
+# --- leg mass ----------------------------------------------------------------------------
+
+def _force_deficit(r: Any) -> float:
+    """Speed lost by the momentum balance: mean (commanded - weld) F_X over B_X, m/s."""
+    fw = sum(r[f"weld_fx_{n}"] for n in NAMES)
+    fc = sum(r[f"force_x_{n}"] * r[f"contact_{n}"] for n in NAMES)
+    return float(np.mean(fc - fw)) / P.control.b_x
+
+
+def test_heavier_legs_cost_speed_by_the_momentum_balance_and_feedforward_restores_it() -> None:
+    light = _run(8.0, "trot", 3.0, leg_mass_fraction=0.002)
+    heavy = _run(8.0, "trot", 3.0, leg_mass_fraction=0.03)
+    lost_light = 3.0 - light.summary["mean_speed"]
+    lost_heavy = 3.0 - heavy.summary["mean_speed"]
+    assert 0.0 < lost_light < lost_heavy
+    assert lost_heavy > 5 * lost_light  # about in proportion to the leg mass (15x)
+    # A P-only speed loop in a periodic state: B_X (v_d - mean v) is what the legs took
+    # of the commanded forward force (the run starts at 3 m/s, so 8 s is near periodic).
+    for r, lost in ((light, lost_light), (heavy, lost_heavy)):
+        assert abs(_force_deficit(r) - lost) < 0.2 * lost + 0.005
+    ff = _run(8.0, "trot", 3.0, leg_mass_fraction=0.03, compensation="feedforward")
+    assert abs(3.0 - ff.summary["mean_speed"]) < 0.25 * lost_heavy
+    # The legs' mass in the controller's model: no height sag from the legs' weight.
+    model = _run(8.0, "walk", 1.0, leg_mass_fraction=0.03, compensation="model")
+    none = _run(8.0, "walk", 1.0, leg_mass_fraction=0.03)
+    assert abs(model.summary["height_min"] - 1.2) < 0.5 * abs(none.summary["height_min"] - 1.2)
+
+
+def test_the_bound_pitches_nose_down_in_flight_with_the_legs_mass() -> None:
+    drops = []
+    for frac in (0.002, 0.03):
+        r = _run(3.0, "gallop", 9.0, leg_mass_fraction=frac)
+        contact = np.stack([r[f"contact_{n}"] for n in NAMES], axis=1) > 0.5
+        flight = ~contact.any(axis=1)
+        assert flight.mean() > 0.3
+        drops.append(math.pi / 2 - float(r["psi"][flight].min()))
+    assert 0.0 < drops[0] < 0.05 and drops[1] > 5 * drops[0]
