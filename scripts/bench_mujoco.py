@@ -2,7 +2,7 @@
 
     python scripts/bench_mujoco.py [--seconds 10] [--repeat 15]
 
-Needs the quadgait wheel and `mujoco` (PyPI; not a test dependency). Prints a Markdown
+Needs the quadgait wheel and `mujoco` (PyPI; the `mujoco` extra). Prints a Markdown
 table for BENCHMARKS.md: the median and best time per step over `--repeat` runs of
 `--seconds` of model time (1 ms steps) for
 

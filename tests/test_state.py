@@ -430,5 +430,7 @@ def test_the_docs_table_is_the_layout() -> None:
 def test_the_docs_example_runs() -> None:
     text = (ROOT / "docs" / "PYTHON.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
-    assert len(blocks) == 1
-    exec(compile(blocks[0], "docs/PYTHON.md", "exec"), {})
+    # The state's example, and quadgait.mujoco's (MuJoCo is a test dependency).
+    assert len(blocks) == 2 and "quadgait.mujoco" not in blocks[0]
+    for block in blocks:
+        exec(compile(block, "docs/PYTHON.md", "exec"), {})
