@@ -374,6 +374,7 @@ class MujocoBody:
         self._was_swinging = [False] * 4
         self._disturbance = [0.0, 0.0, 0.0]
         self._ff_wrench = [0.0, 0.0, 0.0]
+        self.applied_tau: List[List[float]] = [[0.0] * 3 for _ in range(4)]
         _mj.mj_forward(self.model, d)
 
     @property
@@ -505,6 +506,7 @@ class MujocoBody:
         tau = cmd.tau.tolist()
         if self.compensation == "feedforward":
             self._add_feedforward(tau, theta, r, q[2] + math.pi / 2)
+        self.applied_tau = tau  # the stance efforts sent (the command's, plus feed-forward)
         target = cmd.hip_target.tolist()
         prev = self._prev_target if self._prev_target is not None else target
         self._prev_target = target
@@ -637,7 +639,7 @@ TRACE_COLUMNS: Tuple[str, ...] = (
 """Columns of ``MujocoRun.trace``, one row per step (the state after it; forces and
 efforts of the step): s, m, m, rad, m/s, m/s, rad/s, m/s, ladder index, rad x 4, m x 4,
 0/1 x 4, the weld's ground force on each foot (N, N, N m), the command's ground force
-(N), the command's efforts (N m, N, N m)."""
+(N), the stance efforts applied (the command's, plus any feed-forward; N m, N, N m)."""
 
 
 @dataclass
@@ -712,7 +714,7 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
         f = body.weld_forces()
         q = body.data.qpos.tolist()
         qv = body.data.qvel.tolist()
-        tau = cmd.tau
+        tau = body.applied_tau
         # Energies of docs/MODEL.md section 7 at the start-of-step rates, in the gait in
         # force at the start of the step.
         beta = betas[gait_before]
@@ -721,7 +723,7 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
             thd = vel[3 + 3 * i] - vel[2]
             muscle += b_visc * thd * thd * p.dt
             if contact_before[i]:
-                tl = tau[i].tolist()
+                tl = tau[i]
                 mech += (abs(tl[0] * vel[3 + 3 * i]) + abs(tl[1] * vel[4 + 3 * i])
                          + abs(tl[2] * vel[5 + 3 * i])) * p.dt
         for e in body.events:
@@ -744,7 +746,7 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
         trace[k] = ([body.time, q[0], q[1], q[2] + math.pi / 2, qv[0], qv[1], qv[2], v_cmd,
                      body.controller.gait] + theta + length + [float(c) for c in body.contact]
                     + f.T.ravel().tolist() + force.T.ravel().tolist()
-                    + np.asarray(cmd.tau).T.ravel().tolist())
+                    + np.asarray(tau).T.ravel().tolist())
         if body.halted is not None:
             break
     trace = trace[:steps]
