@@ -364,3 +364,32 @@ def test_the_bound_pitches_nose_down_in_flight_with_the_legs_mass() -> None:
         assert flight.mean() > 0.3
         drops.append(math.pi / 2 - float(r["psi"][flight].min()))
     assert 0.0 < drops[0] < 0.05 and drops[1] > 5 * drops[0]
+
+
+def test_in_flight_the_trunk_turns_by_the_legs_angular_momentum() -> None:
+    # The explanation of the bound's nose-down flight: with no foot down, the angular
+    # momentum of the whole robot about its centre of mass is conserved (MuJoCo's own
+    # subtree momentum), so the trunk's own (I psidot) changes only by what the swinging
+    # legs take.
+    b = qm.MujocoBody(P, "gallop", 9.0, leg_mass_fraction=0.03)
+    trunk = mujoco.mj_name2id(b.model, mujoco.mjtObj.mjOBJ_BODY, "trunk")
+    total, own, flight = [], [], []
+    for _ in range(1400):
+        b.step(9.0)
+        mujoco.mj_forward(b.model, b.data)
+        mujoco.mj_subtreeVel(b.model, b.data)
+        total.append(float(b.data.subtree_angmom[trunk][1]))
+        own.append(P.body.inertia * float(b.data.qvel[2]))
+        flight.append(not any(b.contact))
+    runs, start = [], None
+    for k, f in enumerate(flight + [False]):
+        if f and start is None:
+            start = k
+        elif not f and start is not None:
+            if k - start > 100:
+                runs.append((start + 1, k))
+            start = None
+    assert len(runs) >= 3
+    for a, c in runs:
+        assert np.ptp(own[a:c]) > 50.0  # N m s: the trunk's own pitch momentum swings
+        assert np.ptp(total[a:c]) < 0.03 * np.ptp(own[a:c])
