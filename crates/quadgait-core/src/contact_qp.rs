@@ -1,6 +1,6 @@
 //! The contact-aware force distribution (`control.distribution = "contact_qp"`): the
 //! stance efforts whose wrench comes closest to the PD wrench among those a real foot can
-//! deliver, by one quadratic program a step ([`crate::qp`]).
+//! deliver, by one quadratic program a step.
 //!
 //! Variables: the efforts `tau_i = [T_h, T_k, T_a]` of each stance leg (`[T_h, T_k]`
 //! without ankle torque, `T_a = 0`), at most 12. Objective:
@@ -17,6 +17,17 @@
 //!
 //! The point `F_Y = f_min, F_X = 0, T_a = 0` satisfies every constraint of a leg, so the
 //! program is always feasible; what it cannot produce is the shortfall `w - sum J^T tau`.
+//!
+//! The solve uses the program's structure: the Hessian is `eps I + B^T B` with `B = S A`
+//! of rank 3, and every limit touches one leg's 2 or 3 efforts. It is Goldfarb and
+//! Idnani's dual active-set method (the one [`crate::qp`] implements densely) in which
+//! each point of the path is the minimiser with the active limits held as equalities,
+//! found leg by leg: the active rows of a leg fix part of its efforts, the rest are free,
+//! and the free efforts of all legs meet in one system of size at most 3 (a 3 x 3 one in
+//! the wrench's space when there are more than 3 of them). About a thousand instructions
+//! an iteration against the dense solver's ten thousand, with nothing 12 x 12 zeroed or
+//! factored. Where it gives up (rows that rounding leaves dependent, the iteration
+//! limit) the dense solver takes the same problem ([`dense_problem`]).
 
 use crate::qp::{self, Problem, MAX_CONSTRAINTS, MAX_VARS};
 use crate::trunk_control::LegEfforts;
@@ -78,36 +89,718 @@ pub struct QpEfforts {
     pub iterations: u32,
 }
 
-/// The minimiser of `|S (A x - w)|^2 + eps |x|^2` (A's columns in `a`, `s2` the squared
-/// diagonal of S): `x = A^T S y` with `(S A A^T S + eps I) y = S w`, a 3 x 3 Cholesky
-/// solve. None if that system is not positive definite (non-finite input).
-fn free_minimum(
-    a: &[[f64; 3]; MAX_VARS],
-    n: usize,
-    s2: &[f64; 3],
-    rhs: &Vector3<f64>,
+/// Most limits of one leg.
+const MAX_ROWS: usize = 5;
+
+/// Most active-set iterations of the structured solve before it hands the problem to the
+/// dense solver ([`crate::qp`]): far more than a step needs (about one per binding limit).
+const MAX_ITERATIONS: u32 = 40;
+
+/// A limit's row is taken as a combination of its leg's active rows when what is left of
+/// it after projecting them out is below this fraction of its length.
+const DEPENDENT: f64 = 1e-9;
+
+/// One stance leg of the structured solve, in its own efforts (three entries; the third
+/// zero without ankle torque).
+#[derive(Clone, Copy)]
+struct Leg {
+    /// Efforts: 3, or 2 without ankle torque.
+    nv: usize,
+    /// Column v of B_i = S A_i: the scaled wrench of one unit of effort v.
+    b: [[f64; 3]; 3],
+    /// Limit rows `rows[j] . tau_i >= rhs[j]` and their kinds.
+    rows: [[f64; 3]; MAX_ROWS],
+    rhs: [f64; MAX_ROWS],
+    kind: [ActiveConstraint; MAX_ROWS],
+    nrows: usize,
+    /// The active rows (indices into `rows`) and their multipliers.
+    act: [usize; 3],
+    u: [f64; 3],
+    nact: usize,
+    /// The efforts.
+    x: [f64; 3],
+}
+
+impl Leg {
+    /// `B_i v`: the scaled wrench of efforts v.
+    #[inline]
+    fn apply(&self, v: &[f64; 3]) -> [f64; 3] {
+        let b = &self.b;
+        [
+            b[0][0] * v[0] + b[1][0] * v[1] + b[2][0] * v[2],
+            b[0][1] * v[0] + b[1][1] * v[1] + b[2][1] * v[2],
+            b[0][2] * v[0] + b[1][2] * v[1] + b[2][2] * v[2],
+        ]
+    }
+}
+
+/// Three 3-vectors (a basis, or a triangular factor's rows).
+type Mat3 = [[f64; 3]; 3];
+
+#[inline]
+fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Gram-Schmidt on a leg's active rows: orthonormal `q` and upper-triangular `r` with
+/// `row[act[j]] = sum_l r[l][j] q[l]`. None if a row is (nearly) a combination of the
+/// ones before it.
+#[inline]
+fn leg_qr(leg: &Leg) -> Option<(Mat3, Mat3)> {
+    let mut q = [[0.0; 3]; 3];
+    let mut r = [[0.0; 3]; 3];
+    for j in 0..leg.nact {
+        let c = &leg.rows[leg.act[j]];
+        let mut v = *c;
+        for l in 0..j {
+            let s = dot3(&q[l], &v);
+            r[l][j] = s;
+            for e in 0..3 {
+                v[e] -= s * q[l][e];
+            }
+        }
+        let h = libm::sqrt(dot3(&v, &v));
+        if h.is_nan() || h <= DEPENDENT * libm::sqrt(dot3(c, c)) {
+            return None;
+        }
+        r[j][j] = h;
+        for e in 0..3 {
+            q[j][e] = v[e] / h;
+        }
+    }
+    Some((q, r))
+}
+
+/// The minimiser with each leg's active rows held as equalities, and their multipliers.
+/// With `Q_i R_i` each leg's active rows, `x0_i = Q_i beta_i` the least-norm efforts on
+/// them, `N_i` an orthonormal basis of what they leave free and `r` the free dimensions
+/// in all: for `r <= 3`, `x = x0 + N y` with `(eps I + (B N)^T B N) y = (B N)^T (c - B
+/// x0)` (r x r), the multipliers `R^-1 Q^T (eps x + B^T (B x - c))`; for `r > 3` the same
+/// point as `x = x0 + P B^T mu`, `(eps I + B P B^T) mu = c - B x0` (3 x 3, `P = N N^T`),
+/// the multipliers `eps R^-1 (beta - Q^T B^T mu)`. The second form multiplies mu by `B`,
+/// so it is taken only when `B P B^T` is well conditioned (mu of the size of the
+/// efforts); where it is not, the wrench cannot be produced, which needs `r < 3`, or
+/// the stance legs are degenerate (None: the dense solver takes over).
+/// Writes `xs` (efforts) and `us` (multipliers, in each leg's active order). None also
+/// if a leg's active rows are dependent or the system is not positive definite.
+fn equality_solve(
+    legs: &[Leg],
+    c: &[f64; 3],
     eps: f64,
-) -> Option<[f64; MAX_VARS]> {
-    // M = S A A^T S + eps I (symmetric), z = S w; y = M^-1 z; x = A^T S y.
-    let s = [libm::sqrt(s2[0]), libm::sqrt(s2[1]), libm::sqrt(s2[2])];
-    let mut mm = Matrix3::zeros();
-    for col in a.iter().take(n) {
-        for r in 0..3 {
-            for c in 0..3 {
-                mm[(r, c)] += s[r] * col[r] * col[c] * s[c];
+    xs: &mut [[f64; 3]; NUM_LEGS],
+    us: &mut [[f64; 3]; NUM_LEGS],
+) -> Option<()> {
+    let mut qs = [[[0.0; 3]; 3]; NUM_LEGS];
+    let mut rs = [[[0.0; 3]; 3]; NUM_LEGS];
+    let mut betas = [[0.0; 3]; NUM_LEGS];
+    let mut r0 = *c;
+    let mut free = 0;
+    for (i, leg) in legs.iter().enumerate() {
+        free += leg.nv - leg.nact;
+        xs[i] = [0.0; 3];
+        if leg.nact == 0 {
+            continue;
+        }
+        let (q, r) = leg_qr(leg)?;
+        let mut beta = [0.0; 3];
+        for j in 0..leg.nact {
+            let mut s = leg.rhs[leg.act[j]];
+            for l in 0..j {
+                s -= r[l][j] * beta[l];
+            }
+            beta[j] = s / r[j][j];
+        }
+        let x0 = &mut xs[i];
+        for l in 0..leg.nact {
+            for e in 0..3 {
+                x0[e] += beta[l] * q[l][e];
+            }
+        }
+        let bx0 = leg.apply(x0);
+        for e in 0..3 {
+            r0[e] -= bx0[e];
+        }
+        qs[i] = q;
+        rs[i] = r;
+        betas[i] = beta;
+    }
+    if free > 3 && dual_solve(legs, eps, &qs, &rs, &betas, &r0, xs, us).is_some() {
+        return Some(());
+    }
+    primal_solve(legs, c, eps, &qs, &rs, &r0, xs, us)
+}
+
+/// [`equality_solve`] with many free efforts: the 3 x 3 system of
+/// `B P B^T = B B^T - (B Q)(B Q)^T`. None (and `xs` untouched) if it is ill conditioned.
+#[allow(clippy::too_many_arguments)]
+fn dual_solve(
+    legs: &[Leg],
+    eps: f64,
+    qs: &[[[f64; 3]; 3]; NUM_LEGS],
+    rs: &[[[f64; 3]; 3]; NUM_LEGS],
+    betas: &[[f64; 3]; NUM_LEGS],
+    r0: &[f64; 3],
+    xs: &mut [[f64; 3]; NUM_LEGS],
+    us: &mut [[f64; 3]; NUM_LEGS],
+) -> Option<()> {
+    let mut m = [[0.0; 3]; 3];
+    for (i, leg) in legs.iter().enumerate() {
+        for bv in &leg.b {
+            for (e, row) in m.iter_mut().enumerate() {
+                for f in 0..=e {
+                    row[f] += bv[e] * bv[f];
+                }
+            }
+        }
+        for ql in &qs[i][..leg.nact] {
+            let bq = leg.apply(ql);
+            for (e, row) in m.iter_mut().enumerate() {
+                for f in 0..=e {
+                    row[f] -= bq[e] * bq[f];
+                }
             }
         }
     }
-    for d in 0..3 {
-        mm[(d, d)] += eps;
+    let trace = m[0][0] + m[1][1] + m[2][2];
+    for (d, row) in m.iter_mut().enumerate() {
+        row[d] += eps;
     }
-    let z = Vector3::new(s[0] * rhs[0], s[1] * rhs[1], s[2] * rhs[2]);
-    let y = mm.cholesky()?.solve(&z);
-    let mut x = [0.0; MAX_VARS];
-    for (v, col) in a.iter().enumerate().take(n) {
-        x[v] = col[0] * s[0] * y[0] + col[1] * s[1] * y[1] + col[2] * s[2] * y[2];
+    let (mu, det) = solve3(&m, r0)?;
+    if det.is_nan() || det < WELL_CONDITIONED * trace * trace * trace {
+        return None;
     }
-    Some(x)
+    for (i, leg) in legs.iter().enumerate() {
+        let t = [
+            dot3(&leg.b[0], &mu),
+            dot3(&leg.b[1], &mu),
+            dot3(&leg.b[2], &mu),
+        ];
+        let x = &mut xs[i];
+        for e in 0..3 {
+            x[e] += t[e];
+        }
+        if leg.nact == 0 {
+            continue;
+        }
+        let (q, beta) = (&qs[i], &betas[i]);
+        let mut w = [0.0; 3];
+        for l in 0..leg.nact {
+            let qt = dot3(&q[l], &t);
+            // x0 is already in x: take out t's part along the active rows.
+            for e in 0..3 {
+                x[e] -= qt * q[l][e];
+            }
+            w[l] = eps * (beta[l] - qt);
+        }
+        back_substitute(&rs[i], &w, leg.nact, &mut us[i]);
+    }
+    Some(())
+}
+
+/// [`equality_solve`] by the free efforts' own least-squares problem
+/// `min |B N y - r0|^2 + eps |y|^2`, by Givens rotations of the rows of `B N` into
+/// `sqrt(eps) I` (the normal equations are never formed, so an ill-conditioned `B N`
+/// costs no accuracy beyond its own).
+#[allow(clippy::too_many_arguments)]
+fn primal_solve(
+    legs: &[Leg],
+    c: &[f64; 3],
+    eps: f64,
+    qs: &[[[f64; 3]; 3]; NUM_LEGS],
+    rs: &[[[f64; 3]; 3]; NUM_LEGS],
+    r0: &[f64; 3],
+    xs: &mut [[f64; 3]; NUM_LEGS],
+    us: &mut [[f64; 3]; NUM_LEGS],
+) -> Option<()> {
+    let mut bn = [[0.0; 3]; MAX_VARS];
+    let mut basis = [(0usize, [0.0; 3]); MAX_VARS];
+    let mut nf = 0;
+    for (i, leg) in legs.iter().enumerate() {
+        let (vs, count) = free_basis(leg, &qs[i]);
+        for v in &vs[..count] {
+            bn[nf] = leg.apply(v);
+            basis[nf] = (i, *v);
+            nf += 1;
+        }
+    }
+    if nf > 0 {
+        let mut r = [[0.0; MAX_VARS]; MAX_VARS];
+        let se = libm::sqrt(eps);
+        for (j, row) in r.iter_mut().enumerate().take(nf) {
+            row[j] = se;
+        }
+        let mut d = [0.0; MAX_VARS];
+        for e in 0..3 {
+            let mut row = [0.0; MAX_VARS];
+            for (j, v) in row.iter_mut().enumerate().take(nf) {
+                *v = bn[j][e];
+            }
+            let mut rhs = r0[e];
+            for j in 0..nf {
+                if row[j] == 0.0 {
+                    continue;
+                }
+                let h = libm::sqrt(r[j][j] * r[j][j] + row[j] * row[j]);
+                let (cs, sn) = (r[j][j] / h, row[j] / h);
+                r[j][j] = h;
+                for k in j + 1..nf {
+                    let (a, b) = (r[j][k], row[k]);
+                    r[j][k] = cs * a + sn * b;
+                    row[k] = -sn * a + cs * b;
+                }
+                let (a, b) = (d[j], rhs);
+                d[j] = cs * a + sn * b;
+                rhs = -sn * a + cs * b;
+            }
+        }
+        let mut y = [0.0; MAX_VARS];
+        for j in (0..nf).rev() {
+            let mut s = d[j];
+            for k in j + 1..nf {
+                s -= r[j][k] * y[k];
+            }
+            y[j] = s / r[j][j];
+        }
+        for (a, (i, v)) in basis[..nf].iter().enumerate() {
+            for e in 0..3 {
+                xs[*i][e] += y[a] * v[e];
+            }
+        }
+    }
+    // The fit's residual B x - c, then each leg's gradient against its rows.
+    let mut rho = [-c[0], -c[1], -c[2]];
+    for (i, leg) in legs.iter().enumerate() {
+        let bx = leg.apply(&xs[i]);
+        for e in 0..3 {
+            rho[e] += bx[e];
+        }
+    }
+    for (i, leg) in legs.iter().enumerate() {
+        if leg.nact == 0 {
+            continue;
+        }
+        let x = &xs[i];
+        let g = [
+            eps * x[0] + dot3(&leg.b[0], &rho),
+            eps * x[1] + dot3(&leg.b[1], &rho),
+            eps * x[2] + dot3(&leg.b[2], &rho),
+        ];
+        let q = &qs[i];
+        let mut w = [0.0; 3];
+        for l in 0..leg.nact {
+            w[l] = dot3(&q[l], &g);
+        }
+        back_substitute(&rs[i], &w, leg.nact, &mut us[i]);
+    }
+    if xs[..legs.len()].iter().flatten().all(|v| v.is_finite()) {
+        Some(())
+    } else {
+        None
+    }
+}
+
+/// `B P B^T` of a well-conditioned 3 x 3 form: its determinant at least this fraction of
+/// the cube of its trace (its least eigenvalue at least that fraction of the trace, so
+/// that rounding in mu, of the size of the efforts over that eigenvalue's square root,
+/// stays near 1e-12 of them).
+const WELL_CONDITIONED: f64 = 1e-7;
+
+/// `u` with `r u = w` (r upper triangular, `n` x `n`).
+#[inline]
+fn back_substitute(r: &[[f64; 3]; 3], w: &[f64; 3], n: usize, u: &mut [f64; 3]) {
+    for j in (0..n).rev() {
+        let mut s = w[j];
+        for k in j + 1..n {
+            s -= r[j][k] * u[k];
+        }
+        u[j] = s / r[j][j];
+    }
+}
+
+/// An orthonormal basis of the efforts a leg's active rows (orthonormal `q`) leave free,
+/// and its size.
+#[inline]
+fn free_basis(leg: &Leg, q: &[[f64; 3]; 3]) -> ([[f64; 3]; 3], usize) {
+    let mut out = [[0.0; 3]; 3];
+    match (leg.nv, leg.nact) {
+        (_, 0) => {
+            for (v, o) in out.iter_mut().enumerate().take(leg.nv) {
+                o[v] = 1.0;
+            }
+        }
+        (2, 1) => out[0] = [-q[0][1], q[0][0], 0.0],
+        (3, 1) => {
+            // The axis least along q0, less its q0 part, and their cross product.
+            let q0 = &q[0];
+            let m = if libm::fabs(q0[0]) <= libm::fabs(q0[1])
+                && libm::fabs(q0[0]) <= libm::fabs(q0[2])
+            {
+                0
+            } else if libm::fabs(q0[1]) <= libm::fabs(q0[2]) {
+                1
+            } else {
+                2
+            };
+            let mut n1 = [0.0; 3];
+            n1[m] = 1.0;
+            for e in 0..3 {
+                n1[e] -= q0[m] * q0[e];
+            }
+            let h = libm::sqrt(dot3(&n1, &n1));
+            for v in n1.iter_mut() {
+                *v /= h;
+            }
+            out[0] = n1;
+            out[1] = cross(q0, &n1);
+        }
+        (3, 2) => out[0] = cross(&q[0], &q[1]),
+        _ => {}
+    }
+    (out, leg.nv.saturating_sub(leg.nact))
+}
+
+#[inline]
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `m^-1 b` for a symmetric 3 x 3 `m` (lower triangle used) by Cholesky, and `m`'s
+/// determinant; None if it is not positive definite.
+#[inline]
+fn solve3(m: &[[f64; 3]; 3], b: &[f64; 3]) -> Option<([f64; 3], f64)> {
+    let l00 = m[0][0];
+    if l00.is_nan() || l00 <= 0.0 {
+        return None;
+    }
+    let l00 = libm::sqrt(l00);
+    let l10 = m[1][0] / l00;
+    let l20 = m[2][0] / l00;
+    let d1 = m[1][1] - l10 * l10;
+    if d1.is_nan() || d1 <= 0.0 {
+        return None;
+    }
+    let l11 = libm::sqrt(d1);
+    let l21 = (m[2][1] - l20 * l10) / l11;
+    let d2 = m[2][2] - l20 * l20 - l21 * l21;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    let l22 = libm::sqrt(d2);
+    let y0 = b[0] / l00;
+    let y1 = (b[1] - l10 * y0) / l11;
+    let y2 = (b[2] - l20 * y0 - l21 * y1) / l22;
+    let x2 = y2 / l22;
+    let x1 = (y1 - l21 * x2) / l11;
+    let x0 = (y0 - l10 * x1 - l20 * x2) / l00;
+    Some(([x0, x1, x2], l00 * l00 * d1 * d2))
+}
+
+/// The most violated limit not active (relative to its scale, above 1e-13, the dense
+/// solver's test), as (leg, row).
+#[inline]
+fn most_violated(legs: &[Leg]) -> Option<(usize, usize)> {
+    let mut worst = 1e-13;
+    let mut pick = None;
+    for (i, leg) in legs.iter().enumerate() {
+        'rows: for j in 0..leg.nrows {
+            for &a in &leg.act[..leg.nact] {
+                if a == j {
+                    continue 'rows;
+                }
+            }
+            let cx = dot3(&leg.rows[j], &leg.x);
+            let b = leg.rhs[j];
+            let viol = (b - cx) / (1.0 + libm::fabs(b) + libm::fabs(cx));
+            if viol > worst {
+                worst = viol;
+                pick = Some((i, j));
+            }
+        }
+    }
+    pick
+}
+
+/// Removes active slot `k` of a leg.
+#[inline]
+fn drop_slot(leg: &mut Leg, k: usize) {
+    for s in k..leg.nact - 1 {
+        leg.act[s] = leg.act[s + 1];
+        leg.u[s] = leg.u[s + 1];
+    }
+    leg.nact -= 1;
+}
+
+/// Goldfarb and Idnani's dual active-set method on the legs' structure: from the free
+/// minimum, add the most violated limit, moving along the path on which its multiplier
+/// grows and dropping limits whose multipliers reach zero, each point of the path found
+/// by [`equality_solve`] (the path is affine in the multiplier between changes of the
+/// active set, so one solve gives its end and the drop points are interpolated). Returns
+/// the iterations, or None (dependent rows that cannot be resolved, iteration limit,
+/// non-finite numbers) for the dense solver to take over.
+fn structured_solve(legs: &mut [Leg], c: &[f64; 3], eps: f64) -> Option<u32> {
+    let k = legs.len();
+    let mut xs = [[0.0; 3]; NUM_LEGS];
+    let mut us = [[0.0; 3]; NUM_LEGS];
+    let mut iterations = 0u32;
+    while let Some((ip, jp)) = most_violated(legs) {
+        // The multiplier of the added limit along the path.
+        let mut tp = 0.0;
+        loop {
+            iterations += 1;
+            if iterations > MAX_ITERATIONS {
+                return None;
+            }
+            let leg = &mut legs[ip];
+            // (A fourth row in three efforts is dependent.)
+            let pushed = leg.nact < 3;
+            if pushed {
+                leg.act[leg.nact] = jp;
+                leg.u[leg.nact] = tp;
+                leg.nact += 1;
+            }
+            let independent = pushed && leg_qr(leg).is_some();
+            if independent {
+                equality_solve(&legs[..k], c, eps, &mut xs, &mut us)?;
+                // The first multiplier (other than the new one's) to reach zero on the
+                // way from the current point (s = 0) to the solve's (s = 1).
+                let mut s = 1.0;
+                let mut drop = None;
+                for (i, leg) in legs.iter().enumerate() {
+                    let last = if i == ip { leg.nact - 1 } else { leg.nact };
+                    for slot in 0..last {
+                        let (u0, u1) = (leg.u[slot], us[i][slot]);
+                        if u1 < 0.0 {
+                            let sk = u0 / (u0 - u1);
+                            if sk < s {
+                                s = sk;
+                                drop = Some((i, slot));
+                            }
+                        }
+                    }
+                }
+                match drop {
+                    None => {
+                        for (i, leg) in legs.iter_mut().enumerate() {
+                            leg.x = xs[i];
+                            leg.u = us[i];
+                        }
+                        if !legs.iter().all(|l| l.x.iter().all(|v| v.is_finite())) {
+                            return None;
+                        }
+                        break;
+                    }
+                    Some((id, kd)) => {
+                        for (i, leg) in legs.iter_mut().enumerate() {
+                            for e in 0..3 {
+                                leg.x[e] += s * (xs[i][e] - leg.x[e]);
+                            }
+                            for slot in 0..leg.nact {
+                                leg.u[slot] += s * (us[i][slot] - leg.u[slot]);
+                            }
+                        }
+                        let leg = &mut legs[ip];
+                        tp = leg.u[leg.nact - 1];
+                        leg.nact -= 1;
+                        drop_slot(&mut legs[id], kd);
+                    }
+                }
+            } else {
+                // The new row is a combination of the leg's active ones: a step in the
+                // multipliers only, until one of them reaches zero.
+                if pushed {
+                    leg.nact -= 1;
+                }
+                let (q, r) = leg_qr(leg)?;
+                let np = &leg.rows[jp];
+                let mut coef = [0.0; 3];
+                for j in (0..leg.nact).rev() {
+                    let mut s = dot3(&q[j], np);
+                    for l in j + 1..leg.nact {
+                        s -= r[j][l] * coef[l];
+                    }
+                    coef[j] = s / r[j][j];
+                }
+                let mut t = f64::INFINITY;
+                let mut drop = None;
+                for slot in 0..leg.nact {
+                    if coef[slot] > 0.0 {
+                        let ts = leg.u[slot] / coef[slot];
+                        if ts < t {
+                            t = ts;
+                            drop = Some(slot);
+                        }
+                    }
+                }
+                let kd = drop?;
+                for slot in 0..leg.nact {
+                    leg.u[slot] -= t * coef[slot];
+                }
+                tp += t;
+                drop_slot(leg, kd);
+            }
+        }
+    }
+    Some(iterations)
+}
+
+/// The stance legs flagged in `candidate`, in leg order, and how many.
+#[inline]
+fn stance_legs(candidate: [bool; NUM_LEGS]) -> ([usize; NUM_LEGS], usize) {
+    let mut legs = [0usize; NUM_LEGS];
+    let mut k = 0;
+    for (i, &c) in candidate.iter().enumerate() {
+        if c {
+            legs[k] = i;
+            k += 1;
+        }
+    }
+    (legs, k)
+}
+
+/// The squared diagonal of S.
+#[inline]
+fn fit_weights(limits: &ContactLimits) -> [f64; 3] {
+    [1.0, 1.0, 1.0 / (limits.moment_scale * limits.moment_scale)]
+}
+
+/// The regularisation eps: [`REGULARISATION`] times the largest diagonal entry of
+/// `A^T S^2 A`.
+#[inline]
+fn regularisation(
+    jac: &[Matrix3<f64>; NUM_LEGS],
+    legs: &[usize],
+    per_leg: usize,
+    s2: &[f64; 3],
+) -> f64 {
+    let mut largest: f64 = 0.0;
+    for &i in legs {
+        for j in 0..per_leg {
+            let mut g = 0.0;
+            for c in 0..3 {
+                g += jac[i][(j, c)] * s2[c] * jac[i][(j, c)];
+            }
+            largest = largest.max(g);
+        }
+    }
+    REGULARISATION * largest.max(f64::MIN_POSITIVE)
+}
+
+/// The distribution as a dense [`Problem`] over the stance legs' efforts (leg by leg,
+/// `[T_h, T_k, T_a]` or `[T_h, T_k]`), with each constraint's (slot among the stance
+/// legs, kind): what [`distribute_qp`] falls back on, and a reference for tests.
+pub fn dense_problem(
+    jac: &[Matrix3<f64>; NUM_LEGS],
+    candidate: [bool; NUM_LEGS],
+    rhs: &Vector3<f64>,
+    ankle_torque: bool,
+    limits: &ContactLimits,
+) -> (Problem, [(usize, ActiveConstraint); MAX_CONSTRAINTS]) {
+    let per_leg = if ankle_torque { 3 } else { 2 };
+    let (legs, k) = stance_legs(candidate);
+    let n = k * per_leg;
+    let mut kinds = [(0usize, ActiveConstraint::MinVertical); MAX_CONSTRAINTS];
+    let mut p = Problem {
+        n,
+        ..Problem::default()
+    };
+    // Column v of A (3 x n): the wrench of one unit of effort v, row j of J_i.
+    let mut a = [[0.0; 3]; MAX_VARS];
+    for (slot, &i) in legs[..k].iter().enumerate() {
+        for j in 0..per_leg {
+            let col = &mut a[slot * per_leg + j];
+            for (c, v) in col.iter_mut().enumerate() {
+                *v = jac[i][(j, c)];
+            }
+        }
+    }
+    let s2 = fit_weights(limits);
+    for u in 0..n {
+        for v in 0..n {
+            let mut g = 0.0;
+            for c in 0..3 {
+                g += a[u][c] * s2[c] * a[v][c];
+            }
+            p.g[u][v] = g;
+        }
+        let mut lin = 0.0;
+        for c in 0..3 {
+            lin -= a[u][c] * s2[c] * rhs[c];
+        }
+        p.a[u] = lin;
+    }
+    let eps = regularisation(jac, &legs[..k], per_leg, &s2);
+    for u in 0..n {
+        p.g[u][u] += eps;
+    }
+    let mut m = 0;
+    for slot in 0..k {
+        let rows = leg_rows(&jac[legs[slot]], ankle_torque, limits);
+        for j in 0..rows.3 {
+            for v in 0..per_leg {
+                p.c[m][slot * per_leg + v] = rows.0[j][v];
+            }
+            p.b[m] = rows.1[j];
+            kinds[m] = (slot, rows.2[j]);
+            m += 1;
+        }
+    }
+    p.m = m;
+    (p, kinds)
+}
+
+/// One leg's limits `rows[j] . tau >= rhs[j]` in its efforts, their kinds, and how many.
+#[inline]
+#[allow(clippy::type_complexity)]
+fn leg_rows(
+    jac: &Matrix3<f64>,
+    ankle_torque: bool,
+    limits: &ContactLimits,
+) -> (
+    [[f64; 3]; MAX_ROWS],
+    [f64; MAX_ROWS],
+    [ActiveConstraint; MAX_ROWS],
+    usize,
+) {
+    let per_leg = if ankle_torque { 3 } else { 2 };
+    let mut fx = [0.0; 3];
+    let mut fy = [0.0; 3];
+    for v in 0..per_leg {
+        fx[v] = jac[(v, 0)];
+        fy[v] = jac[(v, 1)];
+    }
+    let mut rows = [[0.0; 3]; MAX_ROWS];
+    let mut rhs = [0.0; MAX_ROWS];
+    let mut kind = [ActiveConstraint::MinVertical; MAX_ROWS];
+    rows[0] = fy;
+    rhs[0] = limits.min_vertical_force;
+    let mut m = 1;
+    if let Some(mu) = limits.friction {
+        for (sign, k) in [
+            (-1.0, ActiveConstraint::FrictionForward),
+            (1.0, ActiveConstraint::FrictionBackward),
+        ] {
+            for v in 0..per_leg {
+                rows[m][v] = mu * fy[v] + sign * fx[v];
+            }
+            kind[m] = k;
+            m += 1;
+        }
+    }
+    if let (true, Some(h)) = (ankle_torque, limits.half_foot) {
+        for (sign, k) in [(-1.0, ActiveConstraint::Heel), (1.0, ActiveConstraint::Toe)] {
+            for v in 0..per_leg {
+                rows[m][v] = h * fy[v];
+            }
+            rows[m][2] += sign;
+            kind[m] = k;
+            m += 1;
+        }
+    }
+    (rows, rhs, kind, m)
 }
 
 /// Shares `rhs` (N, N, N m) among the legs flagged in `candidate` with Jacobians `jac`
@@ -122,14 +815,7 @@ pub fn distribute_qp(
     limits: &ContactLimits,
 ) -> QpEfforts {
     let per_leg = if ankle_torque { 3 } else { 2 };
-    let mut legs = [0usize; NUM_LEGS];
-    let mut k = 0;
-    for (i, &c) in candidate.iter().enumerate() {
-        if c {
-            legs[k] = i;
-            k += 1;
-        }
-    }
+    let (legs, k) = stance_legs(candidate);
     let none = QpEfforts {
         shortfall: [rhs[0], rhs[1], rhs[2]],
         ..QpEfforts::default()
@@ -137,117 +823,76 @@ pub fn distribute_qp(
     if k == 0 {
         return none;
     }
-    let n = k * per_leg;
-    // Column v of A (3 x n): the wrench of one unit of effort v, row j of J_i.
-    let mut a = [[0.0; 3]; MAX_VARS];
-    for (slot, &i) in legs[..k].iter().enumerate() {
-        for j in 0..per_leg {
-            let col = &mut a[slot * per_leg + j];
-            for (c, v) in col.iter_mut().enumerate() {
-                *v = jac[i][(j, c)];
-            }
-        }
-    }
-    let s2 = [1.0, 1.0, 1.0 / (limits.moment_scale * limits.moment_scale)];
-    let mut p = Problem {
-        n,
-        ..Problem::default()
+    let s2 = fit_weights(limits);
+    let s = [libm::sqrt(s2[0]), libm::sqrt(s2[1]), libm::sqrt(s2[2])];
+    let eps = regularisation(jac, &legs[..k], per_leg, &s2);
+    let c = [s[0] * rhs[0], s[1] * rhs[1], s[2] * rhs[2]];
+    let empty = Leg {
+        nv: per_leg,
+        b: [[0.0; 3]; 3],
+        rows: [[0.0; 3]; MAX_ROWS],
+        rhs: [0.0; MAX_ROWS],
+        kind: [ActiveConstraint::MinVertical; MAX_ROWS],
+        nrows: 0,
+        act: [0; 3],
+        u: [0.0; 3],
+        nact: 0,
+        x: [0.0; 3],
     };
-    let mut largest: f64 = 0.0;
-    for u in 0..n {
-        for v in 0..n {
-            let mut g = 0.0;
-            for c in 0..3 {
-                g += a[u][c] * s2[c] * a[v][c];
+    let mut st = [empty; NUM_LEGS];
+    for (leg, &i) in st.iter_mut().zip(&legs[..k]) {
+        for v in 0..per_leg {
+            for e in 0..3 {
+                leg.b[v][e] = s[e] * jac[i][(v, e)];
             }
-            p.g[u][v] = g;
         }
-        largest = largest.max(p.g[u][u]);
-        let mut lin = 0.0;
-        for c in 0..3 {
-            lin -= a[u][c] * s2[c] * rhs[c];
-        }
-        p.a[u] = lin;
+        (leg.rows, leg.rhs, leg.kind, leg.nrows) = leg_rows(&jac[i], ankle_torque, limits);
     }
-    let eps = REGULARISATION * largest.max(f64::MIN_POSITIVE);
-    for u in 0..n {
-        p.g[u][u] += eps;
-    }
-    // Constraints c . x >= b, leg by leg (`kinds` remembers which).
-    let mut kinds = [(0usize, ActiveConstraint::MinVertical); MAX_CONSTRAINTS];
-    let mut m = 0;
-    for slot in 0..k {
-        let cols = slot * per_leg..(slot + 1) * per_leg;
-        let mut fx = [0.0; MAX_VARS];
-        let mut fy = [0.0; MAX_VARS];
-        for v in cols.clone() {
-            fx[v] = a[v][0];
-            fy[v] = a[v][1];
+    // The free minimum (no limit active), then the active-set iterations.
+    let mut xs = [[0.0; 3]; NUM_LEGS];
+    let mut us = [[0.0; 3]; NUM_LEGS];
+    let structured = equality_solve(&st[..k], &c, eps, &mut xs, &mut us).and_then(|()| {
+        for (leg, x) in st.iter_mut().zip(&xs) {
+            leg.x = *x;
         }
-        p.c[m] = fy;
-        p.b[m] = limits.min_vertical_force;
-        kinds[m] = (slot, ActiveConstraint::MinVertical);
-        m += 1;
-        if let Some(mu) = limits.friction {
-            for (sign, kind) in [
-                (-1.0, ActiveConstraint::FrictionForward),
-                (1.0, ActiveConstraint::FrictionBackward),
-            ] {
-                for v in cols.clone() {
-                    p.c[m][v] = mu * fy[v] + sign * fx[v];
-                }
-                kinds[m] = (slot, kind);
-                m += 1;
-            }
-        }
-        if let (true, Some(h)) = (ankle_torque, limits.half_foot) {
-            let ta = slot * per_leg + 2;
-            for (sign, kind) in [(-1.0, ActiveConstraint::Heel), (1.0, ActiveConstraint::Toe)] {
-                for v in cols.clone() {
-                    p.c[m][v] = h * fy[v];
-                }
-                p.c[m][ta] += sign;
-                kinds[m] = (slot, kind);
-                m += 1;
-            }
-        }
-    }
-    p.m = m;
-    // The regularised least-squares efforts without the limits, by the 3 x 3 system of
-    // the push-through identity (B^T B + eps)^-1 B^T = B^T (B B^T + eps)^-1, B = S A:
-    // when they keep every limit (most steps of a walk or trot) they are the program's
-    // solution, found without the n x n factorisation.
-    let x_free = free_minimum(&a, n, &s2, rhs, eps);
-    let feasible = x_free.is_some_and(|x| {
-        (0..m).all(|r| {
-            let mut cx = 0.0;
-            for v in 0..n {
-                cx += p.c[r][v] * x[v];
-            }
-            cx >= p.b[r]
-        })
+        structured_solve(&mut st[..k], &c, eps)
     });
-    let sol = match (feasible, x_free) {
-        (true, Some(x)) => qp::Solution {
-            x,
-            u: [0.0; MAX_CONSTRAINTS],
-            active: [false; MAX_CONSTRAINTS],
-            iterations: 0,
-        },
-        _ => match qp::solve(&p) {
-            Ok(sol) => sol,
-            Err(_) => return none,
-        },
-    };
-    let mut out = QpEfforts {
-        iterations: sol.iterations,
-        ..QpEfforts::default()
-    };
+    // (Non-finite input gives non-finite efforts, which the dense solver refuses.)
+    let structured =
+        structured.filter(|_| st[..k].iter().all(|l| l.x.iter().all(|v| v.is_finite())));
+    let mut out = QpEfforts::default();
+    let mut efforts = [[0.0; 3]; NUM_LEGS];
+    match structured {
+        Some(iterations) => {
+            out.iterations = iterations;
+            for (slot, leg) in st[..k].iter().enumerate() {
+                efforts[slot] = leg.x;
+                for &a in &leg.act[..leg.nact] {
+                    out.active[legs[slot]] |= leg.kind[a] as u8;
+                }
+            }
+        }
+        None => {
+            // The dense solver, for what the structured one gave up on.
+            let (p, kinds) = dense_problem(jac, candidate, rhs, ankle_torque, limits);
+            let Ok(sol) = qp::solve(&p) else {
+                return none;
+            };
+            out.iterations = sol.iterations;
+            for (slot, e) in efforts[..k].iter_mut().enumerate() {
+                e[..per_leg].copy_from_slice(&sol.x[slot * per_leg..(slot + 1) * per_leg]);
+            }
+            for (j, &(slot, kind)) in kinds[..p.m].iter().enumerate() {
+                if sol.active[j] {
+                    out.active[legs[slot]] |= kind as u8;
+                }
+            }
+        }
+    }
     let mut total = Vector3::zeros();
     let unloaded = UNLOADED * rhs.norm();
     for (slot, &i) in legs[..k].iter().enumerate() {
-        let mut tau = [0.0; 3];
-        tau[..per_leg].copy_from_slice(&sol.x[slot * per_leg..(slot + 1) * per_leg]);
+        let tau = efforts[slot];
         let w = jac[i].tr_mul(&Vector3::from(tau));
         if w[1] < unloaded {
             continue;
@@ -256,11 +901,6 @@ pub fn distribute_qp(
         out.efforts.tau[i] = tau;
         out.efforts.force[i] = [w[0], w[1]];
         out.efforts.active[i] = true;
-    }
-    for (j, &(slot, kind)) in kinds[..m].iter().enumerate() {
-        if sol.active[j] {
-            out.active[legs[slot]] |= kind as u8;
-        }
     }
     out.efforts.wrench = [total[0], total[1], total[2]];
     out.shortfall = [rhs[0] - total[0], rhs[1] - total[1], rhs[2] - total[2]];

@@ -173,6 +173,9 @@ pub fn solve(p: &Problem) -> Result<Solution, QpError> {
             x[i] = -s;
         }
     }
+    if p.a[..n].iter().any(|v| !v.is_finite()) {
+        return Err(QpError::BadSize);
+    }
     for r in 0..m {
         if !p.b[r].is_finite() || p.c[r][..n].iter().any(|v| !v.is_finite()) {
             return Err(QpError::BadSize);

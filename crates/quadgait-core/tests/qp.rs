@@ -223,6 +223,9 @@ fn infeasible_indefinite_and_oversized_problems_are_refused() {
     assert_eq!(solve(&p), Err(QpError::NotPositiveDefinite));
     p.g[0][0] = f64::NAN;
     assert_eq!(solve(&p), Err(QpError::NotPositiveDefinite));
+    p.g[0][0] = 1.0;
+    p.a[0] = f64::NAN;
+    assert_eq!(solve(&p), Err(QpError::BadSize));
     p.n = MAX_VARS + 1;
     assert_eq!(solve(&p), Err(QpError::BadSize));
 }
