@@ -100,25 +100,51 @@ const MAX_ITERATIONS: u32 = 40;
 /// it after projecting them out is below this fraction of its length.
 const DEPENDENT: f64 = 1e-9;
 
+/// `B P B^T` counts as well conditioned when its determinant is at least this fraction
+/// of the cube of its trace: its least eigenvalue is then at least that fraction of the
+/// trace, so that rounding in mu, of the size of the efforts over that eigenvalue's square
+/// root, stays near 1e-12 of them.
+const WELL_CONDITIONED: f64 = 1e-7;
+
+/// Three 3-vectors (a basis, a factor's rows, or a symmetric matrix's lower triangle).
+type Mat3 = [[f64; 3]; 3];
+
 /// One stance leg of the structured solve, in its own efforts (three entries; the third
-/// zero without ankle torque).
+/// zero without ankle torque), with the factorisation of its active rows.
 #[derive(Clone, Copy)]
 struct Leg {
     /// Efforts: 3, or 2 without ankle torque.
     nv: usize,
     /// Column v of B_i = S A_i: the scaled wrench of one unit of effort v.
-    b: [[f64; 3]; 3],
-    /// Limit rows `rows[j] . tau_i >= rhs[j]` and their kinds.
+    b: Mat3,
+    /// `B_i B_i^T` (lower triangle).
+    bb: Mat3,
+    /// Limit rows `rows[j] . tau_i >= rhs[j]`, their kinds and number.
     rows: [[f64; 3]; MAX_ROWS],
     rhs: [f64; MAX_ROWS],
     kind: [ActiveConstraint; MAX_ROWS],
     nrows: usize,
-    /// The active rows (indices into `rows`) and their multipliers.
+    /// The active rows (indices into `rows`, also as bits of `mask`) and multipliers.
     act: [usize; 3],
     u: [f64; 3],
     nact: usize,
+    mask: u8,
     /// The efforts.
     x: [f64; 3],
+    /// The active rows as `Q R` ([`Leg::refresh`]): `row[act[j]] = sum_l r[l][j] q[l]`,
+    /// `q` orthonormal; the least-norm efforts on them `x0 = Q beta`, their wrench
+    /// `B_i x0`, and `B_i P_i B_i^T` (lower) with `P_i = I - Q Q^T`.
+    q: Mat3,
+    r: Mat3,
+    beta: [f64; 3],
+    x0: [f64; 3],
+    bx0: [f64; 3],
+    bpb: Mat3,
+}
+
+#[inline]
+fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 impl Leg {
@@ -132,57 +158,137 @@ impl Leg {
             b[0][2] * v[0] + b[1][2] * v[1] + b[2][2] * v[2],
         ]
     }
-}
 
-/// Three 3-vectors (a basis, or a triangular factor's rows).
-type Mat3 = [[f64; 3]; 3];
+    /// `B_i^T m`.
+    #[inline]
+    fn apply_t(&self, m: &[f64; 3]) -> [f64; 3] {
+        [
+            dot3(&self.b[0], m),
+            dot3(&self.b[1], m),
+            dot3(&self.b[2], m),
+        ]
+    }
 
-#[inline]
-fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// Gram-Schmidt on a leg's active rows: orthonormal `q` and upper-triangular `r` with
-/// `row[act[j]] = sum_l r[l][j] q[l]`. None if a row is (nearly) a combination of the
-/// ones before it.
-#[inline]
-fn leg_qr(leg: &Leg) -> Option<(Mat3, Mat3)> {
-    let mut q = [[0.0; 3]; 3];
-    let mut r = [[0.0; 3]; 3];
-    for j in 0..leg.nact {
-        let c = &leg.rows[leg.act[j]];
-        let mut v = *c;
-        for l in 0..j {
-            let s = dot3(&q[l], &v);
-            r[l][j] = s;
+    /// Refactors the active rows (Gram-Schmidt). False if a row is (nearly) a
+    /// combination of the ones before it; the factors are then not to be used.
+    #[inline]
+    fn refresh(&mut self) -> bool {
+        let mut bpb = self.bb;
+        let mut x0 = [0.0; 3];
+        let mut bx0 = [0.0; 3];
+        self.mask = 0;
+        for j in 0..self.nact {
+            let c = &self.rows[self.act[j]];
+            self.mask |= 1 << self.act[j];
+            let mut v = *c;
+            let mut s = self.rhs[self.act[j]];
+            for l in 0..j {
+                let d = dot3(&self.q[l], &v);
+                self.r[l][j] = d;
+                for e in 0..3 {
+                    v[e] -= d * self.q[l][e];
+                }
+                s -= d * self.beta[l];
+            }
+            let h = libm::sqrt(dot3(&v, &v));
+            if h.is_nan() || h <= DEPENDENT * libm::sqrt(dot3(c, c)) {
+                return false;
+            }
+            self.r[j][j] = h;
+            let q = [v[0] / h, v[1] / h, v[2] / h];
+            self.q[j] = q;
+            let beta = s / h;
+            self.beta[j] = beta;
+            let bq = self.apply(&q);
+            for (e, row) in bpb.iter_mut().enumerate() {
+                for f in 0..=e {
+                    row[f] -= bq[e] * bq[f];
+                }
+            }
             for e in 0..3 {
-                v[e] -= s * q[l][e];
+                x0[e] += beta * q[e];
+                bx0[e] += beta * bq[e];
             }
         }
-        let h = libm::sqrt(dot3(&v, &v));
-        if h.is_nan() || h <= DEPENDENT * libm::sqrt(dot3(c, c)) {
-            return None;
-        }
-        r[j][j] = h;
-        for e in 0..3 {
-            q[j][e] = v[e] / h;
-        }
+        self.bpb = bpb;
+        self.x0 = x0;
+        self.bx0 = bx0;
+        true
     }
-    Some((q, r))
+
+    /// `u` with `R u = w` on the active rows.
+    #[inline]
+    fn back_substitute(&self, w: &[f64; 3]) -> [f64; 3] {
+        let mut u = [0.0; 3];
+        for j in (0..self.nact).rev() {
+            let mut s = w[j];
+            for k in j + 1..self.nact {
+                s -= self.r[j][k] * u[k];
+            }
+            u[j] = s / self.r[j][j];
+        }
+        u
+    }
+
+    /// An orthonormal basis of the efforts the active rows leave free, and its size.
+    fn free_basis(&self) -> (Mat3, usize) {
+        let mut out = [[0.0; 3]; 3];
+        let q = &self.q;
+        match (self.nv, self.nact) {
+            (_, 0) => {
+                for (v, o) in out.iter_mut().enumerate().take(self.nv) {
+                    o[v] = 1.0;
+                }
+            }
+            (2, 1) => out[0] = [-q[0][1], q[0][0], 0.0],
+            (3, 1) => {
+                // The axis least along q0, less its q0 part, and their cross product.
+                let q0 = &q[0];
+                let (a0, a1, a2) = (libm::fabs(q0[0]), libm::fabs(q0[1]), libm::fabs(q0[2]));
+                let m = if a0 <= a1 && a0 <= a2 {
+                    0
+                } else if a1 <= a2 {
+                    1
+                } else {
+                    2
+                };
+                let mut n1 = [0.0; 3];
+                n1[m] = 1.0;
+                for e in 0..3 {
+                    n1[e] -= q0[m] * q0[e];
+                }
+                let h = libm::sqrt(dot3(&n1, &n1));
+                for v in n1.iter_mut() {
+                    *v /= h;
+                }
+                out[0] = n1;
+                out[1] = cross(q0, &n1);
+            }
+            (3, 2) => out[0] = cross(&q[0], &q[1]),
+            _ => {}
+        }
+        (out, self.nv.saturating_sub(self.nact))
+    }
 }
 
-/// The minimiser with each leg's active rows held as equalities, and their multipliers.
-/// With `Q_i R_i` each leg's active rows, `x0_i = Q_i beta_i` the least-norm efforts on
-/// them, `N_i` an orthonormal basis of what they leave free and `r` the free dimensions
-/// in all: for `r <= 3`, `x = x0 + N y` with `(eps I + (B N)^T B N) y = (B N)^T (c - B
-/// x0)` (r x r), the multipliers `R^-1 Q^T (eps x + B^T (B x - c))`; for `r > 3` the same
-/// point as `x = x0 + P B^T mu`, `(eps I + B P B^T) mu = c - B x0` (3 x 3, `P = N N^T`),
-/// the multipliers `eps R^-1 (beta - Q^T B^T mu)`. The second form multiplies mu by `B`,
-/// so it is taken only when `B P B^T` is well conditioned (mu of the size of the
-/// efforts); where it is not, the wrench cannot be produced, which needs `r < 3`, or
-/// the stance legs are degenerate (None: the dense solver takes over).
-/// Writes `xs` (efforts) and `us` (multipliers, in each leg's active order). None also
-/// if a leg's active rows are dependent or the system is not positive definite.
+#[inline]
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// The minimiser with each leg's active rows held as equalities, and their multipliers
+/// (in each leg's active order), into `xs` and `us`. With `x0_i` the least-norm efforts
+/// on leg i's active rows and `N_i` an orthonormal basis of what they leave free, the
+/// efforts are `x0 + N y`; `r` free dimensions in all. For `r > 3` and `B P B^T` well
+/// conditioned, `x = x0 + P B^T mu` with `(eps I + B P B^T) mu = c - B x0` (3 x 3,
+/// `P = N N^T`) and the multipliers `eps R^-1 (beta - Q^T B^T mu)`, no 1 / eps anywhere.
+/// Otherwise (the wrench out of reach of the free efforts, which needs `r < 3` or
+/// degenerate legs, and mu of the size of 1 / eps) [`primal_solve`]. None if a system is
+/// not positive definite or the efforts are not finite.
 fn equality_solve(
     legs: &[Leg],
     c: &[f64; 3],
@@ -190,124 +296,71 @@ fn equality_solve(
     xs: &mut [[f64; 3]; NUM_LEGS],
     us: &mut [[f64; 3]; NUM_LEGS],
 ) -> Option<()> {
-    let mut qs = [[[0.0; 3]; 3]; NUM_LEGS];
-    let mut rs = [[[0.0; 3]; 3]; NUM_LEGS];
-    let mut betas = [[0.0; 3]; NUM_LEGS];
     let mut r0 = *c;
     let mut free = 0;
-    for (i, leg) in legs.iter().enumerate() {
+    for leg in legs {
         free += leg.nv - leg.nact;
-        xs[i] = [0.0; 3];
-        if leg.nact == 0 {
-            continue;
-        }
-        let (q, r) = leg_qr(leg)?;
-        let mut beta = [0.0; 3];
-        for j in 0..leg.nact {
-            let mut s = leg.rhs[leg.act[j]];
-            for l in 0..j {
-                s -= r[l][j] * beta[l];
-            }
-            beta[j] = s / r[j][j];
-        }
-        let x0 = &mut xs[i];
-        for l in 0..leg.nact {
-            for e in 0..3 {
-                x0[e] += beta[l] * q[l][e];
-            }
-        }
-        let bx0 = leg.apply(x0);
         for e in 0..3 {
-            r0[e] -= bx0[e];
+            r0[e] -= leg.bx0[e];
         }
-        qs[i] = q;
-        rs[i] = r;
-        betas[i] = beta;
     }
-    if free > 3 && dual_solve(legs, eps, &qs, &rs, &betas, &r0, xs, us).is_some() {
-        return Some(());
+    if free > 3 {
+        let mut m = [[0.0; 3]; 3];
+        for leg in legs {
+            for e in 0..3 {
+                for f in 0..=e {
+                    m[e][f] += leg.bpb[e][f];
+                }
+            }
+        }
+        let trace = m[0][0] + m[1][1] + m[2][2];
+        for (d, row) in m.iter_mut().enumerate() {
+            row[d] += eps;
+        }
+        if let Some((mu, det)) = solve3(&m, &r0) {
+            if det >= WELL_CONDITIONED * trace * trace * trace {
+                for (i, leg) in legs.iter().enumerate() {
+                    let t = leg.apply_t(&mu);
+                    let mut x = [leg.x0[0] + t[0], leg.x0[1] + t[1], leg.x0[2] + t[2]];
+                    let mut w = [0.0; 3];
+                    for l in 0..leg.nact {
+                        let ql = &leg.q[l];
+                        let qt = dot3(ql, &t);
+                        for e in 0..3 {
+                            x[e] -= qt * ql[e];
+                        }
+                        w[l] = eps * (leg.beta[l] - qt);
+                    }
+                    xs[i] = x;
+                    if leg.nact > 0 {
+                        us[i] = leg.back_substitute(&w);
+                    }
+                }
+                return finite(xs, legs.len());
+            }
+        }
     }
-    primal_solve(legs, c, eps, &qs, &rs, &r0, xs, us)
+    primal_solve(legs, c, eps, &r0, xs, us)
 }
 
-/// [`equality_solve`] with many free efforts: the 3 x 3 system of
-/// `B P B^T = B B^T - (B Q)(B Q)^T`. None (and `xs` untouched) if it is ill conditioned.
-#[allow(clippy::too_many_arguments)]
-fn dual_solve(
-    legs: &[Leg],
-    eps: f64,
-    qs: &[[[f64; 3]; 3]; NUM_LEGS],
-    rs: &[[[f64; 3]; 3]; NUM_LEGS],
-    betas: &[[f64; 3]; NUM_LEGS],
-    r0: &[f64; 3],
-    xs: &mut [[f64; 3]; NUM_LEGS],
-    us: &mut [[f64; 3]; NUM_LEGS],
-) -> Option<()> {
-    let mut m = [[0.0; 3]; 3];
-    for (i, leg) in legs.iter().enumerate() {
-        for bv in &leg.b {
-            for (e, row) in m.iter_mut().enumerate() {
-                for f in 0..=e {
-                    row[f] += bv[e] * bv[f];
-                }
-            }
-        }
-        for ql in &qs[i][..leg.nact] {
-            let bq = leg.apply(ql);
-            for (e, row) in m.iter_mut().enumerate() {
-                for f in 0..=e {
-                    row[f] -= bq[e] * bq[f];
-                }
-            }
-        }
-    }
-    let trace = m[0][0] + m[1][1] + m[2][2];
-    for (d, row) in m.iter_mut().enumerate() {
-        row[d] += eps;
-    }
-    let (mu, det) = solve3(&m, r0)?;
-    if det.is_nan() || det < WELL_CONDITIONED * trace * trace * trace {
-        return None;
-    }
-    for (i, leg) in legs.iter().enumerate() {
-        let t = [
-            dot3(&leg.b[0], &mu),
-            dot3(&leg.b[1], &mu),
-            dot3(&leg.b[2], &mu),
-        ];
-        let x = &mut xs[i];
-        for e in 0..3 {
-            x[e] += t[e];
-        }
-        if leg.nact == 0 {
-            continue;
-        }
-        let (q, beta) = (&qs[i], &betas[i]);
-        let mut w = [0.0; 3];
-        for l in 0..leg.nact {
-            let qt = dot3(&q[l], &t);
-            // x0 is already in x: take out t's part along the active rows.
-            for e in 0..3 {
-                x[e] -= qt * q[l][e];
-            }
-            w[l] = eps * (beta[l] - qt);
-        }
-        back_substitute(&rs[i], &w, leg.nact, &mut us[i]);
-    }
-    Some(())
+/// Whether the first `k` legs' efforts are finite, as an Option.
+#[inline]
+fn finite(xs: &[[f64; 3]; NUM_LEGS], k: usize) -> Option<()> {
+    xs[..k]
+        .iter()
+        .flatten()
+        .all(|v| v.is_finite())
+        .then_some(())
 }
 
 /// [`equality_solve`] by the free efforts' own least-squares problem
 /// `min |B N y - r0|^2 + eps |y|^2`, by Givens rotations of the rows of `B N` into
 /// `sqrt(eps) I` (the normal equations are never formed, so an ill-conditioned `B N`
-/// costs no accuracy beyond its own).
-#[allow(clippy::too_many_arguments)]
+/// costs no accuracy beyond its own); the multipliers `R^-1 Q^T (eps x + B^T (B x - c))`.
 fn primal_solve(
     legs: &[Leg],
     c: &[f64; 3],
     eps: f64,
-    qs: &[[[f64; 3]; 3]; NUM_LEGS],
-    rs: &[[[f64; 3]; 3]; NUM_LEGS],
     r0: &[f64; 3],
     xs: &mut [[f64; 3]; NUM_LEGS],
     us: &mut [[f64; 3]; NUM_LEGS],
@@ -316,7 +369,8 @@ fn primal_solve(
     let mut basis = [(0usize, [0.0; 3]); MAX_VARS];
     let mut nf = 0;
     for (i, leg) in legs.iter().enumerate() {
-        let (vs, count) = free_basis(leg, &qs[i]);
+        xs[i] = leg.x0;
+        let (vs, count) = leg.free_basis();
         for v in &vs[..count] {
             bn[nf] = leg.apply(v);
             basis[nf] = (i, *v);
@@ -380,103 +434,26 @@ fn primal_solve(
             continue;
         }
         let x = &xs[i];
-        let g = [
-            eps * x[0] + dot3(&leg.b[0], &rho),
-            eps * x[1] + dot3(&leg.b[1], &rho),
-            eps * x[2] + dot3(&leg.b[2], &rho),
-        ];
-        let q = &qs[i];
+        let bt = leg.apply_t(&rho);
+        let g = [eps * x[0] + bt[0], eps * x[1] + bt[1], eps * x[2] + bt[2]];
         let mut w = [0.0; 3];
         for l in 0..leg.nact {
-            w[l] = dot3(&q[l], &g);
+            w[l] = dot3(&leg.q[l], &g);
         }
-        back_substitute(&rs[i], &w, leg.nact, &mut us[i]);
+        us[i] = leg.back_substitute(&w);
     }
-    if xs[..legs.len()].iter().flatten().all(|v| v.is_finite()) {
-        Some(())
-    } else {
-        None
-    }
-}
-
-/// `B P B^T` of a well-conditioned 3 x 3 form: its determinant at least this fraction of
-/// the cube of its trace (its least eigenvalue at least that fraction of the trace, so
-/// that rounding in mu, of the size of the efforts over that eigenvalue's square root,
-/// stays near 1e-12 of them).
-const WELL_CONDITIONED: f64 = 1e-7;
-
-/// `u` with `r u = w` (r upper triangular, `n` x `n`).
-#[inline]
-fn back_substitute(r: &[[f64; 3]; 3], w: &[f64; 3], n: usize, u: &mut [f64; 3]) {
-    for j in (0..n).rev() {
-        let mut s = w[j];
-        for k in j + 1..n {
-            s -= r[j][k] * u[k];
-        }
-        u[j] = s / r[j][j];
-    }
-}
-
-/// An orthonormal basis of the efforts a leg's active rows (orthonormal `q`) leave free,
-/// and its size.
-#[inline]
-fn free_basis(leg: &Leg, q: &[[f64; 3]; 3]) -> ([[f64; 3]; 3], usize) {
-    let mut out = [[0.0; 3]; 3];
-    match (leg.nv, leg.nact) {
-        (_, 0) => {
-            for (v, o) in out.iter_mut().enumerate().take(leg.nv) {
-                o[v] = 1.0;
-            }
-        }
-        (2, 1) => out[0] = [-q[0][1], q[0][0], 0.0],
-        (3, 1) => {
-            // The axis least along q0, less its q0 part, and their cross product.
-            let q0 = &q[0];
-            let m = if libm::fabs(q0[0]) <= libm::fabs(q0[1])
-                && libm::fabs(q0[0]) <= libm::fabs(q0[2])
-            {
-                0
-            } else if libm::fabs(q0[1]) <= libm::fabs(q0[2]) {
-                1
-            } else {
-                2
-            };
-            let mut n1 = [0.0; 3];
-            n1[m] = 1.0;
-            for e in 0..3 {
-                n1[e] -= q0[m] * q0[e];
-            }
-            let h = libm::sqrt(dot3(&n1, &n1));
-            for v in n1.iter_mut() {
-                *v /= h;
-            }
-            out[0] = n1;
-            out[1] = cross(q0, &n1);
-        }
-        (3, 2) => out[0] = cross(&q[0], &q[1]),
-        _ => {}
-    }
-    (out, leg.nv.saturating_sub(leg.nact))
-}
-
-#[inline]
-fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    finite(xs, legs.len())
 }
 
 /// `m^-1 b` for a symmetric 3 x 3 `m` (lower triangle used) by Cholesky, and `m`'s
 /// determinant; None if it is not positive definite.
 #[inline]
-fn solve3(m: &[[f64; 3]; 3], b: &[f64; 3]) -> Option<([f64; 3], f64)> {
-    let l00 = m[0][0];
-    if l00.is_nan() || l00 <= 0.0 {
+fn solve3(m: &Mat3, b: &[f64; 3]) -> Option<([f64; 3], f64)> {
+    let d0 = m[0][0];
+    if d0.is_nan() || d0 <= 0.0 {
         return None;
     }
-    let l00 = libm::sqrt(l00);
+    let l00 = libm::sqrt(d0);
     let l10 = m[1][0] / l00;
     let l20 = m[2][0] / l00;
     let d1 = m[1][1] - l10 * l10;
@@ -496,7 +473,7 @@ fn solve3(m: &[[f64; 3]; 3], b: &[f64; 3]) -> Option<([f64; 3], f64)> {
     let x2 = y2 / l22;
     let x1 = (y1 - l21 * x2) / l11;
     let x0 = (y0 - l10 * x1 - l20 * x2) / l00;
-    Some(([x0, x1, x2], l00 * l00 * d1 * d2))
+    Some(([x0, x1, x2], d0 * d1 * d2))
 }
 
 /// The most violated limit not active (relative to its scale, above 1e-13, the dense
@@ -506,11 +483,9 @@ fn most_violated(legs: &[Leg]) -> Option<(usize, usize)> {
     let mut worst = 1e-13;
     let mut pick = None;
     for (i, leg) in legs.iter().enumerate() {
-        'rows: for j in 0..leg.nrows {
-            for &a in &leg.act[..leg.nact] {
-                if a == j {
-                    continue 'rows;
-                }
+        for j in 0..leg.nrows {
+            if leg.mask & (1 << j) != 0 {
+                continue;
             }
             let cx = dot3(&leg.rows[j], &leg.x);
             let b = leg.rhs[j];
@@ -524,7 +499,7 @@ fn most_violated(legs: &[Leg]) -> Option<(usize, usize)> {
     pick
 }
 
-/// Removes active slot `k` of a leg.
+/// Removes active slot `k` of a leg (then [`Leg::refresh`]).
 #[inline]
 fn drop_slot(leg: &mut Leg, k: usize) {
     for s in k..leg.nact - 1 {
@@ -542,7 +517,6 @@ fn drop_slot(leg: &mut Leg, k: usize) {
 /// the iterations, or None (dependent rows that cannot be resolved, iteration limit,
 /// non-finite numbers) for the dense solver to take over.
 fn structured_solve(legs: &mut [Leg], c: &[f64; 3], eps: f64) -> Option<u32> {
-    let k = legs.len();
     let mut xs = [[0.0; 3]; NUM_LEGS];
     let mut us = [[0.0; 3]; NUM_LEGS];
     let mut iterations = 0u32;
@@ -562,9 +536,8 @@ fn structured_solve(legs: &mut [Leg], c: &[f64; 3], eps: f64) -> Option<u32> {
                 leg.u[leg.nact] = tp;
                 leg.nact += 1;
             }
-            let independent = pushed && leg_qr(leg).is_some();
-            if independent {
-                equality_solve(&legs[..k], c, eps, &mut xs, &mut us)?;
+            if pushed && leg.refresh() {
+                equality_solve(legs, c, eps, &mut xs, &mut us)?;
                 // The first multiplier (other than the new one's) to reach zero on the
                 // way from the current point (s = 0) to the solve's (s = 1).
                 let mut s = 1.0;
@@ -582,48 +555,40 @@ fn structured_solve(legs: &mut [Leg], c: &[f64; 3], eps: f64) -> Option<u32> {
                         }
                     }
                 }
-                match drop {
-                    None => {
-                        for (i, leg) in legs.iter_mut().enumerate() {
-                            leg.x = xs[i];
-                            leg.u = us[i];
-                        }
-                        if !legs.iter().all(|l| l.x.iter().all(|v| v.is_finite())) {
-                            return None;
-                        }
-                        break;
+                let Some((id, kd)) = drop else {
+                    for (i, leg) in legs.iter_mut().enumerate() {
+                        leg.x = xs[i];
+                        leg.u = us[i];
                     }
-                    Some((id, kd)) => {
-                        for (i, leg) in legs.iter_mut().enumerate() {
-                            for e in 0..3 {
-                                leg.x[e] += s * (xs[i][e] - leg.x[e]);
-                            }
-                            for slot in 0..leg.nact {
-                                leg.u[slot] += s * (us[i][slot] - leg.u[slot]);
-                            }
-                        }
-                        let leg = &mut legs[ip];
-                        tp = leg.u[leg.nact - 1];
-                        leg.nact -= 1;
-                        drop_slot(&mut legs[id], kd);
+                    break;
+                };
+                for (i, leg) in legs.iter_mut().enumerate() {
+                    for e in 0..3 {
+                        leg.x[e] += s * (xs[i][e] - leg.x[e]);
+                    }
+                    for slot in 0..leg.nact {
+                        leg.u[slot] += s * (us[i][slot] - leg.u[slot]);
                     }
                 }
+                let leg = &mut legs[ip];
+                tp = leg.u[leg.nact - 1];
+                leg.nact -= 1;
+                leg.refresh();
+                drop_slot(&mut legs[id], kd);
+                legs[id].refresh();
             } else {
                 // The new row is a combination of the leg's active ones: a step in the
                 // multipliers only, until one of them reaches zero.
                 if pushed {
                     leg.nact -= 1;
+                    leg.refresh();
                 }
-                let (q, r) = leg_qr(leg)?;
                 let np = &leg.rows[jp];
-                let mut coef = [0.0; 3];
-                for j in (0..leg.nact).rev() {
-                    let mut s = dot3(&q[j], np);
-                    for l in j + 1..leg.nact {
-                        s -= r[j][l] * coef[l];
-                    }
-                    coef[j] = s / r[j][j];
+                let mut w = [0.0; 3];
+                for (l, wl) in w.iter_mut().enumerate().take(leg.nact) {
+                    *wl = dot3(&leg.q[l], np);
                 }
+                let coef = leg.back_substitute(&w);
                 let mut t = f64::INFINITY;
                 let mut drop = None;
                 for slot in 0..leg.nact {
@@ -641,6 +606,7 @@ fn structured_solve(legs: &mut [Leg], c: &[f64; 3], eps: f64) -> Option<u32> {
                 }
                 tp += t;
                 drop_slot(leg, kd);
+                leg.refresh();
             }
         }
     }
@@ -830,6 +796,7 @@ pub fn distribute_qp(
     let empty = Leg {
         nv: per_leg,
         b: [[0.0; 3]; 3],
+        bb: [[0.0; 3]; 3],
         rows: [[0.0; 3]; MAX_ROWS],
         rhs: [0.0; MAX_ROWS],
         kind: [ActiveConstraint::MinVertical; MAX_ROWS],
@@ -837,7 +804,14 @@ pub fn distribute_qp(
         act: [0; 3],
         u: [0.0; 3],
         nact: 0,
+        mask: 0,
         x: [0.0; 3],
+        q: [[0.0; 3]; 3],
+        r: [[0.0; 3]; 3],
+        beta: [0.0; 3],
+        x0: [0.0; 3],
+        bx0: [0.0; 3],
+        bpb: [[0.0; 3]; 3],
     };
     let mut st = [empty; NUM_LEGS];
     for (leg, &i) in st.iter_mut().zip(&legs[..k]) {
@@ -846,6 +820,14 @@ pub fn distribute_qp(
                 leg.b[v][e] = s[e] * jac[i][(v, e)];
             }
         }
+        for bv in &leg.b {
+            for (e, row) in leg.bb.iter_mut().enumerate() {
+                for f in 0..=e {
+                    row[f] += bv[e] * bv[f];
+                }
+            }
+        }
+        leg.bpb = leg.bb;
         (leg.rows, leg.rhs, leg.kind, leg.nrows) = leg_rows(&jac[i], ankle_torque, limits);
     }
     // The free minimum (no limit active), then the active-set iterations.
@@ -857,9 +839,6 @@ pub fn distribute_qp(
         }
         structured_solve(&mut st[..k], &c, eps)
     });
-    // (Non-finite input gives non-finite efforts, which the dense solver refuses.)
-    let structured =
-        structured.filter(|_| st[..k].iter().all(|l| l.x.iter().all(|v| v.is_finite())));
     let mut out = QpEfforts::default();
     let mut efforts = [[0.0; 3]; NUM_LEGS];
     match structured {
