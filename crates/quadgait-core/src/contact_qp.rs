@@ -148,6 +148,93 @@ fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 }
 
 impl Leg {
+    /// No leg.
+    const EMPTY: Leg = Leg {
+        nv: 0,
+        b: [[0.0; 3]; 3],
+        bb: [[0.0; 3]; 3],
+        rows: [[0.0; 3]; MAX_ROWS],
+        rhs: [0.0; MAX_ROWS],
+        kind: [ActiveConstraint::MinVertical; MAX_ROWS],
+        nrows: 0,
+        act: [0; 3],
+        u: [0.0; 3],
+        nact: 0,
+        mask: 0,
+        x: [0.0; 3],
+        q: [[0.0; 3]; 3],
+        r: [[0.0; 3]; 3],
+        beta: [0.0; 3],
+        x0: [0.0; 3],
+        bx0: [0.0; 3],
+        bpb: [[0.0; 3]; 3],
+    };
+
+    /// Makes this (empty) leg the stance leg with Jacobian `jac`, `s` the diagonal of S,
+    /// no limit active. (In place: a `Leg` is about 800 bytes, and returning one by
+    /// value cost a copy of each.)
+    #[inline]
+    fn init(
+        &mut self,
+        jac: &Matrix3<f64>,
+        ankle_torque: bool,
+        s: &[f64; 3],
+        limits: &ContactLimits,
+    ) {
+        let leg = self;
+        leg.nv = if ankle_torque { 3 } else { 2 };
+        for v in 0..leg.nv {
+            leg.b[v] = [s[0] * jac[(v, 0)], s[1] * jac[(v, 1)], s[2] * jac[(v, 2)]];
+            let bv = leg.b[v];
+            add_outer(&mut leg.bb, &bv, 1.0);
+        }
+        leg.bpb = leg.bb;
+        // The limits, in the efforts: F_Y and F_X are rows 1 and 0 of J^T, T_a the third
+        // effort.
+        let mut fx = [0.0; 3];
+        let mut fy = [0.0; 3];
+        for v in 0..leg.nv {
+            fx[v] = jac[(v, 0)];
+            fy[v] = jac[(v, 1)];
+        }
+        leg.rows[0] = fy;
+        leg.rhs[0] = limits.min_vertical_force;
+        let mut m = 1;
+        if let Some(mu) = limits.friction {
+            for (sign, k) in [
+                (-1.0, ActiveConstraint::FrictionForward),
+                (1.0, ActiveConstraint::FrictionBackward),
+            ] {
+                for v in 0..3 {
+                    leg.rows[m][v] = mu * fy[v] + sign * fx[v];
+                }
+                leg.kind[m] = k;
+                m += 1;
+            }
+        }
+        if let (true, Some(h)) = (ankle_torque, limits.half_foot) {
+            for (sign, k) in [(-1.0, ActiveConstraint::Heel), (1.0, ActiveConstraint::Toe)] {
+                for v in 0..3 {
+                    leg.rows[m][v] = h * fy[v];
+                }
+                leg.rows[m][2] += sign;
+                leg.kind[m] = k;
+                m += 1;
+            }
+        }
+        leg.nrows = m;
+    }
+
+    /// The largest `|B_i e_v|^2`: the leg's largest diagonal entry of the fit term.
+    #[inline]
+    fn largest_diagonal(&self) -> f64 {
+        let mut g: f64 = 0.0;
+        for bv in &self.b[..self.nv] {
+            g = g.max(dot3(bv, bv));
+        }
+        g
+    }
+
     /// `B_i v`: the scaled wrench of efforts v.
     #[inline]
     fn apply(&self, v: &[f64; 3]) -> [f64; 3] {
@@ -200,11 +287,7 @@ impl Leg {
             let beta = s / h;
             self.beta[j] = beta;
             let bq = self.apply(&q);
-            for (e, row) in bpb.iter_mut().enumerate() {
-                for f in 0..=e {
-                    row[f] -= bq[e] * bq[f];
-                }
-            }
+            add_outer(&mut bpb, &bq, -1.0);
             for e in 0..3 {
                 x0[e] += beta * q[e];
                 bx0[e] += beta * bq[e];
@@ -271,6 +354,18 @@ impl Leg {
     }
 }
 
+/// `m += sign v v^T` on the lower triangle.
+#[inline]
+fn add_outer(m: &mut Mat3, v: &[f64; 3], sign: f64) {
+    let w = [sign * v[0], sign * v[1], sign * v[2]];
+    m[0][0] += w[0] * v[0];
+    m[1][0] += w[1] * v[0];
+    m[1][1] += w[1] * v[1];
+    m[2][0] += w[2] * v[0];
+    m[2][1] += w[2] * v[1];
+    m[2][2] += w[2] * v[2];
+}
+
 #[inline]
 fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
     [
@@ -307,11 +402,13 @@ fn equality_solve(
     if free > 3 {
         let mut m = [[0.0; 3]; 3];
         for leg in legs {
-            for e in 0..3 {
-                for f in 0..=e {
-                    m[e][f] += leg.bpb[e][f];
-                }
-            }
+            let p = &leg.bpb;
+            m[0][0] += p[0][0];
+            m[1][0] += p[1][0];
+            m[1][1] += p[1][1];
+            m[2][0] += p[2][0];
+            m[2][1] += p[2][1];
+            m[2][2] += p[2][2];
         }
         let trace = m[0][0] + m[1][1] + m[2][2];
         for (d, row) in m.iter_mut().enumerate() {
@@ -484,11 +581,12 @@ fn most_violated(legs: &[Leg]) -> Option<(usize, usize)> {
     let mut pick = None;
     for (i, leg) in legs.iter().enumerate() {
         for j in 0..leg.nrows {
-            if leg.mask & (1 << j) != 0 {
-                continue;
-            }
             let cx = dot3(&leg.rows[j], &leg.x);
             let b = leg.rhs[j];
+            // (A kept row, the usual case, needs neither the division nor the mask.)
+            if b - cx <= 0.0 || leg.mask & (1 << j) != 0 {
+                continue;
+            }
             let viol = (b - cx) / (1.0 + libm::fabs(b) + libm::fabs(cx));
             if viol > worst {
                 worst = viol;
@@ -633,24 +731,20 @@ fn fit_weights(limits: &ContactLimits) -> [f64; 3] {
     [1.0, 1.0, 1.0 / (limits.moment_scale * limits.moment_scale)]
 }
 
-/// The regularisation eps: [`REGULARISATION`] times the largest diagonal entry of
-/// `A^T S^2 A`.
+/// The diagonal of S.
 #[inline]
-fn regularisation(
-    jac: &[Matrix3<f64>; NUM_LEGS],
-    legs: &[usize],
-    per_leg: usize,
-    s2: &[f64; 3],
-) -> f64 {
+fn scale_diagonal(limits: &ContactLimits) -> [f64; 3] {
+    let s2 = fit_weights(limits);
+    [libm::sqrt(s2[0]), libm::sqrt(s2[1]), libm::sqrt(s2[2])]
+}
+
+/// The regularisation eps: [`REGULARISATION`] times the largest diagonal entry of
+/// `A^T S^2 A` (the stance legs' largest `|B_i e_v|^2`).
+#[inline]
+fn regularisation(legs: &[Leg]) -> f64 {
     let mut largest: f64 = 0.0;
-    for &i in legs {
-        for j in 0..per_leg {
-            let mut g = 0.0;
-            for c in 0..3 {
-                g += jac[i][(j, c)] * s2[c] * jac[i][(j, c)];
-            }
-            largest = largest.max(g);
-        }
+    for leg in legs {
+        largest = largest.max(leg.largest_diagonal());
     }
     REGULARISATION * largest.max(f64::MIN_POSITIVE)
 }
@@ -698,75 +792,26 @@ pub fn dense_problem(
         }
         p.a[u] = lin;
     }
-    let eps = regularisation(jac, &legs[..k], per_leg, &s2);
+    let s = scale_diagonal(limits);
+    let mut st = [Leg::EMPTY; NUM_LEGS];
+    for (leg, &i) in st.iter_mut().zip(&legs[..k]) {
+        leg.init(&jac[i], ankle_torque, &s, limits);
+    }
+    let eps = regularisation(&st[..k]);
     for u in 0..n {
         p.g[u][u] += eps;
     }
     let mut m = 0;
-    for slot in 0..k {
-        let rows = leg_rows(&jac[legs[slot]], ankle_torque, limits);
-        for j in 0..rows.3 {
-            for v in 0..per_leg {
-                p.c[m][slot * per_leg + v] = rows.0[j][v];
-            }
-            p.b[m] = rows.1[j];
-            kinds[m] = (slot, rows.2[j]);
+    for (slot, leg) in st[..k].iter().enumerate() {
+        for j in 0..leg.nrows {
+            p.c[m][slot * per_leg..(slot + 1) * per_leg].copy_from_slice(&leg.rows[j][..per_leg]);
+            p.b[m] = leg.rhs[j];
+            kinds[m] = (slot, leg.kind[j]);
             m += 1;
         }
     }
     p.m = m;
     (p, kinds)
-}
-
-/// One leg's limits `rows[j] . tau >= rhs[j]` in its efforts, their kinds, and how many.
-#[inline]
-#[allow(clippy::type_complexity)]
-fn leg_rows(
-    jac: &Matrix3<f64>,
-    ankle_torque: bool,
-    limits: &ContactLimits,
-) -> (
-    [[f64; 3]; MAX_ROWS],
-    [f64; MAX_ROWS],
-    [ActiveConstraint; MAX_ROWS],
-    usize,
-) {
-    let per_leg = if ankle_torque { 3 } else { 2 };
-    let mut fx = [0.0; 3];
-    let mut fy = [0.0; 3];
-    for v in 0..per_leg {
-        fx[v] = jac[(v, 0)];
-        fy[v] = jac[(v, 1)];
-    }
-    let mut rows = [[0.0; 3]; MAX_ROWS];
-    let mut rhs = [0.0; MAX_ROWS];
-    let mut kind = [ActiveConstraint::MinVertical; MAX_ROWS];
-    rows[0] = fy;
-    rhs[0] = limits.min_vertical_force;
-    let mut m = 1;
-    if let Some(mu) = limits.friction {
-        for (sign, k) in [
-            (-1.0, ActiveConstraint::FrictionForward),
-            (1.0, ActiveConstraint::FrictionBackward),
-        ] {
-            for v in 0..per_leg {
-                rows[m][v] = mu * fy[v] + sign * fx[v];
-            }
-            kind[m] = k;
-            m += 1;
-        }
-    }
-    if let (true, Some(h)) = (ankle_torque, limits.half_foot) {
-        for (sign, k) in [(-1.0, ActiveConstraint::Heel), (1.0, ActiveConstraint::Toe)] {
-            for v in 0..per_leg {
-                rows[m][v] = h * fy[v];
-            }
-            rows[m][2] += sign;
-            kind[m] = k;
-            m += 1;
-        }
-    }
-    (rows, rhs, kind, m)
 }
 
 /// Shares `rhs` (N, N, N m) among the legs flagged in `candidate` with Jacobians `jac`
@@ -789,47 +834,13 @@ pub fn distribute_qp(
     if k == 0 {
         return none;
     }
-    let s2 = fit_weights(limits);
-    let s = [libm::sqrt(s2[0]), libm::sqrt(s2[1]), libm::sqrt(s2[2])];
-    let eps = regularisation(jac, &legs[..k], per_leg, &s2);
-    let c = [s[0] * rhs[0], s[1] * rhs[1], s[2] * rhs[2]];
-    let empty = Leg {
-        nv: per_leg,
-        b: [[0.0; 3]; 3],
-        bb: [[0.0; 3]; 3],
-        rows: [[0.0; 3]; MAX_ROWS],
-        rhs: [0.0; MAX_ROWS],
-        kind: [ActiveConstraint::MinVertical; MAX_ROWS],
-        nrows: 0,
-        act: [0; 3],
-        u: [0.0; 3],
-        nact: 0,
-        mask: 0,
-        x: [0.0; 3],
-        q: [[0.0; 3]; 3],
-        r: [[0.0; 3]; 3],
-        beta: [0.0; 3],
-        x0: [0.0; 3],
-        bx0: [0.0; 3],
-        bpb: [[0.0; 3]; 3],
-    };
-    let mut st = [empty; NUM_LEGS];
+    let s = scale_diagonal(limits);
+    let mut st = [Leg::EMPTY; NUM_LEGS];
     for (leg, &i) in st.iter_mut().zip(&legs[..k]) {
-        for v in 0..per_leg {
-            for e in 0..3 {
-                leg.b[v][e] = s[e] * jac[i][(v, e)];
-            }
-        }
-        for bv in &leg.b {
-            for (e, row) in leg.bb.iter_mut().enumerate() {
-                for f in 0..=e {
-                    row[f] += bv[e] * bv[f];
-                }
-            }
-        }
-        leg.bpb = leg.bb;
-        (leg.rows, leg.rhs, leg.kind, leg.nrows) = leg_rows(&jac[i], ankle_torque, limits);
+        leg.init(&jac[i], ankle_torque, &s, limits);
     }
+    let eps = regularisation(&st[..k]);
+    let c = [s[0] * rhs[0], s[1] * rhs[1], s[2] * rhs[2]];
     // The free minimum (no limit active), then the active-set iterations.
     let mut xs = [[0.0; 3]; NUM_LEGS];
     let mut us = [[0.0; 3]; NUM_LEGS];
