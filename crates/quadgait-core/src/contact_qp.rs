@@ -23,11 +23,12 @@
 //! Idnani's dual active-set method (the one [`crate::qp`] implements densely) in which
 //! each point of the path is the minimiser with the active limits held as equalities,
 //! found leg by leg: the active rows of a leg fix part of its efforts, the rest are free,
-//! and the free efforts of all legs meet in one system of size at most 3 (a 3 x 3 one in
-//! the wrench's space when there are more than 3 of them). About a thousand instructions
-//! an iteration against the dense solver's ten thousand, with nothing 12 x 12 zeroed or
-//! factored. Where it gives up (rows that rounding leaves dependent, the iteration
-//! limit) the dense solver takes the same problem ([`dense_problem`]).
+//! and the free efforts of all legs meet in one small system (the 3 x 3 one in the
+//! wrench's space when more than 3 are free and it is well conditioned, else their own
+//! least-squares problem). A four-leg call with 4 iterations costs about 8,000
+//! instructions against the dense solver's 45,000 (BENCHMARKS.md), with nothing 12 x 12
+//! zeroed or factored. Where it gives up (rows that rounding leaves dependent, the
+//! iteration limit) the dense solver takes the same problem ([`dense_problem`]).
 
 use crate::qp::{self, Problem, MAX_CONSTRAINTS, MAX_VARS};
 use crate::trunk_control::LegEfforts;
