@@ -235,6 +235,7 @@ fn clarabel_wrench(st: &Stance, rhs: &Vector3<f64>, ankle: bool, lim: &ContactLi
 fn limits_hold_and_the_wrench_is_the_closest_one_a_foot_can_deliver() {
     let mut rng = SmallRng::seed_from_u64(1996);
     let mut short = 0;
+    let mut worst_fit: f64 = 0.0;
     let mut kinds = 0u8;
     for case in 0..3000 {
         let st = random_stance(&mut rng);
@@ -289,7 +290,21 @@ fn limits_hold_and_the_wrench_is_the_closest_one_a_foot_can_deliver() {
             "case {case}: wrench {:?} vs clarabel {wr:?}",
             qp.efforts.wrench
         );
+        // The fit |S (wrench - rhs)|^2, the objective but for the regularisations (1e-9
+        // of the fit's scale here, 1e-12 there): the same to 1e-8 of |S rhs|^2, and
+        // never worse than Clarabel's by more than that.
+        let fit = |w: &[f64; 3]| {
+            (w[0] - rhs[0]).powi(2) + (w[1] - rhs[1]).powi(2) + ((w[2] - rhs[2]) / 0.6).powi(2)
+        };
+        let w2 = rhs[0].powi(2) + rhs[1].powi(2) + (rhs[2] / 0.6).powi(2);
+        let (fq, fc) = (fit(&qp.efforts.wrench), fit(&wr));
+        worst_fit = worst_fit.max((fq - fc).abs() / w2);
+        assert!(
+            (fq - fc).abs() <= 1e-8 * w2,
+            "case {case}: fit {fq:e} vs clarabel's {fc:e}"
+        );
     }
+    eprintln!("worst fit difference from clarabel's, over |S rhs|^2: {worst_fit:e}");
     // Both kinds of case were drawn, and every limit was binding somewhere.
     assert!(short > 300 && short < 2900, "{short} cases short");
     for k in [
