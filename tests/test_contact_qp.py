@@ -89,13 +89,14 @@ def test_the_trace_carries_the_binding_limits_and_the_shortfall_of_each_step() -
     # Each bit names a limit the step's force sits on: the foot's ends, the cone's sides.
     fx, fy, ta = res.force_x, res.force_y, res.tau_ankle
     half, mu = 0.075, 0.8 * (1 - 1e-6)
-    # (A leg at the least vertical force, here 0, sits on every limit at once.)
+    # (A leg at the least vertical force, here 0, sits on every limit at once: the solver
+    # names an independent set of them, the cone's two sides and a foot's end.)
     scale = 1e-9 * b.mass * b.gravity
     for bit, gap in [(1, fy - c.min_vertical_force), (8, ta - half * fy),
                      (16, ta + half * fy), (2, fx - mu * fy), (4, fx + mu * fy)]:
         on = (bits & bit) != 0
-        assert on.sum() > 20, bit
-        assert np.abs(gap[on]).max() <= scale, bit
+        assert on.sum() > 20 or bit == 1, bit
+        assert not on.any() or np.abs(gap[on]).max() <= scale, bit
     # Only legs on the ground at a step's start have limits; no other bits.
     assert not (bits & ~31).any() and not bits[1:][~res.contact[:-1]].any()
     # The shortfall columns are the PD wrench of the state the step started from, plus
