@@ -72,7 +72,7 @@ def test_the_mjcf_is_the_models_body_with_leg_mass_added() -> None:
     ({"leg_mass_fraction": 0.0}, "leg_mass_fraction", 0.0),
     ({"leg_mass_fraction": 0.5}, "leg_mass_fraction", 0.5),
     ({"leg_mass_fraction": float("nan")}, "leg_mass_fraction", None),
-    ({"foot": "contact"}, "foot", None),
+    ({"foot": "spring"}, "foot", None),
     ({"compensation": "magic"}, "compensation", None),
     ({"servo_frequency": -1.0}, "servo_frequency", -1.0),
 ])
@@ -393,3 +393,120 @@ def test_in_flight_the_trunk_turns_by_the_legs_angular_momentum() -> None:
     for a, c in runs:
         assert np.ptp(own[a:c]) > 50.0  # N m s: the trunk's own pitch momentum swings
         assert np.ptp(total[a:c]) < 0.03 * np.ptp(own[a:c])
+
+
+# --- real feet: a flat sole or a point in MuJoCo's frictional contact (issue 14 item 4) ---
+
+MU = 0.8
+REAL = {"contact": qg.Params(distribution="contact_qp", friction=MU, foot_length=0.15),
+        "point": qg.Params(distribution="contact_qp", friction=MU, ankle_torque=False)}
+# The whole robot's weight: the trunk (body.mass) and four legs of 1 % each.
+ROBOT_WEIGHT = WEIGHT * (1.0 + 4 * qm.LEG_MASS_FRACTION)
+_real_runs: Dict[Tuple[Any, ...], Any] = {}
+
+
+def _real(foot: str, duration: float, gait: str, speed: Any) -> Any:
+    key = (foot, duration, gait, repr(speed.to_dict() if hasattr(speed, "to_dict") else speed))
+    if key not in _real_runs:
+        _real_runs[key] = qm.run(duration, REAL[foot], gait, speed, foot=foot)
+    return _real_runs[key]
+
+
+def test_a_real_foot_is_a_sole_or_a_sphere_in_frictional_contact() -> None:
+    for foot, shape in (("contact", mujoco.mjtGeom.mjGEOM_BOX),
+                        ("point", mujoco.mjtGeom.mjGEOM_SPHERE)):
+        m = mujoco.MjModel.from_xml_string(qm.mjcf(REAL[foot], foot=foot))
+        assert m.neq == 0 and m.nmocap == 0  # no weld: only contact holds a foot
+        assert not (m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        for n in NAMES:
+            g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"sole_{n}")
+            assert m.geom_type[g] == shape and m.geom_friction[g][0] == MU
+            if foot == "contact":
+                assert 2.0 * m.geom_size[g][0] == pytest.approx(0.15)
+
+
+@pytest.mark.parametrize("foot, change, field", [
+    ("contact", {"distribution": "contact_qp", "foot_length": 0.15}, "body.friction"),
+    ("contact", {"distribution": "contact_qp", "friction": MU}, "body.foot_length"),
+    ("contact", {"friction": MU, "foot_length": 0.15, "ankle_torque": False},
+     "control.ankle_torque"),
+    ("point", {"friction": MU, "foot_length": 0.15, "ankle_torque": False},
+     "body.foot_length"),
+    ("point", {"friction": MU}, "control.ankle_torque"),
+    ("point", {"ankle_torque": False}, "body.friction"),
+])
+def test_what_a_real_foot_needs_is_a_param_error_naming_the_field(
+        foot: str, change: Dict[str, Any], field: str) -> None:
+    p = qg.Params(**change)
+    with pytest.raises(qg.ParamError) as e:
+        qm.mjcf(p, foot=foot)
+    assert e.value.field == field
+    with pytest.raises(qg.ParamError):
+        qm.MujocoBody(p, foot=foot)
+
+
+# (foot, gait, speed): the flat foot walks and trots, the point foot trots (its walk is in
+# VALIDATION.md's table; the test budget holds three 20 s runs).
+REAL_STEADY = [("contact", "walk", 1.0), ("contact", "trot", 3.0), ("point", "trot", 3.0)]
+
+
+@pytest.mark.parametrize("foot, gait, v", REAL_STEADY)
+def test_a_steady_gait_holds_for_20_s_on_real_feet(foot: str, gait: str, v: float) -> None:
+    r = _real(foot, 20.0, gait, v)
+    s = r.summary
+    assert r.halted is None and s["duration"] == pytest.approx(20.0)
+    assert s["switches"] == [] and s["final_gait"] == gait
+    # MuJoCo's own trunk position: measured 4.6-5.4 % below the command (the pinned
+    # body's 1-2 % from the legs' momentum, and a swing sole touching the ground while it
+    # lifts); 8 % as the pinned body's test.
+    x = r["x"]
+    assert abs((x[-1] - x[0]) / (r["time"][-1] - r["time"][0]) / v - 1.0) < 0.08
+    assert 1.15 < s["height_min"] and s["height_max"] < 1.25
+    assert s["pitch_max"] - s["pitch_min"] < 0.05  # measured 0.005 - 0.015 rad
+    # MuJoCo's contact forces (mj_contactForce) carry the whole robot: over 20 s of a
+    # periodic gait their mean vertical sum is its weight (measured within 0.5 %).
+    fy = sum(r[f"weld_fy_{n}"] for n in NAMES)
+    assert float(np.mean(fy)) == pytest.approx(ROBOT_WEIGHT, rel=0.02)
+    # No foot is pulled (contact pushes only); the touch-down impacts of a real foot reach
+    # 1.84 body weights (the trot on the sole), the pinned foot's 0.85.
+    assert s["weld_min_fy"] >= 0.0 and s["peak_force"] < 2.5
+    # Stance feet hold: MuJoCo's ankle positions (xpos) move from their touch-down point
+    # by at most 10 cm in any stance (measured 1.9 / 4.7 / 7.9 cm) and by 3 cm in the
+    # median stance (measured 1.0 / 2.1 / 1.7 cm) of a stance stride of 0.35 - 1.05 m.
+    assert s["slip_max"] < 0.10 and s["slip_median"] < 0.03
+
+
+def test_the_real_feet_slip_measure_sees_a_slide() -> None:
+    """The slip the tests bound is MuJoCo's: on a ground of mu 0.05 under a controller
+    told 0.8, the walk's stance feet slide far more than the 10 cm bound."""
+    b = qm.MujocoBody(REAL["contact"], "walk", 1.0, foot="contact")
+    m = b.model
+    for g in range(m.ngeom):  # MuJoCo takes the larger friction of the two geoms
+        m.geom_friction[g][0] = 0.05
+    start: list = [None] * 4
+    worst = 0.0
+    for _ in range(2000):
+        b.step(1.0)
+        if b.halted is not None:
+            break
+        a = b.ankles()
+        for i in range(4):
+            if b.contact[i]:
+                start[i] = a[i, 0] if start[i] is None else start[i]
+                worst = max(worst, abs(float(a[i, 0]) - start[i]))
+            else:
+                start[i] = None
+    assert b.halted is not None or worst > 0.10
+
+
+@pytest.mark.parametrize("foot", ["contact", "point"])
+def test_the_walk_to_trot_step_switches_once_on_real_feet(foot: str) -> None:
+    case = next(c for c in CASES if (c.gait, c.to) == ("walk", "trot"))
+    r = _real(foot, case.duration, case.gait, _profile(case))
+    assert r.halted is None
+    (sw,) = r.switches
+    assert (sw.from_name, sw.to_name) == ("walk", "trot")
+    model = qg.Model(REAL[foot])
+    up, _ = model.predicted_switch_speeds[list(P.gait_names).index("walk")]
+    assert up is not None and sw.speed == pytest.approx(up, rel=0.02)
+    assert r.summary["final_gait"] == "trot"

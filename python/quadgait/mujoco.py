@@ -1,4 +1,5 @@
-"""The controller on a MuJoCo body: the model's trunk on four legs with mass, feet pinned.
+"""The controller on a MuJoCo body: the model's trunk on four legs with mass, feet pinned
+or in MuJoCo's frictional contact.
 
 ``quadgait.mujoco`` (extra ``mujoco``, from PyPI) builds a MuJoCo model from ``Params``
 and drives it with the unchanged ``Controller``::
@@ -33,6 +34,18 @@ between the foot and a mocap anchor placed at the foot's current pose (``relpose
 identity, so MuJoCo does not weld at the model's starting offset) is switched on; at
 lift-off it is released. The weld's force on the foot is the ground force; its vertical
 part is recorded (``force``) and a pull (``F_Y < 0``) counted (``summary["weld_pulls"]``).
+
+**Real feet** (``foot="contact"``, ``foot="point"``; issue 14). No weld: the foot is a
+flat box sole of ``body.foot_length`` (``"contact"``, ``control.ankle_torque`` true) or a
+sphere (``"point"``, ``control.ankle_torque`` false, ``body.foot_length`` unset),
+``FOOT_SOLE`` below the ankle, in MuJoCo's frictional contact (condim 3; the point's 6,
+rolling resisted as a sole of its radius) with ground and sole of friction
+``body.friction`` (required), ``solref`` ``CONTACT_SOLREF``. A leg is in stance while the
+schedule says so and its sole touches the ground. The controller is told a foot
+``COP_MARGIN`` as long and a friction ``FRICTION_MARGIN`` as large (the margins a soft
+contact and a light foot need); use ``control.distribution = "contact_qp"``.
+``weld_forces`` then reads the contacts' forces (``mj_contactForce``), the trace holds
+MuJoCo's ankle positions, and the summary the slip and scuffs measured from them.
 
 **The loop** (``MujocoBody.step``). Each step the ``Observation`` is read from MjData,
 the ``Controller`` is called, stance legs get the command's efforts, swing legs servo the
@@ -69,8 +82,26 @@ except ImportError as _e:  # pragma: no cover - exercised only without the extra
         "quadgait.mujoco needs MuJoCo: pip install 'quadgait[mujoco]' (or pip install mujoco)"
     ) from _e
 
-FOOT_MODELS: Tuple[str, ...] = ("pinned",)
-"""Foot models ``mjcf`` and ``MujocoBody`` can build: the model's pinned foot."""
+FOOT_MODELS: Tuple[str, ...] = ("pinned", "contact", "point")
+"""Foot models ``mjcf`` and ``MujocoBody`` can build: the model's pinned foot (a weld);
+``"contact"``, a flat sole of ``body.foot_length`` in MuJoCo's frictional contact with
+the ground (friction ``body.friction``); ``"point"``, a small sphere in that contact, for
+``control.ankle_torque = false``."""
+
+REAL_FEET: Tuple[str, ...] = ("contact", "point")
+"""The foot models in MuJoCo's contact (no weld): stance is the schedule's and touching."""
+
+COP_MARGIN: float = 0.6
+FRICTION_MARGIN: float = 0.75
+"""What the controller of a real foot is told: a foot ``COP_MARGIN`` of the sole's length
+and a friction ``FRICTION_MARGIN`` of the ground's. A centre of pressure asked at the
+sole's end tips the foot (the sole's contact is soft and the foot light), and a force on
+the friction cone's edge slides it; VALIDATION.md measures what the margins buy."""
+
+CONTACT_SOLREF: Tuple[float, float] = (0.004, 1.0)
+"""The sole's contact: time constant (s) and damping ratio (MuJoCo's ``solref``), four
+steps of the default 1 ms; MuJoCo's default (0.02 s) lets the foot sink and rock under
+a body weight."""
 
 LEG_MASS_FRACTION: float = 0.01
 """Default leg mass per leg, as a fraction of ``body.mass`` (1 %)."""
@@ -82,6 +113,10 @@ model's foot is placed on the ground at once; a MuJoCo foot must get there)."""
 TOUCHDOWN_REACH: float = 0.02
 """How far past the ground a swing leg reaches at the end of its swing, m: the servo's
 lag leaves the foot short of its target, and the touch-down waits for the ground."""
+
+FOOT_SOLE: float = 0.02
+"""Height of a ``"contact"`` foot's sole (or the diameter of a point foot) below the
+ankle, m."""
 
 FOOT_MIN_MASS: float = 0.01
 FOOT_MIN_INERTIA: float = 1e-3
@@ -125,12 +160,35 @@ def _check_foot(foot: Any) -> str:
     return str(foot)
 
 
-def _check_params(p: Params) -> None:
+def _check_params(p: Params, foot: str) -> None:
     """What the builder needs beyond what Params validates itself."""
-    if p.body.friction is not None:
-        raise _error("body.friction", p.body.friction,
-                     "body.friction must be unset for the pinned foot (it takes any force), "
-                     f"got {p.body.friction:g}")
+    if foot == "pinned":
+        if p.body.friction is not None:
+            raise _error("body.friction", p.body.friction,
+                         "body.friction must be unset for the pinned foot (it takes any "
+                         f"force), got {p.body.friction:g}")
+        return
+    if p.body.friction is None:
+        raise _error("body.friction", None,
+                     f"foot={foot!r} is in frictional contact: body.friction must be set")
+    if foot == "contact":
+        if p.body.foot_length is None:
+            raise _error("body.foot_length", None,
+                         "foot='contact' is a flat sole: body.foot_length must be set "
+                         "(foot='point' for a point foot)")
+        if not p.control.ankle_torque:
+            raise _error("control.ankle_torque", None,
+                         "foot='contact' is a flat sole driven by its ankle: "
+                         "control.ankle_torque must be true")
+    else:
+        if p.body.foot_length is not None:
+            raise _error("body.foot_length", p.body.foot_length,
+                         "foot='point' has no sole: body.foot_length must be unset, got "
+                         f"{p.body.foot_length:g}")
+        if p.control.ankle_torque:
+            raise _error("control.ankle_torque", None,
+                         "foot='point' cannot take a moment: control.ankle_torque must be "
+                         "false")
 
 
 @dataclass(frozen=True)
@@ -159,15 +217,42 @@ def mjcf(params: Optional[Params] = None, *, leg_mass_fraction: float = LEG_MASS
          foot: str = "pinned") -> str:
     """The MJCF of the body: ``params`` (default ``Params()``) with ``leg_mass_fraction`` of
     ``body.mass`` per leg (in (0, 0.1]). Raises ``ParamError`` naming the field for a
-    fraction out of range, an unknown ``foot``, or a ``body.friction`` (a pinned foot
-    takes any force)."""
+    fraction out of range, an unknown ``foot``, a ``body.friction`` on the pinned foot (it
+    takes any force), and for a real foot (``REAL_FEET``) a missing ``body.friction``, a
+    sole without ``body.foot_length`` or ``control.ankle_torque``, a point with either."""
     p = Params() if params is None else params
     frac = _check_fraction(leg_mass_fraction)
     _check_foot(foot)
-    _check_params(p)
+    _check_params(p, foot)
     m, inertia, g, yd = p.body.mass, p.body.inertia, p.body.gravity, p.control.height
     legs = _Legs.of(frac * m, yd)
     half_len = 0.5 * (max(p.body.hip_offset) - min(p.body.hip_offset)) + 0.1
+    if foot in REAL_FEET:
+        mu = float(p.body.friction or 0.0)
+        fl = p.body.foot_length
+        # The sole FOOT_SOLE below the ankle: a flat foot centred on the ankle, or a point.
+        shape = (f'type="box" size="{fl / 2:.17g} 0.04 {FOOT_SOLE / 2:.17g}"' if fl is not None
+                 else f'type="sphere" size="{FOOT_SOLE / 2:.17g}"')
+        # A point foot's sphere resists rolling as a sole of its own radius would (condim
+        # 6, rolling friction mu * radius): a free sphere, turned by the friction force at
+        # its bottom, rolls its ankle along the ground.
+        cond = ('condim="3"' if fl is not None else
+                f'condim="6" friction="{mu:.17g} 0.005 {mu * FOOT_SOLE / 2:.17g}"')
+        if fl is not None:
+            cond += f' friction="{mu:.17g} 0.005 0.0001"'
+        foot_geom_xml = (f'<geom name="sole_{{n}}" {shape} pos="0 0 {-FOOT_SOLE / 2:.17g}" '
+                         f'mass="0" {cond} '
+                         f'solref="{CONTACT_SOLREF[0]:.17g} {CONTACT_SOLREF[1]:.17g}" '
+                         'contype="1" conaffinity="0" rgba="0.2 0.2 0.2 1"/>')
+        contact_flag = ""
+        # MuJoCo takes the larger of two geoms' frictions: the ground's is mu too.
+        ground_contact = (f'contype="0" conaffinity="1" friction="{mu:.17g} 0.005 '
+                          f'{mu * FOOT_SOLE / 2 if fl is None else 0.0001:.17g}"')
+    else:
+        foot_geom_xml = ('<geom type="box" size="0.06 0.04 0.015" pos="0 0 0" mass="0" '
+                         'contype="0" conaffinity="0" rgba="0.2 0.2 0.2 1"/>')
+        contact_flag = '<flag contact="disable"/>'
+        ground_contact = 'contype="0" conaffinity="0"'
     # A stiff weld: time constant two steps (MuJoCo's least), impedance near 1.
     solref = f"{2.0 * p.dt:.9g} 1"
     body_xml: List[str] = []
@@ -176,34 +261,39 @@ def mjcf(params: Optional[Params] = None, *, leg_mass_fraction: float = LEG_MASS
     acts: List[str] = []
     for i, (n, lx) in enumerate(zip(_NAMES, p.body.hip_offset)):
         fm, fi = legs.foot, legs.foot_inertia
+        foot_geom = foot_geom_xml.replace("{n}", n)
         body_xml.append(f"""
       <body name="thigh_{n}" pos="{lx:.17g} {_SIDE_Y[i]} 0">
         <joint name="hip_{n}" type="hinge" axis="0 1 0"/>
         <inertial pos="0 0 {-legs.seg / 2:.17g}" mass="{legs.upper:.17g}"
                   diaginertia="{legs.rod_inertia(legs.upper):.17g} {legs.rod_inertia(legs.upper):.17g} {legs.rod_inertia(legs.upper) * 1e-2:.17g}"/>
-        <geom type="capsule" fromto="0 0 0 0 0 {-legs.seg:.17g}" size="0.04" mass="0" rgba="0.55 0.4 0.3 1"/>
+        <geom type="capsule" fromto="0 0 0 0 0 {-legs.seg:.17g}" size="0.04" mass="0" contype="0" conaffinity="0" rgba="0.55 0.4 0.3 1"/>
         <body name="shank_{n}" pos="0 0 {-yd:.17g}">
           <joint name="knee_{n}" type="slide" axis="0 0 -1"/>
           <inertial pos="0 0 {legs.seg / 2:.17g}" mass="{legs.lower:.17g}"
                     diaginertia="{legs.rod_inertia(legs.lower):.17g} {legs.rod_inertia(legs.lower):.17g} {legs.rod_inertia(legs.lower) * 1e-2:.17g}"/>
-          <geom type="capsule" fromto="0 0 0 0 0 {legs.seg:.17g}" size="0.03" mass="0" rgba="0.45 0.32 0.25 1"/>
+          <geom type="capsule" fromto="0 0 0 0 0 {legs.seg:.17g}" size="0.03" mass="0" contype="0" conaffinity="0" rgba="0.45 0.32 0.25 1"/>
           <body name="foot_{n}">
             <joint name="ankle_{n}" type="hinge" axis="0 -1 0"/>
             <inertial pos="0 0 0" mass="{fm:.17g}" diaginertia="{fi:.17g} {fi:.17g} {fi:.17g}"/>
-            <geom type="box" size="0.06 0.04 0.015" pos="0 0 0" mass="0" rgba="0.2 0.2 0.2 1"/>
+            {foot_geom}
           </body>
         </body>
       </body>""")
+        for j in ("hip", "knee", "ankle"):
+            acts.append(f'    <motor name="{j}_{n}" joint="{j}_{n}" gear="1"/>')
+        if foot in REAL_FEET:
+            continue
         anchors.append(f'    <body name="anchor_{n}" mocap="true" pos="0 0 0"/>')
         welds.append(f'    <weld name="pin_{n}" body1="foot_{n}" body2="anchor_{n}" '
                      f'relpose="0 0 0 1 0 0 0" active="false" solref="{solref}" '
                      'solimp="0.9999 0.9999 0.001"/>')
-        for j in ("hip", "knee", "ankle"):
-            acts.append(f'    <motor name="{j}_{n}" joint="{j}_{n}" gear="1"/>')
+    equality = ("" if not welds else
+                "<equality>\n" + "\n".join(welds) + "\n  </equality>")
     return f"""<mujoco model="quadgait">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{p.dt:.17g}" gravity="0 0 {-g:.17g}" integrator="Euler">
-    <flag contact="disable"/>
+    {contact_flag}
   </option>
   <visual><global offwidth="1280" offheight="720"/></visual>
   <asset>
@@ -212,20 +302,18 @@ def mjcf(params: Optional[Params] = None, *, leg_mass_fraction: float = LEG_MASS
   </asset>
   <worldbody>
     <light pos="0 -4 6" dir="0 0.5 -1" directional="true"/>
-    <geom name="ground" type="plane" size="0 0 0.1" material="grid" contype="0" conaffinity="0"/>
+    <geom name="ground" type="plane" size="0 0 0.1" material="grid" {ground_contact}/>
 {chr(10).join(anchors)}
     <body name="trunk" pos="0 0 0">
       <joint name="x" type="slide" axis="1 0 0"/>
       <joint name="z" type="slide" axis="0 0 1"/>
       <joint name="pitch" type="hinge" axis="0 -1 0"/>
       <inertial pos="0 0 0" mass="{m:.17g}" diaginertia="{inertia:.17g} {inertia:.17g} {inertia:.17g}"/>
-      <geom type="box" size="{half_len:.6g} 0.2 0.12" mass="0" rgba="0.6 0.45 0.3 1"/>
+      <geom type="box" size="{half_len:.6g} 0.2 0.12" mass="0" contype="0" conaffinity="0" rgba="0.6 0.45 0.3 1"/>
       <camera name="side" mode="trackcom" pos="0 -6 0.3" xyaxes="1 0 0 0 0 1"/>{"".join(body_xml)}
     </body>
   </worldbody>
-  <equality>
-{chr(10).join(welds)}
-  </equality>
+  {equality}
   <actuator>
 {chr(10).join(acts)}
   </actuator>
@@ -305,8 +393,12 @@ class MujocoBody:
         self.xml = mjcf(p, leg_mass_fraction=self.leg_mass_fraction, foot=foot)
         self.model = _mj.MjModel.from_xml_string(self.xml)
         self.data = _mj.MjData(self.model)
-        self.controller = Controller(
-            _controller_params(p, self.leg_mass_fraction, compensation), gait)
+        cp = _controller_params(p, self.leg_mass_fraction, compensation)
+        if self.foot in REAL_FEET:
+            fl = p.body.foot_length
+            cp = cp.replace(friction=FRICTION_MARGIN * float(p.body.friction or 0.0),
+                            foot_length=None if fl is None else COP_MARGIN * fl)
+        self.controller = Controller(cp, gait)
         m = self.model
         # The layout mjcf() writes: trunk x, z, pitch, then per leg hip, knee, ankle.
         names = ["x", "z", "pitch"] + [f"{j}_{n}" for n in _NAMES
@@ -314,11 +406,19 @@ class MujocoBody:
         for k, n in enumerate(names):
             jid = _mj.mj_name2id(m, _mj.mjtObj.mjOBJ_JOINT, n)
             assert m.jnt_qposadr[jid] == k and m.jnt_dofadr[jid] == k, n
-        assert m.nq == m.nv == 15 and m.nu == 12 and m.neq == 4 and m.nmocap == 4
+        assert m.nq == m.nv == 15 and m.nu == 12
+        assert (m.neq, m.nmocap) == ((4, 4) if foot == "pinned" else (0, 0))
+        self._foot_body = [_mj.mj_name2id(m, _mj.mjtObj.mjOBJ_BODY, f"foot_{n}")
+                           for n in _NAMES]
+        self._sole = [(_mj.mj_name2id(m, _mj.mjtObj.mjOBJ_GEOM, f"sole_{n}")
+                       if foot in REAL_FEET else -1) for n in _NAMES]
         self._l = [float(v) for v in p.body.hip_offset]
         self._yd = p.control.height
         self._legs = _Legs.of(self.leg_mass_fraction * p.body.mass, self._yd)
         self._r_swing = p.cpg.swing_length_ratio * self._yd
+        # Fractions of the swing to lift and to land: a real foot lifts faster (it scuffs
+        # the ground while it rises).
+        self._swing_edges = (0.15 if self.foot in REAL_FEET else 0.3, 0.3)
         lg = self._legs
         self._inertia_terms = (
             lg.rod_inertia(lg.upper) + lg.upper * (lg.seg / 2) ** 2
@@ -352,19 +452,23 @@ class MujocoBody:
         theta = [float(v) for v in start.theta]
         r = [float(v) for v in start.length]
         pitch = psi - math.pi / 2
-        d.qpos[0:3] = (x, y, pitch)
+        d.qpos[0:3] = (x, y + (FOOT_SOLE if self.foot in REAL_FEET else 0.0), pitch)
         d.qvel[0:3] = vel
         for i in range(4):
             d.qpos[3 + 3 * i: 6 + 3 * i] = (theta[i] + pitch, r[i] - self._yd, theta[i])
             if start.contact[i]:  # a stance leg moves as its pinned foot requires, J_i qdot
                 rate = _jacobian(theta[i], r[i], self._l[i], psi) @ np.array(vel)
                 d.qvel[3 + 3 * i: 6 + 3 * i] = rate
-            d.eq_active[i] = 0
+            if self.foot == "pinned":
+                d.eq_active[i] = 0
         self.contact = [False] * 4
         q = d.qpos.tolist()
         for i in range(4):
             if start.contact[i]:
-                self._pin(i, q)
+                if self.foot == "pinned":
+                    self._pin(i, q)
+                else:
+                    self.contact[i] = True
         self.halted: Optional[str] = None
         self.steps = 0
         self.unloaded_lift_offs = 0
@@ -372,6 +476,7 @@ class MujocoBody:
         self._prev_target: Optional[List[float]] = None
         self._prev_length = [0.0] * 4
         self._was_swinging = [False] * 4
+        self._lift_length = [self._yd] * 4
         self._disturbance = [0.0, 0.0, 0.0]
         self._ff_wrench = [0.0, 0.0, 0.0]
         self.applied_tau: List[List[float]] = [[0.0] * 3 for _ in range(4)]
@@ -399,6 +504,12 @@ class MujocoBody:
         """Foot positions (X, Y) per leg, shape (4, 2), m, from the joint coordinates."""
         q = self.data.qpos.tolist()
         return np.array([self._foot(i, q) for i in range(4)])
+
+    def ankles(self) -> _F64:
+        """MuJoCo's own ankle positions (X, Y) per leg, shape (4, 2), m: the foot bodies'
+        origins in MjData (``xpos``), not the model's kinematics."""
+        xp = self.data.xpos[self._foot_body]
+        return np.stack([xp[:, 0], xp[:, 2]], axis=1)
 
     def _hip(self, i: int, q: List[float]) -> Tuple[float, float]:
         return q[0] + self._l[i] * math.cos(q[2]), q[1] + self._l[i] * math.sin(q[2])
@@ -433,9 +544,12 @@ class MujocoBody:
         return float(d.efc_force[rows[2]]) if len(rows) == 6 else 0.0
 
     def weld_forces(self) -> _F64:
-        """The ground's force on each pinned foot in the last step, (F_X, F_Y, M) per leg,
-        shape (4, 3): N, N, N m (the moment counter-clockwise in the side view, X right,
-        Y up; zeros for a foot in the air)."""
+        """The ground's force on each foot in the last step, (F_X, F_Y, M) per leg, shape
+        (4, 3): N, N, N m (the moment about the ankle, counter-clockwise in the side view,
+        X right, Y up; zeros for a foot in the air): the welds' for pinned feet, the
+        contacts' for ``"contact"`` feet."""
+        if self.foot in REAL_FEET:
+            return self._contact_forces()
         d = self.data
         out = np.zeros((4, 3))
         n = d.nefc
@@ -464,22 +578,31 @@ class MujocoBody:
     # --- the loop -----------------------------------------------------------------------
 
     def _swing_length(self, phase: float, beta: float, hy: float, target: float,
-                      waiting: bool) -> float:
+                      waiting: bool, i: int = 0) -> float:
         """Length a swing leg servos to: from the lift-off length down to the swing
         length over the first 30 % of the swing, and back over the last 30 % (half-cosines)
         to the ground length (hip height over cos theta_d) plus ``TOUCHDOWN_REACH``, so
         that the foot meets the ground by touch-down; a leg the schedule has put in stance
-        before its foot reached the ground (``waiting``) reaches for it."""
-        ground = hy / max(math.cos(target), 0.2) + TOUCHDOWN_REACH
+        before its foot reached the ground (``waiting``) reaches for it. A ``"contact"``
+        foot's ankle stands ``FOOT_SOLE`` above the ground, and its swing starts from the
+        length it lifted off at (a swing leg that pushed into the ground would scuff)."""
+        sole = FOOT_SOLE if self.foot in REAL_FEET else 0.0
+        ground = (hy - sole) / max(math.cos(target), 0.2)
+        if waiting or not sole:
+            ground += TOUCHDOWN_REACH
         if waiting:
             return ground
         s = (phase - math.pi * beta) / (2.0 * math.pi * (1.0 - beta))
         s = min(max(s, 0.0), 1.0)
-        edge = min(s, 1.0 - s) / 0.3
+        lift, land = self._swing_edges
+        if s < 0.5:
+            edge, start = s / lift, (self._lift_length[i] if sole else ground)
+        else:
+            edge, start = (1.0 - s) / land, ground
         if edge >= 1.0:
             return self._r_swing
         w = 0.5 * (1.0 + math.cos(math.pi * edge))
-        return self._r_swing + (ground - self._r_swing) * w
+        return self._r_swing + (start - self._r_swing) * w
 
     def step(self, speed: float) -> Any:
         """One step of ``dt`` at commanded ``speed`` (m/s); returns the ``Command``. After
@@ -523,6 +646,7 @@ class MujocoBody:
             if self.contact[i]:
                 ctrl[3 * i: 3 * i + 3] = tau[i]
                 self._was_swinging[i] = False
+                self._lift_length[i] = r[i]
                 continue
             mh, mk, ma = self.joint_inertia(r[i])
             th = theta[i]
@@ -534,7 +658,8 @@ class MujocoBody:
             # the stance reference); its target is then state-dependent, so no rate is
             # fed forward from it.
             waiting = stance_now[i]
-            r_d = self._swing_length(phase[i], beta, hy, th if waiting else target[i], waiting)
+            r_d = self._swing_length(phase[i], beta, hy, th if waiting else target[i], waiting,
+                                     i)
             r_rate = ((r_d - self._prev_length[i]) / dt
                       if self._was_swinging[i] and not waiting else 0.0)
             r_rate = min(max(r_rate, -len_rate_max), len_rate_max)
@@ -555,6 +680,10 @@ class MujocoBody:
         self.events = []
         # Contact events from the command's schedule, as the built-in plant's.
         stance = cmd.stance.tolist()
+        if self.foot in REAL_FEET:
+            self._contact_events(stance, q)
+            self._check_halt(q, d.qvel.tolist())
+            return cmd
         for i in range(4):
             if stance[i] and not self.contact[i]:
                 hy = q[1] + self._l[i] * math.sin(q[2])
@@ -575,6 +704,55 @@ class MujocoBody:
                                                       "event": {"lift_off": {"leg": i}}}))
         self._check_halt(q, d.qvel.tolist())
         return cmd
+
+    def _touching(self) -> List[bool]:
+        """Feet whose sole touches the ground (a MuJoCo contact), ``"contact"`` feet."""
+        d = self.data
+        out = [False] * 4
+        for k in range(d.ncon):
+            c = d.contact[k]
+            for i in range(4):
+                if c.geom1 == self._sole[i] or c.geom2 == self._sole[i]:
+                    out[i] = True
+        return out
+
+    def _contact_events(self, stance: List[bool], q: List[float]) -> None:
+        """A ``"contact"`` foot is in stance while the schedule says stance and its sole
+        touches the ground."""
+        touching = self._touching()
+        for i in range(4):
+            now = bool(stance[i] and touching[i])
+            if now and not self.contact[i]:
+                self.events.append(Event._from_state({"time": self.time, "event": {
+                    "touch_down": {"leg": i, "foot_x": self._foot(i, q)[0]}}}))
+            elif self.contact[i] and not now:
+                self.events.append(Event._from_state({"time": self.time,
+                                                      "event": {"lift_off": {"leg": i}}}))
+            self.contact[i] = now
+
+    def _contact_forces(self) -> _F64:
+        """The ground's force on each ``"contact"`` foot in the last step, (F_X, F_Y, M
+        about the ankle, counter-clockwise), shape (4, 3)."""
+        m, d = self.model, self.data
+        out = np.zeros((4, 3))
+        if d.ncon == 0:
+            return out
+        f6 = np.zeros(6)
+        q = d.qpos.tolist()
+        for k in range(d.ncon):
+            c = d.contact[k]
+            for i in range(4):
+                if self._sole[i] not in (c.geom1, c.geom2):
+                    continue
+                _mj.mj_contactForce(m, d, k, f6)
+                world = np.asarray(c.frame).reshape(3, 3).T @ f6[:3]
+                # MuJoCo's contact force acts from geom1 on geom2.
+                if c.geom1 == self._sole[i]:
+                    world = -world
+                ax, ay = self._foot(i, q)
+                dx, dz = c.pos[0] - ax, c.pos[2] - ay
+                out[i] += (world[0], world[2], dx * world[2] - dz * world[0])
+        return out
 
     def _add_feedforward(self, tau: List[List[float]], theta: List[float], r: List[float],
                          psi: float) -> None:
@@ -635,11 +813,14 @@ TRACE_COLUMNS: Tuple[str, ...] = (
     + tuple(f"weld_{c}_{n}" for c in ("fx", "fy", "m") for n in _NAMES)
     + tuple(f"force_{c}_{n}" for c in ("x", "y") for n in _NAMES)
     + tuple(f"tau_{j}_{n}" for j in ("hip", "knee", "ankle") for n in _NAMES)
+    + tuple(f"ankle_{c}_{n}" for c in ("x", "y") for n in _NAMES)
 )
 """Columns of ``MujocoRun.trace``, one row per step (the state after it; forces and
 efforts of the step): s, m, m, rad, m/s, m/s, rad/s, m/s, ladder index, rad x 4, m x 4,
-0/1 x 4, the weld's ground force on each foot (N, N, N m), the command's ground force
-(N), the stance efforts applied (the command's, plus any feed-forward; N m, N, N m)."""
+0/1 x 4, the ground's force on each foot (the weld's, or for a real foot MuJoCo's contact
+forces by ``mj_contactForce``, moment about the ankle; N, N, N m), the command's ground
+force (N), the stance efforts applied (the command's, plus any feed-forward; N m, N,
+N m), MuJoCo's ankle positions (``MujocoBody.ankles``, m)."""
 
 
 @dataclass
@@ -681,7 +862,9 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
     (dicts: time, from_name, to_name, speed), ``final_gait``, ``halted``,
     ``touchdown_height_min``/``_max`` (foot Y at the touch-downs, m), ``leg_mass`` (kg per
     leg), ``compensation``, ``unloaded_lift_offs`` (feet released in stance because the
-    weld pulled)."""
+    weld pulled), ``foot``, ``slip_max``/``slip_median`` (m) and ``scuff_steps``/
+    ``scuff_time`` (see ``_slip_and_scuff``: from MuJoCo's ankle positions and ground
+    forces; for real feet the "weld" keys are the contacts')."""
     p = Params() if params is None else params
     d = float(duration)
     if not (math.isfinite(d) and d > 0.0):
@@ -746,7 +929,8 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
         trace[k] = ([body.time, q[0], q[1], q[2] + math.pi / 2, qv[0], qv[1], qv[2], v_cmd,
                      body.controller.gait] + theta + length + [float(c) for c in body.contact]
                     + f.T.ravel().tolist() + force.T.ravel().tolist()
-                    + np.asarray(tau).T.ravel().tolist())
+                    + np.asarray(tau).T.ravel().tolist()
+                    + body.ankles().T.ravel().tolist())
         if body.halted is not None:
             break
     trace = trace[:steps]
@@ -790,9 +974,46 @@ def run(duration: float, params: Optional[Params] = None, gait: Union[str, int] 
         "leg_mass": body.leg_mass_fraction * p.body.mass,
         "compensation": compensation,
         "unloaded_lift_offs": body.unloaded_lift_offs,
+        "foot": body.foot,
+        **_slip_and_scuff(trace, col, pinned, pinned_during, weight, p.dt),
     }
     return MujocoRun(trace=trace, events=events, summary=summary, halted=body.halted,
                      switches=switches)
+
+
+def _slip_and_scuff(trace: _F64, col: Dict[str, int], stance: npt.NDArray[np.bool_],
+                    stance_during: npt.NDArray[np.bool_], weight: float,
+                    dt: float) -> Dict[str, Any]:
+    """How far feet slid while in stance, from MuJoCo's ankle positions: ``slip_max`` (m,
+    the largest horizontal distance of an ankle from where it touched down, over stance
+    steps), ``slip_median`` (m, the median over stances of that distance at lift-off or
+    at the end), and ``scuff_steps`` (steps x legs with a foot out of stance at the
+    step's start pressed on the ground in the step by more than 1 % of
+    ``body.mass * g``; ``scuff_time``: the same in s).
+    Pinned feet do not slide (up to the weld's softness) and never scuff (contacts off)."""
+    n = trace.shape[0]
+    slip_max, ends = 0.0, []
+    scuff = 0
+    for i, nm in enumerate(_NAMES):
+        x = trace[:, col[f"ankle_x_{nm}"]]
+        fy = trace[:, col[f"weld_fy_{nm}"]]
+        scuff += int(((~stance_during[:, i]) & (fy > 0.01 * weight)).sum())
+        start: Optional[float] = None
+        last = 0.0
+        for k in range(n):
+            if stance[k, i]:
+                if start is None:
+                    start = float(x[k])
+                last = abs(float(x[k]) - start)
+                slip_max = max(slip_max, last)
+            elif start is not None:
+                ends.append(last)
+                start = None
+        if start is not None:
+            ends.append(last)
+    return {"slip_max": slip_max,
+            "slip_median": float(np.median(ends)) if ends else float("nan"),
+            "scuff_steps": scuff, "scuff_time": scuff * dt}
 
 
 def body_start_contact(params: Params, gait: Union[str, int], speed: float) -> List[bool]:
@@ -901,7 +1122,8 @@ def view(duration: float = 20.0, params: Optional[Params] = None,
 
 
 __all__ = [
-    "COMPENSATIONS", "FOOT_MODELS", "LEG_MASS_FRACTION", "TOUCHDOWN_HEIGHT", "TOUCHDOWN_REACH",
+    "COMPENSATIONS", "CONTACT_SOLREF", "COP_MARGIN", "FOOT_MODELS", "FOOT_SOLE",
+    "FRICTION_MARGIN", "REAL_FEET", "LEG_MASS_FRACTION", "TOUCHDOWN_HEIGHT", "TOUCHDOWN_REACH",
     "TRACE_COLUMNS", "MujocoBody", "MujocoRun", "frames", "mjcf", "plant_summary", "run",
     "save_gif", "view",
 ]
