@@ -12,6 +12,11 @@ Needs the quadgait wheel and `mujoco` (`pip install 'quadgait[mujoco]'`). Prints
    compensation, with the legs' mass in the controller's model ("model") and with that
    plus a feed-forward of the legs' measured reaction on the trunk ("feedforward").
 
+4. (``--only feet``) real feet: the pinned foot (min_norm), a 0.15 m flat sole and a point
+   foot in MuJoCo's frictional contact (mu 0.8, contact_qp): steady walk 1 and trot 3 m/s
+   for `--seconds` and the walk-to-trot step; speed, height, pitch, peak force, energy,
+   switches, slip and scuffs from MuJoCo's contact forces and ankle positions.
+
 Every run is deterministic: the same command prints the same tables.
 """
 
@@ -53,6 +58,35 @@ def _steady(args: Tuple[str, float, float, float, str]) -> Dict[str, Any]:
     return s
 
 
+FEET = [("pinned", {}),
+        ("contact", {"distribution": "contact_qp", "friction": 0.8, "foot_length": 0.15}),
+        ("point", {"distribution": "contact_qp", "friction": 0.8, "ankle_torque": False})]
+
+
+def _feet(args: Tuple[Any, ...]) -> Dict[str, Any]:
+    foot, gait, v, seconds = args[:4]
+    kw = dict(dict(FEET)[foot])
+    if len(args) > 4:  # the margins the controller is told, or another law
+        qm.COP_MARGIN, qm.FRICTION_MARGIN, kw["distribution"] = args[4:]
+    prof = qg.SpeedProfile.steps(1.0, [(2.0, 3.0)]) if v == "step" else v
+    r = qm.run(seconds, qg.Params(**kw), gait, prof, foot=foot)
+    s = dict(r.summary)
+    # The speed loss by the momentum balance: mean (commanded - ground) F_X / B_X, the
+    # ground's split into stance feet and feet out of stance (scuffs).
+    legs = qg.LEG_NAMES
+    stance = [np.concatenate([[c[0]], c[:-1]]) for c in (r[f"contact_{n}"] for n in legs)]
+    fx_c = sum(r[f"force_x_{n}"] * st for n, st in zip(legs, stance))
+    fx_st = sum(r[f"weld_fx_{n}"] * st for n, st in zip(legs, stance))
+    fx_sw = sum(r[f"weld_fx_{n}"] * (1 - st) for n, st in zip(legs, stance))
+    bx = qg.Params().control.b_x
+    s["loss_stance"] = float(np.mean(fx_c - fx_st)) / bx
+    s["loss_scuff"] = float(-np.mean(fx_sw)) / bx
+    fy = sum(r[f"weld_fy_{n}"] for n in qg.LEG_NAMES)
+    s["mean_fy_over_weight"] = float(np.mean(fy)) / (qg.Params().body.mass
+                                                      * qg.Params().body.gravity * 1.04)
+    return s
+
+
 def _step_case(args: Tuple[Any, float]) -> Tuple[Dict[str, Any], Dict[str, Any]]:
     case, frac = args
     prof = qg.SpeedProfile.steps(case.before, [(case.at, case.after)])
@@ -83,7 +117,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seconds", type=float, default=20.0, help="steady runs, s")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes")
-    ap.add_argument("--only", default="steady,steps,legs", help="tables to print")
+    ap.add_argument("--only", default="steady,steps,legs,feet", help="tables to print")
     a = ap.parse_args()
     only = set(a.only.split(","))
     pool = ProcessPoolExecutor(a.jobs)
@@ -148,6 +182,50 @@ def main() -> None:
                   f"{-s['deficit_from_forces'] / v * 100:+.2f} % | {s['height_min']:.3f} | "
                   f"{s['pitch_min']:.4f} - {s['pitch_max']:.4f} | "
                   f"{'-' if math.isnan(fl) else f'{fl:.4f}'} | {s['touchdown_dxdot']:+.4f} |")
+        print()
+    if "feet" in only:
+        print(f"### Real feet: steady gaits {a.seconds:g} s, the walk-to-trot step 8 s "
+              "(1 % of the body per leg)\n")
+        jobs3 = [(foot, g, v, a.seconds if v != "step" else 8.0) for foot, _ in FEET
+                 for g, v in (("walk", 1.0), ("trot", 3.0), ("walk", "step"))]
+        res3 = list(pool.map(_feet, jobs3))
+        print("| foot | run | held | mean speed (m/s) | trunk height (m) | pitch psi (rad) | "
+              "peak F_Y / mg | mean sum F_Y / robot weight | energy eq (3)+(14) (J/m) | "
+              "switches | slip max / median (m) | scuff steps |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for (foot, g, v, sec), s in zip(jobs3, res3):
+            run_name = "walk 1 -> 3 m/s at 2 s" if v == "step" else f"{g} {v:g} m/s"
+            held = "yes" if s["halted"] is None else f"no: {s['halted']} at {s['duration']:.2f} s"
+            print(f"| {foot} | {run_name}, {sec:g} s | {held} | {s['mean_speed']:.4f} | "
+                  f"{s['height_min']:.3f} - {s['height_max']:.3f} | "
+                  f"{s['pitch_min']:.4f} - {s['pitch_max']:.4f} | {s['peak_force']:.2f} | "
+                  f"{s['mean_fy_over_weight']:.4f} | {s['measured_per_m']:.0f} | {_sw(s)} | "
+                  f"{s['slip_max']:.3f} / {s['slip_median']:.3f} | {s['scuff_steps']} |")
+        print()
+        print("| foot | run | mean speed / command - 1 | mean (commanded - stance feet's) "
+              "F_X / B_X, of the command | mean scuffing feet's -F_X / B_X, of the command |"
+              "\n|---|---|---|---|---|")
+        for (foot, g, v, sec), s in zip(jobs3, res3):
+            if v == "step":
+                continue
+            print(f"| {foot} | {g} {v:g} m/s | {(s['mean_speed'] / v - 1) * 100:+.2f} % | "
+                  f"{-s['loss_stance'] / v * 100:+.2f} % | {-s['loss_scuff'] / v * 100:+.2f} % |")
+        print()
+        print("### What the margins buy: the 0.15 m sole, mu 0.8, 10 s\n")
+        jobs4 = [("contact", g, v, 10.0, cop, fr, law) for g, v in (("walk", 1.0), ("trot", 3.0))
+                 for cop, fr, law in ((1.0, 1.0, "contact_qp"), (0.8, 0.9, "contact_qp"),
+                                      (0.6, 0.75, "contact_qp"), (0.4, 0.6, "contact_qp"),
+                                      (1.0, 1.0, "min_norm"))]
+        res4 = list(pool.map(_feet, jobs4))
+        print("| run | law | CoP margin | friction margin | held | mean speed (m/s) | pitch psi "
+              "(rad) | peak F_Y / mg | slip max / median (m) | scuff steps |\n"
+              "|---|---|---|---|---|---|---|---|---|---|")
+        for (foot, g, v, sec, cop, fr, law), s in zip(jobs4, res4):
+            held = "yes" if s["halted"] is None else f"no: {s['halted']} at {s['duration']:.2f} s"
+            print(f"| {g} {v:g} m/s | {law} | {cop:g} | {fr:g} | {held} | "
+                  f"{s['mean_speed']:.4f} | {s['pitch_min']:.4f} - {s['pitch_max']:.4f} | "
+                  f"{s['peak_force']:.2f} | {s['slip_max']:.3f} / {s['slip_median']:.3f} | "
+                  f"{s['scuff_steps']} |")
         print()
     pool.shutdown()
 

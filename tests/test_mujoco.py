@@ -456,24 +456,24 @@ def test_a_steady_gait_holds_for_20_s_on_real_feet(foot: str, gait: str, v: floa
     s = r.summary
     assert r.halted is None and s["duration"] == pytest.approx(20.0)
     assert s["switches"] == [] and s["final_gait"] == gait
-    # MuJoCo's own trunk position: measured 4.6-5.4 % below the command (the pinned
-    # body's 1-2 % from the legs' momentum, and a swing sole touching the ground while it
-    # lifts); 8 % as the pinned body's test.
+    # MuJoCo's own trunk position: measured 1.9 / 2.6 / 1.8 % below the command, as the
+    # pinned body's 1.3 / 2.3 % (the legs' momentum against the weak speed loop,
+    # VALIDATION.md), the scuffing swing soles adding 0.3 %; 5 %.
     x = r["x"]
-    assert abs((x[-1] - x[0]) / (r["time"][-1] - r["time"][0]) / v - 1.0) < 0.08
+    assert abs((x[-1] - x[0]) / (r["time"][-1] - r["time"][0]) / v - 1.0) < 0.05
     assert 1.15 < s["height_min"] and s["height_max"] < 1.25
-    assert s["pitch_max"] - s["pitch_min"] < 0.05  # measured 0.005 - 0.015 rad
+    assert s["pitch_max"] - s["pitch_min"] < 0.03  # measured 0.003 - 0.009 rad
     # MuJoCo's contact forces (mj_contactForce) carry the whole robot: over 20 s of a
-    # periodic gait their mean vertical sum is its weight (measured within 0.5 %).
+    # periodic gait their mean vertical sum is its weight (measured to 1e-4).
     fy = sum(r[f"weld_fy_{n}"] for n in NAMES)
-    assert float(np.mean(fy)) == pytest.approx(ROBOT_WEIGHT, rel=0.02)
+    assert float(np.mean(fy)) == pytest.approx(ROBOT_WEIGHT, rel=0.01)
     # No foot is pulled (contact pushes only); the touch-down impacts of a real foot reach
-    # 1.84 body weights (the trot on the sole), the pinned foot's 0.85.
-    assert s["weld_min_fy"] >= 0.0 and s["peak_force"] < 2.5
+    # 1.3 body weights (the pinned foot's 0.85).
+    assert s["weld_min_fy"] >= 0.0 and s["peak_force"] < 2.0
     # Stance feet hold: MuJoCo's ankle positions (xpos) move from their touch-down point
-    # by at most 10 cm in any stance (measured 1.9 / 4.7 / 7.9 cm) and by 3 cm in the
-    # median stance (measured 1.0 / 2.1 / 1.7 cm) of a stance stride of 0.35 - 1.05 m.
-    assert s["slip_max"] < 0.10 and s["slip_median"] < 0.03
+    # by at most 8 cm in any stance (measured 1.3 / 2.1 / 4.7 cm) and by 2.5 cm in the
+    # median stance (measured 0.8 / 1.7 / 0.7 cm), of a stance stride of 0.35 - 1.05 m.
+    assert s["slip_max"] < 0.08 and s["slip_median"] < 0.025
 
 
 def test_the_real_feet_slip_measure_sees_a_slide() -> None:

@@ -98,6 +98,13 @@ and a friction ``FRICTION_MARGIN`` of the ground's. A centre of pressure asked a
 sole's end tips the foot (the sole's contact is soft and the foot light), and a force on
 the friction cone's edge slides it; VALIDATION.md measures what the margins buy."""
 
+LAND_CLEARANCE: float = 0.01
+"""How high above the ground a real foot's swing ends, m: it then reaches for the ground
+(``TOUCHDOWN_REACH``) once the schedule says stance, rather than landing in the swing's
+last steps (the leg's angle lags its target, so a length planned on the target brings the
+foot down early) and being dragged forward by the still swinging hip, which braked the
+walk by 3 % (VALIDATION.md)."""
+
 CONTACT_SOLREF: Tuple[float, float] = (0.004, 1.0)
 """The sole's contact: time constant (s) and damping ratio (MuJoCo's ``solref``), four
 steps of the default 1 ms; MuJoCo's default (0.02 s) lets the foot sink and rock under
@@ -584,12 +591,15 @@ class MujocoBody:
         to the ground length (hip height over cos theta_d) plus ``TOUCHDOWN_REACH``, so
         that the foot meets the ground by touch-down; a leg the schedule has put in stance
         before its foot reached the ground (``waiting``) reaches for it. A ``"contact"``
-        foot's ankle stands ``FOOT_SOLE`` above the ground, and its swing starts from the
-        length it lifted off at (a swing leg that pushed into the ground would scuff)."""
+        foot's ankle stands ``FOOT_SOLE`` above the ground, its swing starts from the
+        length it lifted off at (a swing leg that pushed into the ground would scuff) and
+        ends ``LAND_CLEARANCE`` above the ground."""
         sole = FOOT_SOLE if self.foot in REAL_FEET else 0.0
         ground = (hy - sole) / max(math.cos(target), 0.2)
         if waiting or not sole:
             ground += TOUCHDOWN_REACH
+        else:
+            ground -= LAND_CLEARANCE / max(math.cos(target), 0.2)
         if waiting:
             return ground
         s = (phase - math.pi * beta) / (2.0 * math.pi * (1.0 - beta))
@@ -1123,7 +1133,7 @@ def view(duration: float = 20.0, params: Optional[Params] = None,
 
 __all__ = [
     "COMPENSATIONS", "CONTACT_SOLREF", "COP_MARGIN", "FOOT_MODELS", "FOOT_SOLE",
-    "FRICTION_MARGIN", "REAL_FEET", "LEG_MASS_FRACTION", "TOUCHDOWN_HEIGHT", "TOUCHDOWN_REACH",
+    "FRICTION_MARGIN", "LAND_CLEARANCE", "REAL_FEET", "LEG_MASS_FRACTION", "TOUCHDOWN_HEIGHT", "TOUCHDOWN_REACH",
     "TRACE_COLUMNS", "MujocoBody", "MujocoRun", "frames", "mjcf", "plant_summary", "run",
     "save_gif", "view",
 ]
