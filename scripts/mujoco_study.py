@@ -1,6 +1,6 @@
 """The tables of VALIDATION.md's section "The controller on a MuJoCo body".
 
-    python scripts/mujoco_study.py [--seconds 20] [--jobs 2] [--only steady,steps,legs]
+    python scripts/mujoco_study.py [--seconds 20] [--jobs 2] [--only steady,steps,legs,feet]
 
 Needs the quadgait wheel and `mujoco` (`pip install 'quadgait[mujoco]'`). Prints Markdown:
 
