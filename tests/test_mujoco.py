@@ -499,6 +499,23 @@ def test_the_real_feet_slip_measure_sees_a_slide() -> None:
     assert b.halted is not None or worst > 0.10
 
 
+def test_the_papers_law_on_a_real_sole_falls_with_the_built_in_plants_reason() -> None:
+    """Issue 14's finding, on MuJoCo's contact: the minimum-norm law asks the 0.15 m sole
+    for moments it cannot give; the feet tip and the body falls at once, and the run
+    ends as the built-in plant's would."""
+    p = qg.Params(friction=MU, foot_length=0.15)  # distribution "min_norm", the default
+    r = qm.run(1.0, p, "walk", 1.0, foot="contact")
+    assert r.halted == "fall: leg LF reached the horizontal" and r.summary["duration"] < 0.2
+    assert [e.kind for e in r.events][-1] == "halt" and r.events[-1].reason == r.halted
+
+
+def test_real_feet_runs_are_bit_identical() -> None:
+    for foot in REAL:
+        one = qm.run(0.5, REAL[foot], "trot", 3.0, foot=foot)
+        two = qm.run(0.5, REAL[foot], "trot", 3.0, foot=foot)
+        assert _bits(one.trace) == _bits(two.trace) and one.events == two.events
+
+
 @pytest.mark.parametrize("foot", ["contact", "point"])
 def test_the_walk_to_trot_step_switches_once_on_real_feet(foot: str) -> None:
     case = next(c for c in CASES if (c.gait, c.to) == ("walk", "trot"))

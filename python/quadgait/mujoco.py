@@ -1133,7 +1133,8 @@ def view(duration: float = 20.0, params: Optional[Params] = None,
 
 __all__ = [
     "COMPENSATIONS", "CONTACT_SOLREF", "COP_MARGIN", "FOOT_MODELS", "FOOT_SOLE",
-    "FRICTION_MARGIN", "LAND_CLEARANCE", "REAL_FEET", "LEG_MASS_FRACTION", "TOUCHDOWN_HEIGHT", "TOUCHDOWN_REACH",
+    "FRICTION_MARGIN", "LAND_CLEARANCE", "LEG_MASS_FRACTION", "REAL_FEET", "TOUCHDOWN_HEIGHT",
+    "TOUCHDOWN_REACH",
     "TRACE_COLUMNS", "MujocoBody", "MujocoRun", "frames", "mjcf", "plant_summary", "run",
     "save_gif", "view",
 ]
