@@ -112,27 +112,17 @@ def main() -> None:
         t.append(time.perf_counter() - t0)
     rows.append(("quadgait `Simulator.run()`, trot, every step recorded", *per_step(t, steps)))
 
-    sim.reset()
-    step = sim.step
-    t = []
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            step(3.0)
-        t.append(time.perf_counter() - t0)
+    for name, what in [("step", "call"), ("advance", "call (no result built)")]:
         sim.reset()
-    rows.append(("quadgait `Simulator.step()` call, trot", *per_step(t, steps)))
-
-    advance = sim.advance
-    t = []
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            advance(3.0)
-        t.append(time.perf_counter() - t0)
-        sim.reset()
-    rows.append(("quadgait `Simulator.advance()` call (no result built), trot",
-                 *per_step(t, steps)))
+        call = getattr(sim, name)
+        t = []
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                call(3.0)
+            t.append(time.perf_counter() - t0)
+            sim.reset()
+        rows.append((f"quadgait `Simulator.{name}()` {what}, trot", *per_step(t, steps)))
 
     m = mujoco.MjModel.from_xml_string(mjcf())
     d = mujoco.MjData(m)
