@@ -284,9 +284,8 @@ mod tests {
         }
     }
 
-    /// `wrap` gives the bits of the floor form everywhere: around 0, 2 pi and -2 pi to the
-    /// ulp (where x / TAU rounds to a whole number), for -0, far from the CPG's range, and
-    /// for non-finite values.
+    /// `sin_target` is libm's sine everywhere: its constant at pi, and around pi, 0 and -0
+    /// libm's own result.
     #[test]
     fn the_sine_at_the_d1_fixed_point_is_libms() {
         assert_eq!(
@@ -314,6 +313,9 @@ mod tests {
         );
     }
 
+    /// `wrap` gives the bits of the floor form everywhere: around 0, 2 pi and -2 pi to the
+    /// ulp (where x / TAU rounds to a whole number), for -0, far from the CPG's range, and
+    /// for non-finite values.
     #[test]
     fn wrap_matches_the_floor_form_bit_for_bit() {
         let mut cases = vec![

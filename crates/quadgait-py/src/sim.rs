@@ -32,11 +32,11 @@ pub fn gait_names(model: &Model) -> Vec<String> {
     model.params().gaits.names().map(String::from).collect()
 }
 
-// ---------------------------------------------------------------------------------------
 /// `Simulator.advance` releases the GIL from this many steps on (about 0.3 us each): for
 /// one step the handover would cost more than the step.
 const ADVANCE_DETACH_FROM: usize = 64;
 
+// ---------------------------------------------------------------------------------------
 // StepResult
 
 /// What one `Simulator.step` reports: the step's diagnostics, its events and the
