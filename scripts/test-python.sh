@@ -9,7 +9,9 @@
 # Interpreters: the oldest and the newest CPython >= 3.9 found (python3, python3.9 ...
 # python3.14 on PATH, and pyenv's versions when pyenv is there); one when only one is
 # found. An abi3 wheel (`*-abi3-*.whl`) is built once and tested on both; otherwise maturin
-# builds one wheel per interpreter.
+# builds one wheel per interpreter. The interpreters' venvs are made, and their pytest
+# runs, side by side (one job per core on a two-core machine; each job's output is printed
+# whole when it ends).
 #
 #   scripts/test-python.sh               # the test suite (benchmarks deselected: they
 #                                        # measure, they do not pass or fail)
@@ -109,38 +111,78 @@ RUN=$(mktemp -d)
 trap 'rm -rf "$RUN"' EXIT
 export MPLBACKEND=Agg
 TIMES="maturin ${T_MATURIN} s, wheel ${T_WHEEL} s, CLI ${T_CLI} s"
+
+# Each interpreter's venv is built, then tested, side by side with the other's: pip and
+# pytest are mostly single-threaded, and the machine the README names has two cores. Each
+# job writes its own log (target/python-test-3.X.log), printed whole when the job ends, so
+# the two outputs never interleave.
+LOGS=$ROOT/target
+venv_for() { echo "$ROOT/.venv-test-$1"; }
+make_venv() {  # $1 version, $2 interpreter, $3 wheel: a fresh venv with the wheel[test]
+  local venv t0=$SECONDS
+  venv=$(venv_for "$1")
+  echo "== Python $1: fresh virtual environment $venv, $(basename "$3")"
+  rm -rf "$venv"
+  "$2" -m venv "$venv"
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "$3[test]"
+  echo "== Python $1: venv $((SECONDS - t0)) s"
+}
+run_pytest() {  # $1 version, then pytest's arguments; from a scratch folder of its own
+  local dir
+  dir=$RUN/$1
+  mkdir -p "$dir"
+  echo "== Python $1: pytest ${*:2}"
+  (cd "$dir" && "$(venv_for "$1")/bin/python" -m pytest "$ROOT/tests" --import-mode=importlib \
+    -p no:cacheprovider -q "${@:2}")
+}
+# Runs "$@" for every selected interpreter at once ($1 the step's name, then a function
+# called with the version and interpreter); waits for all; prints each log; FAILED gets
+# the versions whose job failed.
+side_by_side() {
+  local step=$1 s ver i pids=() vers=()
+  shift
+  for s in "${SELECTED[@]}"; do
+    ver=${s%% *}
+    "$@" "$ver" "${s#* }" >"$LOGS/python-$step-$ver.log" 2>&1 &
+    pids+=($!)
+    vers+=("$ver")
+  done
+  for i in "${!pids[@]}"; do
+    if ! wait "${pids[$i]}"; then FAILED+=("${vers[$i]} ($step)"); fi
+    cat "$LOGS/python-$step-${vers[$i]}.log"
+  done
+}
+venv_job() { make_venv "$1" "$2" "$(wheel_for "$1")"; }
+pytest_job() { run_pytest "$1" "${ARGS[@]+"${ARGS[@]}"}"; }
+
 FAILED=()
 for s in "${SELECTED[@]}"; do
-  VER=${s%% *}
-  PY=${s#* }
-  WHEEL=$(wheel_for "$VER")
-  if [ -z "$WHEEL" ]; then
-    echo "error: maturin built no wheel for Python $VER: $(ls "$WHEELS")" >&2
+  if [ -z "$(wheel_for "${s%% *}")" ]; then
+    echo "error: maturin built no wheel for Python ${s%% *}: $(ls "$WHEELS")" >&2
     exit 1
   fi
-  T0=$SECONDS
-  VENV=$ROOT/.venv-test-$VER
-  echo "== Python $VER: fresh virtual environment $VENV, $(basename "$WHEEL")"
-  rm -rf "$VENV"
-  "$PY" -m venv "$VENV"
-  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "$WHEEL[test]"
-  T_VENV=$((SECONDS - T0))
-
-  PYTEST=("$VENV/bin/python" -m pytest "$ROOT/tests" --import-mode=importlib -p no:cacheprovider -q)
-  if [ "$BENCH" = 1 ] && [ "$s" = "$NEWEST" ]; then
-    echo "== Python $VER: pytest --benchmark-only"
-    (cd "$RUN" && "${PYTEST[@]}" --benchmark-only \
-      --benchmark-json="$ROOT/target/python-benchmarks.json" \
-      --benchmark-columns=min,median,mean,stddev,rounds "${ARGS[@]+"${ARGS[@]}"}")
-  fi
-  echo "== Python $VER: pytest"
-  T0=$SECONDS
-  # tests/conftest.py deselects the benchmarks from this run. A failure does not stop the
-  # run: every interpreter is tested, and the script fails at the end.
-  (cd "$RUN" && "${PYTEST[@]}" "${ARGS[@]+"${ARGS[@]}"}") || FAILED+=("$VER")
-  T_PYTEST=$((SECONDS - T0))
-  TIMES="$TIMES; Python $VER: venv ${T_VENV} s, pytest ${T_PYTEST} s"
 done
+T0=$SECONDS
+side_by_side venv venv_job
+T_VENV=$((SECONDS - T0))
+if [ ${#FAILED[@]} -gt 0 ]; then
+  echo "== FAILED: ${FAILED[*]}" >&2
+  exit 1
+fi
+if [ "$BENCH" = 1 ]; then
+  # Alone on the machine: a benchmark beside another job measures the other job too.
+  echo "== Python ${NEWEST%% *}: pytest --benchmark-only"
+  run_pytest "${NEWEST%% *}" --benchmark-only \
+    --benchmark-json="$ROOT/target/python-benchmarks.json" \
+    --benchmark-columns=min,median,mean,stddev,rounds "${ARGS[@]+"${ARGS[@]}"}"
+fi
+# tests/conftest.py deselects the benchmarks from this run. A failure does not stop the
+# other interpreter's run: every interpreter is tested, and the script fails at the end.
+echo "== pytest on Python $(printf '%s\n' "${SELECTED[@]}" | awk '{print $1}' | paste -sd' '), side by side"
+T0=$SECONDS
+side_by_side pytest pytest_job
+T_PYTEST=$((SECONDS - T0))
+TIMES="$TIMES; venvs ${T_VENV} s, pytest ${T_PYTEST} s (side by side)"
 echo "== tested on Python $(printf '%s\n' "${SELECTED[@]}" | awk '{print $1}' | paste -sd' ')"
 echo "== wall time: $TIMES"
 if [ ${#FAILED[@]} -gt 0 ]; then
