@@ -120,7 +120,8 @@ struct Leg {
     b: Mat3,
     /// `B_i B_i^T` (lower triangle).
     bb: Mat3,
-    /// Limit rows `rows[j] . tau_i >= rhs[j]`, their kinds and number.
+    /// Limit rows `rows[j] . tau_i >= rhs[j]`, their kinds and number (the slots past
+    /// `nrows` zero rows with `rhs` minus infinity).
     rows: [[f64; 3]; MAX_ROWS],
     rhs: [f64; MAX_ROWS],
     kind: [ActiveConstraint; MAX_ROWS],
@@ -172,7 +173,7 @@ impl Leg {
     };
 
     /// Makes this (empty) leg the stance leg with Jacobian `jac`, `s` the diagonal of S,
-    /// no limit active. (In place: a `Leg` is about 800 bytes, and returning one by
+    /// no limit active. (In place: a `Leg` is about 700 bytes, and returning one by
     /// value cost a copy of each.)
     #[inline]
     fn init(
@@ -224,6 +225,8 @@ impl Leg {
             }
         }
         leg.nrows = m;
+        // Rows past the last never bind, so that [`most_violated`] can test all five.
+        leg.rhs[m..].fill(f64::NEG_INFINITY);
     }
 
     /// The largest `|B_i e_v|^2`: the leg's largest diagonal entry of the fit term.
@@ -303,15 +306,23 @@ impl Leg {
     /// `u` with `R u = w` on the active rows.
     #[inline]
     fn back_substitute(&self, w: &[f64; 3]) -> [f64; 3] {
-        let mut u = [0.0; 3];
-        for j in (0..self.nact).rev() {
-            let mut s = w[j];
-            for k in j + 1..self.nact {
-                s -= self.r[j][k] * u[k];
+        // Written out for each size, in the loop's order of operations (the bits of
+        // [`crate::qp::back_substitute`]): called a few times an iteration, where the
+        // loops cost more than the arithmetic.
+        let r = &self.r;
+        match self.nact {
+            1 => [w[0] / r[0][0], 0.0, 0.0],
+            2 => {
+                let u1 = w[1] / r[1][1];
+                [(w[0] - r[0][1] * u1) / r[0][0], u1, 0.0]
             }
-            u[j] = s / self.r[j][j];
+            3 => {
+                let u2 = w[2] / r[2][2];
+                let u1 = (w[1] - r[1][2] * u2) / r[1][1];
+                [(w[0] - r[0][1] * u1 - r[0][2] * u2) / r[0][0], u1, u2]
+            }
+            _ => [0.0; 3],
         }
-        u
     }
 
     /// An orthonormal basis of the efforts the active rows leave free, and its size.
@@ -505,14 +516,7 @@ fn primal_solve(
                 rhs = -sn * a + cs * b;
             }
         }
-        let mut y = [0.0; MAX_VARS];
-        for j in (0..nf).rev() {
-            let mut s = d[j];
-            for k in j + 1..nf {
-                s -= r[j][k] * y[k];
-            }
-            y[j] = s / r[j][j];
-        }
+        let y = qp::back_substitute(&r, &d, nf);
         for (a, (i, v)) in basis[..nf].iter().enumerate() {
             for e in 0..3 {
                 xs[*i][e] += y[a] * v[e];
@@ -581,7 +585,7 @@ fn most_violated(legs: &[Leg]) -> Option<(usize, usize)> {
     let mut worst = 1e-13;
     let mut pick = None;
     for (i, leg) in legs.iter().enumerate() {
-        for j in 0..leg.nrows {
+        for j in 0..MAX_ROWS {
             let cx = dot3(&leg.rows[j], &leg.x);
             let b = leg.rhs[j];
             // (A kept row, the usual case, needs neither the division nor the mask.)
@@ -896,4 +900,80 @@ pub fn distribute_qp(
     out.efforts.wrench = [total[0], total[1], total[2]];
     out.shortfall = [rhs[0] - total[0], rhs[1] - total[1], rhs[2] - total[2]];
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::rngs::SmallRng;
+    use rand::{Rng, SeedableRng};
+
+    /// A leg's factors reproduce its active rows (`row[act[j]] = sum_l r[l][j] q[l]`,
+    /// the `q` orthonormal), and its back-substitution solves `R u = w`, both checked by
+    /// multiplying back, for one, two and three active rows. (The multipliers steer the
+    /// active-set path but not where it ends, so the tests of the solution cannot see an
+    /// error in them that keeps their signs.)
+    #[test]
+    fn a_legs_factors_reproduce_its_rows_and_its_back_substitution_inverts_r() {
+        let mut rng = SmallRng::seed_from_u64(14);
+        let mut factored = [0; 3];
+        for case in 0..3000 {
+            let mut leg = Leg::EMPTY;
+            leg.nv = 3;
+            leg.nrows = MAX_ROWS;
+            for j in 0..MAX_ROWS {
+                for v in 0..3 {
+                    leg.rows[j][v] = rng.random_range(-2.0..2.0);
+                }
+                leg.rhs[j] = rng.random_range(-1.0..1.0);
+            }
+            let nact = 1 + case % 3;
+            let first = rng.random_range(0..MAX_ROWS);
+            for (s, a) in leg.act.iter_mut().enumerate().take(nact) {
+                *a = (first + 2 * s) % MAX_ROWS;
+            }
+            leg.nact = nact;
+            if !leg.refresh() {
+                continue;
+            }
+            factored[nact - 1] += 1;
+            for j in 0..nact {
+                let row = leg.rows[leg.act[j]];
+                for (e, &want) in row.iter().enumerate() {
+                    let got: f64 = (0..=j).map(|l| leg.r[l][j] * leg.q[l][e]).sum();
+                    assert!(
+                        (got - want).abs() <= 1e-14 * 8.0,
+                        "case {case}: {got} vs {want}"
+                    );
+                }
+                for l in 0..nact {
+                    let d = dot3(&leg.q[j], &leg.q[l]);
+                    let want = if j == l { 1.0 } else { 0.0 };
+                    // (Gram-Schmidt's loss of orthogonality grows with the rows'
+                    // condition squared; random rows in 3-D are seldom ill conditioned.)
+                    assert!((d - want).abs() <= 1e-10, "case {case}: q{j} . q{l} = {d}");
+                }
+            }
+            let w: [f64; 3] = core::array::from_fn(|_| rng.random_range(-5.0..5.0));
+            let u = leg.back_substitute(&w);
+            for j in 0..nact {
+                let terms: [f64; 3] = core::array::from_fn(|k| {
+                    if k >= j && k < nact {
+                        leg.r[j][k] * u[k]
+                    } else {
+                        0.0
+                    }
+                });
+                let scale = w[j].abs() + terms.iter().map(|t| t.abs()).sum::<f64>();
+                let got: f64 = terms.iter().sum();
+                assert!(
+                    (got - w[j]).abs() <= 1e-14 * scale,
+                    "case {case}, {nact} rows: (R u)[{j}] = {got}, w = {}",
+                    w[j]
+                );
+            }
+            assert!(u[nact..].iter().all(|&x| x == 0.0), "case {case}: {u:?}");
+        }
+        assert!(factored.iter().all(|&n| n > 900), "{factored:?}");
+    }
 }

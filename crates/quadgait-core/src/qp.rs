@@ -80,7 +80,7 @@ pub enum QpError {
     IterationLimit,
 }
 
-type Mat = [[f64; MAX_VARS]; MAX_VARS];
+pub(crate) type Mat = [[f64; MAX_VARS]; MAX_VARS];
 
 #[inline]
 fn dot(n: usize, x: &[f64; MAX_VARS], y: &[f64; MAX_VARS]) -> f64 {
@@ -89,6 +89,21 @@ fn dot(n: usize, x: &[f64; MAX_VARS], y: &[f64; MAX_VARS]) -> f64 {
         s += x[k] * y[k];
     }
     s
+}
+
+/// `x` with `R x = d` for the upper-triangular top-left `n x n` of `r` (back
+/// substitution; rows `i < n` read `r[i][i..n]`).
+#[inline]
+pub(crate) fn back_substitute(r: &Mat, d: &[f64; MAX_VARS], n: usize) -> [f64; MAX_VARS] {
+    let mut x = [0.0; MAX_VARS];
+    for i in (0..n).rev() {
+        let mut s = d[i];
+        for k in i + 1..n {
+            s -= r[i][k] * x[k];
+        }
+        x[i] = s / r[i][i];
+    }
+    x
 }
 
 /// A Givens rotation `(c, s)` with `c a + s b = h`, `-s a + c b = 0`; returns `(c, s, h)`.
@@ -235,14 +250,7 @@ pub fn solve(p: &Problem) -> Result<Solution, QpError> {
                 }
                 *zi = s;
             }
-            let mut rdir = [0.0; MAX_VARS];
-            for i in (0..q).rev() {
-                let mut s = d[i];
-                for k in i + 1..q {
-                    s -= rmat[i][k] * rdir[k];
-                }
-                rdir[i] = s / rmat[i][i];
-            }
+            let rdir = back_substitute(&rmat, &d, q);
             // Step lengths: t1 keeps the active multipliers >= 0, t2 satisfies pc.
             let mut t1 = f64::INFINITY;
             let mut drop = None;
@@ -360,4 +368,52 @@ fn drop_constraint(
         rotate_columns(j, n, i, i + 1, c, s);
     }
     *q = qq - 1;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::rngs::SmallRng;
+    use rand::{Rng, SeedableRng};
+
+    /// The back-substitution solves `R x = d` (multiplied back) for every size up to
+    /// [`MAX_VARS`], reading nothing below the diagonal or past `n`.
+    #[test]
+    fn back_substitution_inverts_an_upper_triangular_r() {
+        let mut rng = SmallRng::seed_from_u64(12);
+        for case in 0..2000 {
+            let n = 1 + case % MAX_VARS;
+            // NaN where the solve must not look.
+            let mut r: Mat = [[f64::NAN; MAX_VARS]; MAX_VARS];
+            for (i, row) in r.iter_mut().enumerate().take(n) {
+                for (k, v) in row.iter_mut().enumerate().take(n).skip(i) {
+                    *v = if k == i {
+                        rng.random_range(0.5..2.0) * if rng.random_bool(0.5) { 1.0 } else { -1.0 }
+                    } else {
+                        rng.random_range(-1.0..1.0)
+                    };
+                }
+            }
+            let d: [f64; MAX_VARS] = core::array::from_fn(|i| {
+                if i < n {
+                    rng.random_range(-3.0..3.0)
+                } else {
+                    f64::NAN
+                }
+            });
+            let x = back_substitute(&r, &d, n);
+            for i in 0..n {
+                let terms: [f64; MAX_VARS] =
+                    core::array::from_fn(|k| if k >= i && k < n { r[i][k] * x[k] } else { 0.0 });
+                let scale = d[i].abs() + terms.iter().map(|t| t.abs()).sum::<f64>();
+                let got: f64 = terms.iter().sum();
+                assert!(
+                    (got - d[i]).abs() <= 1e-13 * scale,
+                    "case {case}, n = {n}: (R x)[{i}] = {got}, d = {}",
+                    d[i]
+                );
+            }
+            assert!(x[n..].iter().all(|&v| v == 0.0), "case {case}: {x:?}");
+        }
+    }
 }
