@@ -3,49 +3,15 @@
 //! field; a run that fell animated up to its fall; a trace of 10^6 rows within 2 MB.
 //! The browser checks of the page itself are tests/test_animate.py (headless Chromium).
 
-use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
+use common::{listing, quadgait, temp, text};
 
-const BIN: &str = env!("CARGO_BIN_EXE_quadgait");
+use std::fs;
+use std::path::Path;
+use std::process::Output;
 
 /// The size bound of the issue for a page (the 74 s default ramp, a 10^6-row trace).
 const MAX_BYTES: u64 = 2_000_000;
-
-fn temp(tag: &str) -> PathBuf {
-    static N: AtomicUsize = AtomicUsize::new(0);
-    let d = std::env::temp_dir().join(format!(
-        "quadgait-cli-animate-{tag}-{}-{}",
-        std::process::id(),
-        N.fetch_add(1, Ordering::Relaxed)
-    ));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn quadgait(cwd: &Path, args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("the binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn listing(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 /// The page's JSON data island.
 fn page_data(html: &str) -> serde_json::Value {

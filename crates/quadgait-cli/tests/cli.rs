@@ -4,68 +4,24 @@
 //! Expected switch speeds come from the closed form of docs/MODEL.md section 8, computed here:
 //! `x_up = r + sqrt(r^2 - 1)` with `r = 1.2`, `v0 = 1, 3, 9` m/s; never from the program.
 
+mod common;
+use common::{listing, quadgait, repo, summary, temp, text, BIN};
+
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-const BIN: &str = env!("CARGO_BIN_EXE_quadgait");
+use std::process::{Command, Stdio};
 
 /// Number of trace columns of the contract (12 + 4 x 12 + 6).
 const TRACE_COLUMNS: usize = 73;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
 fn scenarios_dir() -> PathBuf {
     repo().join("scenarios")
-}
-
-/// A fresh, empty folder under the system temp dir.
-fn temp(tag: &str) -> PathBuf {
-    static N: AtomicUsize = AtomicUsize::new(0);
-    let d = std::env::temp_dir().join(format!(
-        "quadgait-cli-test-{tag}-{}-{}",
-        std::process::id(),
-        N.fetch_add(1, Ordering::Relaxed)
-    ));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn quadgait(cwd: &Path, args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("the binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 /// The switch speeds of docs/MODEL.md section 8 for the default parameters.
 fn x_up() -> f64 {
     let r: f64 = 1.2;
     r + (r * r - 1.0).sqrt()
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    let s = fs::read_to_string(dir.join("summary.json")).unwrap();
-    serde_json::from_str(&s).unwrap()
-}
-
-fn listing(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 /// The trace header the column table describes: each entry's name, a per-leg group as

@@ -2,19 +2,13 @@
 //! left half-done by a killed writer, `out/run` holds the files of one complete run (the
 //! old or the new one) or nothing.
 
+mod common;
+use common::{temp, BIN};
+
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
-
-const BIN: &str = env!("CARGO_BIN_EXE_quadgait");
-
-fn temp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("quadgait-folder-{tag}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// A scenario of `duration` s recorded every step (so that writing takes a while).
 fn scenario(dir: &Path, name: &str, duration: f64) -> PathBuf {

@@ -6,20 +6,14 @@
 //! /proc.
 #![cfg(target_os = "linux")]
 
+mod common;
+use common::{listing, temp, text, BIN};
+
 use std::fs;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-const BIN: &str = env!("CARGO_BIN_EXE_quadgait");
-
-fn temp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("quadgait-long-{tag}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// A steady trot at 3 m/s of `duration` s, a trace row every `every` steps.
 fn trot(dir: &Path, name: &str, duration: f64, every: u64) -> PathBuf {
@@ -48,10 +42,6 @@ fn quadgait(cwd: &Path, args: &[&str]) -> Output {
     spawn(cwd, args).wait_with_output().unwrap()
 }
 
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
 fn signal(child: &Child, sig: &str) {
     let ok = Command::new("sh")
         .args(["-c", &format!("kill -{sig} {}", child.id())])
@@ -67,16 +57,6 @@ fn wait_for(what: &str, ready: impl Fn() -> bool) {
         assert!(t.elapsed() < Duration::from_secs(60), "timed out: {what}");
         std::thread::sleep(Duration::from_millis(10));
     }
-}
-
-/// The names in `dir`, sorted.
-fn listing(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 /// Every file under `dir` (recursively) with its bytes, paths relative to `dir`.

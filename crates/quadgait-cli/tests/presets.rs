@@ -2,34 +2,11 @@
 //! Expected values come from the preset rule (docs/MODEL.md section 10) and the sources'
 //! masses and leg lengths, never from the program.
 
+mod common;
+use common::{quadgait, summary, temp, text};
+
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-const BIN: &str = env!("CARGO_BIN_EXE_quadgait");
-
-fn temp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("quadgait-cli-preset-{tag}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn quadgait(cwd: &Path, args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("the binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
-}
+use std::path::Path;
 
 const SCENARIO: &str = "name = \"step\"\nduration = 4.0\n[initial]\ngait = \"walk\"\n[body]\nmass = 25.0\n[speed]\nprofile = \"steps\"\ninitial = 0.6455\nsteps = [{ time = 2.0, speed = 1.9365 }]\n";
 

@@ -1,26 +1,11 @@
 //! `quadgait sweep` and `quadgait merge` end to end: the CLI's tables equal the library's
 //! serial run, shards merge into the same bytes, bad sweep files name the key.
 
+mod common;
+use common::{quadgait, temp};
+
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-const BIN: &str = env!("CARGO_BIN_EXE_quadgait");
-
-fn temp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("quadgait-sweep-cli-{tag}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn quadgait(cwd: &Path, args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("the binary runs")
-}
+use std::path::Path;
 
 const SMALL: &str = r#"
 name = "small"

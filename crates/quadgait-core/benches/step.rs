@@ -7,6 +7,9 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use quadgait_core::{step, step_into, Data, Model, Params, StepReport};
 use std::hint::black_box;
 
+#[path = "support/four_legs.rs"]
+mod four_legs;
+
 /// The three gaits at their speeds of least energy: (name, ladder index, m/s).
 const GAITS: [(&str, usize, f64); 3] = [("walk", 0, 1.0), ("trot", 1, 3.0), ("gallop", 2, 9.0)];
 
@@ -19,11 +22,11 @@ fn settled(model: &Model, gait: usize, v: f64) -> Data {
     d
 }
 
-fn one_step(c: &mut Criterion) {
-    let model = Model::new(Params::default()).unwrap();
-    let mut group = c.benchmark_group("step");
-    for (gait, index, v) in GAITS {
-        let start = settled(&model, index, v);
+/// `step_into` from the settled state of each of `gaits` under `model`, as group `name`.
+fn bench_steps(c: &mut Criterion, name: &str, model: &Model, gaits: &[(&str, usize, f64)]) {
+    let mut group = c.benchmark_group(name);
+    for &(gait, index, v) in gaits {
+        let start = settled(model, index, v);
         let mut data = start;
         let mut report = StepReport::default();
         let mut n = 0u32;
@@ -35,12 +38,17 @@ fn one_step(c: &mut Criterion) {
                     data = start;
                     n = 0;
                 }
-                step_into(&model, black_box(&mut data), black_box(v), &mut report).unwrap();
+                step_into(model, black_box(&mut data), black_box(v), &mut report).unwrap();
                 black_box(&report);
             })
         });
     }
     group.finish();
+}
+
+fn one_step(c: &mut Criterion) {
+    let model = Model::new(Params::default()).unwrap();
+    bench_steps(c, "step", &model, &GAITS);
     let mut group = c.benchmark_group("step_by_value");
     for (gait, index, v) in GAITS {
         let start = settled(&model, index, v);
@@ -63,50 +71,15 @@ fn one_step(c: &mut Criterion) {
 /// The contact-aware distribution: the closed-loop step with `contact_qp` (friction 0.8,
 /// a 0.15 m foot) in each gait, and the distribution alone on four stance legs.
 fn contact_qp(c: &mut Criterion) {
-    use quadgait_core::contact_qp::{distribute_qp, ContactLimits};
-    use quadgait_core::kinematics::{attitude_sin_cos, LegFrame};
+    use quadgait_core::contact_qp::distribute_qp;
     let mut p = Params::default();
     p.control.distribution = quadgait_core::Distribution::ContactQp;
     p.body.friction = Some(0.8);
     p.body.foot_length = Some(0.15);
     let model = Model::new(p).unwrap();
-    let mut group = c.benchmark_group("step_contact_qp");
     // Not the gallop: on these feet it falls within two seconds (VALIDATION.md).
-    for (gait, index, v) in &GAITS[..2] {
-        let (gait, index, v) = (*gait, *index, *v);
-        let start = settled(&model, index, v);
-        let mut data = start;
-        let mut report = StepReport::default();
-        let mut n = 0u32;
-        group.bench_function(gait, |b| {
-            b.iter(|| {
-                n += 1;
-                if n == 100_000 {
-                    data = start;
-                    n = 0;
-                }
-                step_into(&model, black_box(&mut data), black_box(v), &mut report).unwrap();
-                black_box(&report);
-            })
-        });
-    }
-    group.finish();
-    // Four feet down, a trunk pitched and pushed: every kind of limit in play.
-    let (s, co) = attitude_sin_cos(1.65);
-    let offsets = [0.6, 0.6, -0.6, -0.6];
-    let feet_dx = [0.3, -0.1, 0.25, -0.3];
-    let jac = core::array::from_fn(|i| {
-        let dy = 1.2 - offsets[i] * co;
-        let dx: f64 = feet_dx[i];
-        LegFrame::new(dx.atan2(dy), dx.hypot(dy), s, co, offsets[i]).jacobian()
-    });
-    let rhs = nalgebra::Vector3::new(2500.0, 5500.0, 1800.0);
-    let limits = ContactLimits {
-        min_vertical_force: 0.0,
-        friction: Some(0.8),
-        half_foot: Some(0.075),
-        moment_scale: 0.6,
-    };
+    bench_steps(c, "step_contact_qp", &model, &GAITS[..2]);
+    let (jac, rhs, limits) = four_legs::binding_four_legs();
     c.bench_function("distribute_qp_four_legs", |b| {
         b.iter(|| {
             black_box(distribute_qp(

@@ -4,9 +4,11 @@
 //! `contact_qp_cost N GAIT SPEED` instead runs N closed-loop steps with
 //! `distribution = "contact_qp"` (friction 0.8, a 0.15 m foot) from the steady gait.
 
-use quadgait_core::contact_qp::{distribute_qp, ContactLimits};
-use quadgait_core::kinematics::{attitude_sin_cos, LegFrame};
+use quadgait_core::contact_qp::distribute_qp;
 use std::hint::black_box;
+
+#[path = "../benches/support/four_legs.rs"]
+mod four_legs;
 
 fn main() {
     let n: u32 = std::env::args()
@@ -34,22 +36,7 @@ fn main() {
         );
         return;
     }
-    // Four feet down, a trunk pitched and pushed: friction and foot limits bind.
-    let (s, c) = attitude_sin_cos(1.65);
-    let offsets = [0.6, 0.6, -0.6, -0.6];
-    let feet_dx = [0.3, -0.1, 0.25, -0.3];
-    let jac = core::array::from_fn(|i| {
-        let dy = 1.2 - offsets[i] * c;
-        let dx: f64 = feet_dx[i];
-        LegFrame::new(dx.atan2(dy), dx.hypot(dy), s, c, offsets[i]).jacobian()
-    });
-    let rhs = nalgebra::Vector3::new(2500.0, 5500.0, 1800.0);
-    let limits = ContactLimits {
-        min_vertical_force: 0.0,
-        friction: Some(0.8),
-        half_foot: Some(0.075),
-        moment_scale: 0.6,
-    };
+    let (jac, rhs, limits) = four_legs::binding_four_legs();
     let mut sink = 0.0;
     let mut iterations = 0;
     for _ in 0..n {
