@@ -1,21 +1,32 @@
 //! An observation (each value kept from a real state, extreme, scaled or any bits), a
-//! speed and a gait: the controller is refused, or its commands are finite; a refused
+//! speed and a gait, under the paper's distribution or the contact-aware one: the controller is refused, or its commands are finite; a refused
 //! update leaves it untouched.
 #![no_main]
 
 use arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
-use quadgait_core::{Controller, Data, Model, Params, MAX_SPEED};
+use quadgait_core::{Controller, Data, Distribution, Model, Params, MAX_SPEED};
 use quadgait_fuzz::{check_message, value};
 use std::sync::OnceLock;
 
-fn model() -> &'static Model {
-    static M: OnceLock<Model> = OnceLock::new();
-    M.get_or_init(|| Model::new(Params::default()).unwrap())
+/// The default model, or real feet under the contact-aware distribution.
+fn model(feet: bool) -> &'static Model {
+    static M: OnceLock<[Model; 2]> = OnceLock::new();
+    let models = M.get_or_init(|| {
+        let mut p = Params::default();
+        p.control.distribution = Distribution::ContactQp;
+        p.body.friction = Some(0.8);
+        p.body.foot_length = Some(0.15);
+        [
+            Model::new(Params::default()).unwrap(),
+            Model::new(p).unwrap(),
+        ]
+    });
+    &models[usize::from(feet)]
 }
 
 fn run(u: &mut Unstructured) -> Result<()> {
-    let model = model();
+    let model = model(u.arbitrary()?);
     let gait = u.int_in_range(0..=9usize)?;
     let base = u.int_in_range(0..=2usize)?;
     let mut obs = Data::new(model, base, value(u, 2.0)?.clamp(0.0, 10.0))

@@ -5,7 +5,7 @@
 
 use arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
-use quadgait_core::{Data, Gait, GaitLadder, Model, Params, SpeedSource};
+use quadgait_core::{Data, Distribution, Gait, GaitLadder, Model, Params, SpeedSource};
 use quadgait_fuzz::{check_message, check_steps, value};
 
 fn params(u: &mut Unstructured) -> Result<Params> {
@@ -47,6 +47,14 @@ fn params(u: &mut Unstructured) -> Result<Params> {
         p.body.friction = Some(value(u, 0.8)?);
     }
     p.control.ankle_torque = u.arbitrary()?;
+    if u.arbitrary()? {
+        // The contact-aware distribution, with its feet and least force.
+        p.control.distribution = Distribution::ContactQp;
+        if u.arbitrary()? {
+            p.body.foot_length = Some(value(u, 0.15)?);
+        }
+        p.control.min_vertical_force = value(u, 0.0)?;
+    }
     p.cpg.diagonal_coupling = u.arbitrary()?;
     p.switching.enabled = u.arbitrary()?;
     if u.arbitrary()? {

@@ -8,8 +8,8 @@
 //! The fuzz targets in `fuzz/` drive the same entry points from coverage-guided bytes.
 
 use quadgait_core::{
-    step, Controller, Data, Diagnostics, Gait, GaitLadder, HaltReason, Model, Observation, Params,
-    SpeedSource, StepError, MAX_SPEED, MAX_STEPS,
+    step, Controller, Data, Diagnostics, Distribution, Gait, GaitLadder, HaltReason, Model,
+    Observation, Params, SpeedSource, StepError, MAX_SPEED, MAX_STEPS,
 };
 use quadgait_scenario::{Plan, Scenario};
 use quadgait_sweep::Sweep;
@@ -493,6 +493,19 @@ fn random_params(rng: &mut SmallRng) -> Params {
     if rng.random_bool(q) {
         p.control.ankle_torque = false;
     }
+    // The contact-aware distribution, with its feet and least force now and then.
+    if rng.random_bool(0.2) {
+        p.control.distribution = Distribution::ContactQp;
+        if rng.random_bool(0.5) {
+            p.body.friction = Some(number(rng, 0.8));
+        }
+        if rng.random_bool(0.5) {
+            p.body.foot_length = Some(number(rng, 0.15));
+        }
+        if rng.random_bool(0.2) {
+            p.control.min_vertical_force = number(rng, 100.0);
+        }
+    }
     if rng.random_bool(q) {
         p.cpg.diagonal_coupling = true;
     }
@@ -584,14 +597,18 @@ fn random_parameters_build_finite_models_whose_steps_stay_finite_or_halt() {
 }
 
 /// The models a controller or a state is tried on: the default, a two-rung ladder,
-/// the smallest animal.
+/// the smallest animal, and real feet under the contact-aware distribution.
 fn models() -> Vec<Model> {
     let mut two = Params::default();
     two.switching.ratio = 2.0;
     two.gaits =
         GaitLadder::from_gaits(&[Gait::new("walk", 0.75), Gait::new("bound", 0.25)]).unwrap();
     let chipmunk = quadgait_scenario::preset_params("chipmunk").unwrap();
-    [Params::default(), two, chipmunk]
+    let mut feet = Params::default();
+    feet.control.distribution = Distribution::ContactQp;
+    feet.body.friction = Some(0.8);
+    feet.body.foot_length = Some(0.15);
+    [Params::default(), two, chipmunk, feet]
         .into_iter()
         .map(|p| Model::new(p).unwrap())
         .collect()
