@@ -1,6 +1,6 @@
 """The tables of VALIDATION.md's section "The controller on a MuJoCo body".
 
-    python scripts/mujoco_study.py [--seconds 20] [--jobs 2] [--only steady,steps,legs,feet]
+    python scripts/mujoco_study.py [--seconds 20] [--jobs 2] [--only steady,steps,legs,feet,slips]
 
 Needs the quadgait wheel and `mujoco` (`pip install 'quadgait[mujoco]'`). Prints Markdown:
 
@@ -16,6 +16,11 @@ Needs the quadgait wheel and `mujoco` (`pip install 'quadgait[mujoco]'`). Prints
    foot in MuJoCo's frictional contact (mu 0.8, contact_qp): steady walk 1 and trot 3 m/s
    for `--seconds` and the walk-to-trot step; speed, height, pitch, peak force, energy,
    switches, slip and scuffs from MuJoCo's contact forces and ankle positions.
+
+5. (``--only slips``) where the walk-to-trot step's slides on real feet come from: the
+   three largest per foot, with MuJoCo's pyramidal cone (the body's) and with its
+   elliptic cone at impratio 10, each with the foot's speed over the ground as it lands
+   and the leg's angle, rate and target.
 
 Every run is deterministic: the same command prints the same tables.
 """
@@ -85,6 +90,51 @@ def _feet(args: Tuple[Any, ...]) -> Dict[str, Any]:
     s["mean_fy_over_weight"] = float(np.mean(fy)) / (qg.Params().body.mass
                                                       * qg.Params().body.gravity * 1.04)
     return s
+
+
+def _slides(args: Tuple[str, str]) -> List[Dict[str, Any]]:
+    """The walk-to-trot step on real feet, stepped here to see each stance's slide: per
+    stance, the largest distance of the ankle (MuJoCo's ``xpos``) from where it touched
+    down, how much of it came in the first 20 ms, the foot's speed over the ground in
+    its first millisecond of contact, and the leg's angle, angular rate and hip target at
+    touch-down. ``friction`` "pyramidal" is the body's MuJoCo default (impratio 1),
+    "elliptic" MuJoCo's elliptic cone with impratio 10 (stiffer friction)."""
+    import mujoco
+
+    foot, friction = args
+    body = qm.MujocoBody(qg.Params(**dict(FEET)[foot]), "walk", 1.0, foot=foot)
+    if friction == "elliptic":
+        body.model.opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+        body.model.opt.impratio = 10.0
+    dt = body.dt
+    open_: List[Any] = [None] * 4
+    done: List[Dict[str, Any]] = []
+    for k in range(int(round(8.0 / dt))):
+        was = list(body.contact)
+        cmd = body.step(1.0 if k * dt < 2.0 else 3.0)
+        x = body.ankles()[:, 0]
+        q, qv = body.data.qpos, body.data.qvel
+        for i in range(4):
+            if body.contact[i] and not was[i]:
+                open_[i] = {"leg": qg.LEG_NAMES[i], "touch_down": body.time, "x0": x[i],
+                            "slide": 0.0, "early": 0.0, "first_ms": None,
+                            "theta": q[3 + 3 * i] - q[2], "theta_rate": qv[3 + 3 * i] - qv[2],
+                            "target": cmd.hip_target[i]}
+            elif body.contact[i] and open_[i] is not None:
+                o = open_[i]
+                d = abs(x[i] - o["x0"])
+                if o["first_ms"] is None:
+                    o["first_ms"] = d / dt
+                o["slide"] = max(o["slide"], d)
+                if body.time - o["touch_down"] <= 0.02 + 1e-9:
+                    o["early"] = o["slide"]
+            if was[i] and not body.contact[i] and open_[i] is not None:
+                open_[i]["lift_off"] = body.time
+                done.append(open_[i])
+                open_[i] = None
+        if body.halted is not None:
+            break
+    return sorted(done, key=lambda o: -o["slide"])[:3]
 
 
 def _step_case(args: Tuple[Any, float]) -> Tuple[Dict[str, Any], Dict[str, Any]]:
@@ -226,6 +276,20 @@ def main() -> None:
                   f"{s['mean_speed']:.4f} | {s['pitch_min']:.4f} - {s['pitch_max']:.4f} | "
                   f"{s['peak_force']:.2f} | {s['slip_max']:.3f} / {s['slip_median']:.3f} | "
                   f"{s['scuff_steps']} |")
+        print()
+    if "slips" in only:
+        print("### Where the speed step's slides come from: walk 1 -> 3 m/s at 2 s, 8 s\n")
+        jobs5 = [(foot, fr) for foot in ("contact", "point") for fr in ("pyramidal", "elliptic")]
+        print("| foot | MuJoCo friction | leg | touch-down (s) | stance (s) | slide (m) | of it "
+              "in the first 20 ms (m) | foot speed over the ground, first ms (m/s) | leg angle "
+              "(rad) | its rate (rad/s) | hip target (rad) |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|")
+        for (foot, fr), rows in zip(jobs5, pool.map(_slides, jobs5)):
+            for o in rows:
+                stance = o.get("lift_off", float("nan")) - o["touch_down"]
+                print(f"| {foot} | {fr} | {o['leg']} | {o['touch_down']:.3f} | {stance:.3f} | "
+                      f"{o['slide']:.4f} | {o['early']:.4f} | {o['first_ms'] or 0.0:.1f} | "
+                      f"{o['theta']:.3f} | {o['theta_rate']:.2f} | {o['target']:.3f} |")
         print()
     pool.shutdown()
 
