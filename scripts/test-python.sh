@@ -114,8 +114,8 @@ TIMES="maturin ${T_MATURIN} s, wheel ${T_WHEEL} s, CLI ${T_CLI} s"
 
 # Each interpreter's venv is built, then tested, side by side with the other's: pip and
 # pytest are mostly single-threaded, and the machine the README names has two cores. Each
-# job writes its own log (target/python-test-3.X.log), printed whole when the job ends, so
-# the two outputs never interleave.
+# job writes its own log (target/python-venv-3.X.log, target/python-pytest-3.X.log),
+# printed whole when the job ends, so the two outputs never interleave.
 LOGS=$ROOT/target
 venv_for() { echo "$ROOT/.venv-test-$1"; }
 make_venv() {  # $1 version, $2 interpreter, $3 wheel: a fresh venv with the wheel[test]
