@@ -1,6 +1,7 @@
 //! An observation (each value kept from a real state, extreme, scaled or any bits), a
-//! speed and a gait, under the paper's distribution or the contact-aware one: the controller is refused, or its commands are finite; a refused
-//! update leaves it untouched.
+//! speed and a gait, under the paper's distribution or the contact-aware one: the
+//! controller is refused, or its commands are finite; a refused update leaves it
+//! untouched.
 #![no_main]
 
 use arbitrary::{Result, Unstructured};
