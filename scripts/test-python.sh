@@ -96,11 +96,13 @@ wheel_for() {  # the wheel for Python $1 (MAJOR.MINOR): the abi3 one if built, e
 
 T0=$SECONDS
 if [ -z "${QUADGAIT_CLI:-}" ] && [ -d crates/quadgait-cli ]; then
-  # The `tests` profile's binary (scripts/test.sh's cargo test has built it, so this is
-  # quick): optimised without LTO, while the wheel is the fat-LTO release build, so the
-  # bit-for-bit tests also check that LTO changes no bits.
-  echo "== cargo build --profile tests -p quadgait-cli (for the bit-for-bit test against trace.csv)"
-  cargo build --profile tests -p quadgait-cli
+  # The `tests` profile's binary, the one the CLI's own tests run: optimised without LTO,
+  # while the wheel is the fat-LTO release build, so the bit-for-bit tests also check that
+  # LTO changes no bits. Built by scripts/test.sh's own command with --no-run, so that
+  # after it nothing is rebuilt (`cargo build -p quadgait-cli` resolves features for that
+  # one package and compiled the model crates again: about a minute of CI).
+  echo "== cargo test --workspace --profile tests --no-run (the CLI for the bit-for-bit test against trace.csv)"
+  cargo test --workspace --profile tests --no-run -q
   export QUADGAIT_CLI=$ROOT/target/tests/quadgait
 fi
 T_CLI=$((SECONDS - T0))
