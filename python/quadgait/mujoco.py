@@ -243,18 +243,16 @@ def mjcf(params: Optional[Params] = None, *, leg_mass_fraction: float = LEG_MASS
         # A point foot's sphere resists rolling as a sole of its own radius would (condim
         # 6, rolling friction mu * radius): a free sphere, turned by the friction force at
         # its bottom, rolls its ankle along the ground.
-        cond = ('condim="3"' if fl is not None else
-                f'condim="6" friction="{mu:.17g} 0.005 {mu * FOOT_SOLE / 2:.17g}"')
-        if fl is not None:
-            cond += f' friction="{mu:.17g} 0.005 0.0001"'
+        rolling = 0.0001 if fl is not None else mu * FOOT_SOLE / 2
+        friction = f'friction="{mu:.17g} 0.005 {rolling:.17g}"'
+        cond = f'condim="{3 if fl is not None else 6}" {friction}'
         foot_geom_xml = (f'<geom name="sole_{{n}}" {shape} pos="0 0 {-FOOT_SOLE / 2:.17g}" '
                          f'mass="0" {cond} '
                          f'solref="{CONTACT_SOLREF[0]:.17g} {CONTACT_SOLREF[1]:.17g}" '
                          'contype="1" conaffinity="0" rgba="0.2 0.2 0.2 1"/>')
         contact_flag = ""
-        # MuJoCo takes the larger of two geoms' frictions: the ground's is mu too.
-        ground_contact = (f'contype="0" conaffinity="1" friction="{mu:.17g} 0.005 '
-                          f'{mu * FOOT_SOLE / 2 if fl is None else 0.0001:.17g}"')
+        # MuJoCo takes the larger of two geoms' frictions: the ground's is the sole's too.
+        ground_contact = f'contype="0" conaffinity="1" {friction}'
     else:
         foot_geom_xml = ('<geom type="box" size="0.06 0.04 0.015" pos="0 0 0" mass="0" '
                          'contype="0" conaffinity="0" rgba="0.2 0.2 0.2 1"/>')
@@ -585,7 +583,7 @@ class MujocoBody:
     # --- the loop -----------------------------------------------------------------------
 
     def _swing_length(self, phase: float, beta: float, hy: float, target: float,
-                      waiting: bool, i: int = 0) -> float:
+                      waiting: bool, i: int) -> float:
         """Length a swing leg servos to: from the lift-off length down to the swing
         length over the first 30 % of the swing, and back over the last 30 % (half-cosines)
         to the ground length (hip height over cos theta_d) plus ``TOUCHDOWN_REACH``, so
